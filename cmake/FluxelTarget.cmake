@@ -1,0 +1,11 @@
+# Compile options shared by every target of the project: strict warnings as
+# errors for our own code, and the sanitizers when FLUXEL_SANITIZE is on.
+function(fluxel_target_options target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                           -Wno-sign-conversion -Werror)
+  if(FLUXEL_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                             -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+endfunction()

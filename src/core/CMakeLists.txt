@@ -1,0 +1,11 @@
+# The model: plain C++20 and glm. It links nothing else, so Qt, OpenGL and the
+# file-format libraries are not on its include path.
+add_library(fluxel_core
+  Error.cpp
+  Volume.cpp
+  Dataset.cpp
+  VoxelType.cpp
+)
+target_include_directories(fluxel_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(fluxel_core PUBLIC glm::glm)
+fluxel_target_options(fluxel_core)

@@ -1,0 +1,90 @@
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <span>
+#include <string>
+
+#include <glm/vec3.hpp>
+
+#include "core/VoxelType.h"
+
+namespace fluxel {
+
+// Number of voxels along x, y and z.
+struct Extent {
+  std::size_t x = 0, y = 0, z = 0;
+
+  std::size_t voxelCount() const { return x * y * z; }
+  friend bool operator==(const Extent&, const Extent&) = default;
+};
+
+// One channel at one time point: a contiguous x-fastest voxel buffer in its
+// native type, with its physical voxel size. Movable, not implicitly
+// copyable: a copy of 100 MB should be asked for by name (clone()).
+class Volume {
+ public:
+  Volume() = default;
+
+  // Allocates without zeroing: readers overwrite every voxel, and touching the
+  // memory twice would cost as much as reading the file. The caller checks the
+  // size against the memory budget first (io/MemoryBudget.h).
+  static Volume allocate(VoxelType type, Extent extent);
+  // Allocates and sets every voxel to zero.
+  static Volume zeros(VoxelType type, Extent extent);
+  // Takes ownership of a buffer made by another library; `release` frees it.
+  static Volume adopt(VoxelType type, Extent extent, std::byte* data, void (*release)(std::byte*));
+
+  Volume(Volume&&) noexcept = default;
+  Volume& operator=(Volume&&) noexcept = default;
+  Volume(const Volume&) = delete;
+  Volume& operator=(const Volume&) = delete;
+
+  Volume clone() const;
+
+  VoxelType type() const { return type_; }
+  const Extent& extent() const { return extent_; }
+  std::size_t voxelCount() const { return extent_.voxelCount(); }
+  std::size_t byteSize() const { return voxelCount() * bytesPerVoxel(type_); }
+  bool empty() const { return data_ == nullptr; }
+
+  // Physical size of one voxel along x, y, z, in `unit()`.
+  const glm::dvec3& spacing() const { return spacing_; }
+  void setSpacing(const glm::dvec3& spacing) { spacing_ = spacing; }
+  const std::string& unit() const { return unit_; }
+  void setUnit(std::string unit) { unit_ = std::move(unit); }
+
+  std::span<std::byte> bytes() { return {data_.get(), byteSize()}; }
+  std::span<const std::byte> bytes() const { return {data_.get(), byteSize()}; }
+
+  // Typed view; T must match type().
+  template <typename T>
+  std::span<T> voxels() {
+    checkType(voxelTypeOf<T>());
+    return {reinterpret_cast<T*>(data_.get()), voxelCount()};
+  }
+  template <typename T>
+  std::span<const T> voxels() const {
+    checkType(voxelTypeOf<T>());
+    return {reinterpret_cast<const T*>(data_.get()), voxelCount()};
+  }
+
+  std::size_t index(std::size_t x, std::size_t y, std::size_t z) const {
+    return (z * extent_.y + y) * extent_.x + x;
+  }
+  // The voxel at (x, y, z) converted to double, whatever the type.
+  double valueAt(std::size_t x, std::size_t y, std::size_t z) const;
+
+ private:
+  using Buffer = std::unique_ptr<std::byte[], void (*)(std::byte*)>;
+  static void releaseNew(std::byte* p) { delete[] p; }
+  void checkType(VoxelType wanted) const;
+
+  VoxelType type_ = VoxelType::UInt8;
+  Extent extent_;
+  glm::dvec3 spacing_{1.0, 1.0, 1.0};
+  std::string unit_;
+  Buffer data_{nullptr, &releaseNew};
+};
+
+}  // namespace fluxel

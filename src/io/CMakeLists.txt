@@ -1,0 +1,21 @@
+# Readers and writers. The libraries that parse file formats are private to
+# this target: nothing above io sees libtiff, teem or pugixml.
+add_library(fluxel_io
+  MemoryBudget.cpp
+  ReaderRegistry.cpp
+  tiff/TiffFile.cpp
+  tiff/TiffPage.cpp
+  tiff/ImageJMetadata.cpp
+  tiff/OmeMetadata.cpp
+  tiff/LsmMetadata.cpp
+  tiff/TiffLayout.cpp
+  tiff/TiffReader.cpp
+  tiff/PlaneSequenceReader.cpp
+  tiff/ImageJWriter.cpp
+  nrrd/NrrdReader.cpp
+)
+target_include_directories(fluxel_io PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${TEEM_INCLUDE_DIR})
+target_link_libraries(fluxel_io PUBLIC fluxel_core
+                                PRIVATE TIFF::TIFF pugixml::pugixml ${TEEM_LIBRARY} ZLIB::ZLIB
+                                        Threads::Threads)
+fluxel_target_options(fluxel_io)

@@ -1,0 +1,40 @@
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "core/Dataset.h"
+#include "io/ReadOptions.h"
+#include "io/Reader.h"
+
+namespace fluxel {
+
+// Knows every reader and picks one by probing the content of a source.
+class ReaderRegistry {
+ public:
+  static const ReaderRegistry& instance();
+
+  // The reader for `path`, or throws Error (NotFound, UnknownFormat).
+  const Reader& readerFor(const std::filesystem::path& path) const;
+  const std::vector<std::unique_ptr<Reader>>& readers() const { return readers_; }
+
+ private:
+  ReaderRegistry();
+  std::vector<std::unique_ptr<Reader>> readers_;
+};
+
+// Opens one source: a file, a folder of single-plane files (one subfolder per
+// channel), or a file pattern such as "stack/z*.tif". Applies the spacing
+// override of `options`.
+Dataset openDataset(const std::filesystem::path& path, const ReadOptions& options = {});
+
+// Opens several sources, each holding one or more channels of the same
+// acquisition, and combines them as channels of one dataset.
+Dataset openChannels(const std::vector<std::filesystem::path>& paths,
+                     const ReadOptions& options = {});
+
+// True when the last component of `path` holds a wildcard (* or ?).
+bool isFilePattern(const std::filesystem::path& path);
+
+}  // namespace fluxel

@@ -1,0 +1,14 @@
+#pragma once
+
+#include <memory>
+
+#include "io/Reader.h"
+
+// The concrete readers, for the registry. Each lives in its own folder.
+namespace fluxel {
+
+std::unique_ptr<Reader> makeTiffReader();
+std::unique_ptr<Reader> makePlaneSequenceReader();
+std::unique_ptr<Reader> makeNrrdReader();
+
+}  // namespace fluxel

@@ -1,0 +1,147 @@
+#include "io/tiff/TiffLayout.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "io/MemoryBudget.h"
+#include "io/tiff/TiffPage.h"
+
+namespace fluxel::tiff {
+
+namespace {
+
+std::string planeName(const PlaneRef& p) {
+  return "channel " + std::to_string(p.channel + 1) + ", z " + std::to_string(p.z + 1) +
+         ", frame " + std::to_string(p.frame + 1);
+}
+
+void checkCoverage(const TiffFile& file, const TiffLayout& layout) {
+  const std::size_t expected = layout.channels * layout.extent.z * layout.frames;
+  if (layout.planes.size() != expected) {
+    file.fail(ErrorCode::Inconsistent,
+              "metadata declares " + std::to_string(expected) + " planes but " +
+                  std::to_string(layout.planes.size()) + " were found");
+  }
+  std::vector<bool> seen(expected, false);
+  for (const PlaneRef& p : layout.planes) {
+    if (p.channel >= layout.channels || p.z >= layout.extent.z || p.frame >= layout.frames) {
+      file.fail(ErrorCode::Inconsistent, "a page maps outside the declared size (" +
+                                             planeName(p) + ")");
+    }
+    const std::size_t i = (p.frame * layout.extent.z + p.z) * layout.channels + p.channel;
+    if (seen[i]) file.fail(ErrorCode::Inconsistent, "two pages hold " + planeName(p));
+    seen[i] = true;
+  }
+}
+
+// Reads raw planes that follow each other from a byte offset (ImageJ's layout
+// for large stacks). The data are uncompressed, in the file's byte order.
+void readContiguous(TiffFile& file, const TiffLayout& layout, Dataset& dataset) {
+  const std::size_t planeBytes = layout.extent.x * layout.extent.y * bytesPerVoxel(layout.type);
+  const std::uint64_t offset = *layout.contiguousOffset;
+  requireFileSize(file.path(), offset + planeBytes * layout.planes.size());
+  std::ifstream in(file.path(), std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(offset));
+  const bool swap = TIFFIsByteSwapped(file.get()) != 0;
+  for (const PlaneRef& p : layout.planes) {
+    Volume& v = dataset.volume(p.channel, p.frame);
+    std::byte* dst = v.bytes().data() + p.z * planeBytes;
+    in.read(reinterpret_cast<char*>(dst), static_cast<std::streamsize>(planeBytes));
+    if (!in) file.fail(ErrorCode::Truncated, "the file ends inside " + planeName(p));
+    if (swap && layout.type == VoxelType::UInt16) {
+      TIFFSwabArrayOfShort(reinterpret_cast<uint16_t*>(dst), planeBytes / 2);
+    } else if (swap && layout.type == VoxelType::Float32) {
+      TIFFSwabArrayOfFloat(reinterpret_cast<float*>(dst), planeBytes / 4);
+    }
+  }
+}
+
+}  // namespace
+
+Dataset readLayout(TiffFile& file, const TiffLayout& layout, const ReadOptions& options) {
+  checkCoverage(file, layout);
+  const Extent e = layout.extent;
+  checkedByteCount(file.path(),
+                   {e.x, e.y, e.z, layout.channels, layout.frames, bytesPerVoxel(layout.type)},
+                   options);
+
+  std::vector<ChannelInfo> infos = layout.channelInfo;
+  infos.resize(layout.channels);
+  for (std::size_t c = 0; c < infos.size(); ++c) {
+    if (infos[c].name.empty()) infos[c].name = "Channel " + std::to_string(c + 1);
+  }
+  Dataset dataset(std::move(infos), layout.frames);
+  for (std::size_t t = 0; t < layout.frames; ++t) {
+    for (std::size_t c = 0; c < layout.channels; ++c) {
+      Volume v = Volume::allocate(layout.type, e);
+      v.setSpacing(layout.spacing);
+      v.setUnit(layout.unit);
+      dataset.setVolume(c, t, std::move(v));
+    }
+  }
+  dataset.setReader(layout.flavour);
+  dataset.setSource(file.path().string());
+
+  if (layout.contiguousOffset) {
+    readContiguous(file, layout, dataset);
+    return dataset;
+  }
+
+  const std::size_t planeBytes = e.x * e.y * bytesPerVoxel(layout.type);
+  std::vector<std::byte*> destinations;
+  for (std::size_t i = 0; i < layout.planes.size();) {
+    const tdir_t pageIndex = layout.planes[i].page;
+    file.setDirectory(pageIndex);
+    const PageInfo page = readPageInfo(file);
+    if (page.width != e.x || page.height != e.y || pageVoxelType(file, page) != layout.type) {
+      file.fail(ErrorCode::Inconsistent,
+                "page " + std::to_string(pageIndex + 1) + " is " + std::to_string(page.width) +
+                    "×" + std::to_string(page.height) + " " +
+                    std::string(toString(pageVoxelType(file, page))) + ", the first page is " +
+                    std::to_string(e.x) + "×" + std::to_string(e.y) + " " +
+                    std::string(toString(layout.type)));
+    }
+    destinations.assign(page.samplesPerPixel, nullptr);
+    for (; i < layout.planes.size() && layout.planes[i].page == pageIndex; ++i) {
+      const PlaneRef& p = layout.planes[i];
+      if (p.sample >= page.samplesPerPixel) {
+        file.fail(ErrorCode::Inconsistent, "page " + std::to_string(pageIndex + 1) +
+                                               " has no sample " + std::to_string(p.sample + 1));
+      }
+      destinations[p.sample] = dataset.volume(p.channel, p.frame).bytes().data() + p.z * planeBytes;
+    }
+    readPlanes(file, page, layout.type, destinations);
+  }
+  return dataset;
+}
+
+std::optional<ResolutionSpacing> spacingFromResolution(float xRes, float yRes,
+                                                        std::uint16_t resolutionUnit) {
+  if (!(xRes > 0.0f) || !(yRes > 0.0f)) return std::nullopt;
+  ResolutionSpacing s;
+  double toMicron = 1.0;
+  if (resolutionUnit == RESUNIT_INCH) {
+    toMicron = 25400.0;
+  } else if (resolutionUnit == RESUNIT_CENTIMETER) {
+    toMicron = 10000.0;
+  }
+  s.x = toMicron / xRes;
+  s.y = toMicron / yRes;
+  s.unit = resolutionUnit == RESUNIT_NONE ? "" : "µm";
+  return s;
+}
+
+std::string normalizeUnit(std::string unit) {
+  const std::string trimmed = unit;
+  static const char* const micron[] = {"micron", "microns", "um", "\\u00B5m", "\\u00b5m",
+                                       "µm", "\xB5m", "\xC2\xB5m", "μm"};
+  for (const char* m : micron) {
+    if (trimmed == m) return "µm";
+  }
+  return unit;
+}
+
+}  // namespace fluxel::tiff

@@ -1,0 +1,59 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "core/Dataset.h"
+#include "io/ReadOptions.h"
+#include "io/tiff/TiffFile.h"
+
+namespace fluxel::tiff {
+
+// Where one z plane of one channel and frame is stored: a page (directory)
+// and a sample within it.
+struct PlaneRef {
+  tdir_t page = 0;
+  std::uint16_t sample = 0;
+  std::size_t channel = 0, z = 0, frame = 0;
+};
+
+// How a TIFF file's pages make up a dataset. Each metadata dialect (ImageJ,
+// OME, LSM, plain) only fills this in; one engine then reads the pixels.
+struct TiffLayout {
+  std::string flavour;  // reported as the reader's name, e.g. "tiff/imagej"
+  Extent extent;
+  std::size_t channels = 1, frames = 1;
+  VoxelType type = VoxelType::UInt8;
+  glm::dvec3 spacing{1.0, 1.0, 1.0};
+  std::string unit;
+  std::vector<ChannelInfo> channelInfo;
+  std::vector<PlaneRef> planes;  // ordered by page
+  // ImageJ writes stacks over 4 GiB as one page followed by raw planes; then
+  // planes are read from this byte offset instead of from pages.
+  std::optional<std::uint64_t> contiguousOffset;
+};
+
+// Reads every plane of the layout into a new dataset, after checking that the
+// planes cover each (channel, z, frame) exactly once, that every page agrees
+// with the layout, and that the size fits the memory budget.
+Dataset readLayout(TiffFile& file, const TiffLayout& layout, const ReadOptions& options);
+
+// Pixel spacing from the XResolution/YResolution tags, converted to µm when
+// the resolution unit is inch or centimetre. Unset when the tags are absent.
+struct ResolutionSpacing {
+  double x = 1.0, y = 1.0;
+  std::string unit;
+};
+std::optional<ResolutionSpacing> spacingFromResolution(float xRes, float yRes,
+                                                        std::uint16_t resolutionUnit);
+
+// "micron", "microns", "um", "\u00B5m" (as literal text), "µm" (UTF-8 or
+// Latin-1) all become "µm"; other units are kept as written.
+std::string normalizeUnit(std::string unit);
+
+}  // namespace fluxel::tiff

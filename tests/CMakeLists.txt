@@ -1,0 +1,31 @@
+include(GoogleTest)
+
+add_library(fluxel_test_support STATIC support/TestSupport.cpp)
+target_include_directories(fluxel_test_support PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(fluxel_test_support PUBLIC fluxel_core GTest::gtest)
+target_compile_definitions(fluxel_test_support PRIVATE
+  FLUXEL_SHARED_DATA="${FLUXEL_SHARED_DATA}"
+  FLUXEL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  FLUXEL_TEST_OUTPUT="${CMAKE_BINARY_DIR}/test-output"
+  FLUXEL_BINARY="$<TARGET_FILE:fluxel>")
+fluxel_target_options(fluxel_test_support)
+
+# One test executable per layer; every .cpp in the layer's folder belongs to it.
+function(fluxel_layer_tests layer)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
+  add_executable(fluxel_${layer}_tests ${sources})
+  target_link_libraries(fluxel_${layer}_tests PRIVATE fluxel_test_support GTest::gtest_main ${ARGN})
+  fluxel_target_options(fluxel_${layer}_tests)
+  gtest_discover_tests(fluxel_${layer}_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS ${layer})
+endfunction()
+
+fluxel_layer_tests(core fluxel_core)
+fluxel_layer_tests(io fluxel_io fluxel_process nlohmann_json::nlohmann_json)
+fluxel_layer_tests(process fluxel_process)
+fluxel_layer_tests(cli fluxel_io fluxel_process nlohmann_json::nlohmann_json)
+add_dependencies(fluxel_cli_tests fluxel)
+
+# The model layer must not reach Qt, OpenGL or file-format libraries.
+add_test(NAME layering.core_includes_nothing_above
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh ${CMAKE_SOURCE_DIR}/src)

@@ -1,0 +1,45 @@
+#include "support/TestSupport.h"
+
+#include <array>
+#include <cstdio>
+#include <sys/wait.h>
+
+namespace fluxel::test {
+
+std::filesystem::path sharedData() { return FLUXEL_SHARED_DATA; }
+std::filesystem::path sourceDir() { return FLUXEL_SOURCE_DIR; }
+std::filesystem::path fluxelBinary() { return FLUXEL_BINARY; }
+std::string python() { return "/usr/bin/python3"; }
+
+std::filesystem::path scratchDir(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::path(FLUXEL_TEST_OUTPUT) / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+int runCommand(const std::string& command, std::string* output) {
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) return -1;
+  std::array<char, 4096> buffer{};
+  std::string text;
+  std::size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) text.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  if (output) *output = std::move(text);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string shellQuote(const std::string& text) {
+  std::string quoted = "'";
+  for (char c : text) {
+    if (c == '\'') {
+      quoted += "'\\''";
+    } else {
+      quoted += c;
+    }
+  }
+  return quoted + "'";
+}
+
+}  // namespace fluxel::test
