@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Benchmarks, each side by side with a peer measured in the same run.
+# Called by ./dev bench with FLUXEL pointing at a Release build.
+set -euo pipefail
+FLUXEL=${FLUXEL:?set FLUXEL to the fluxel binary}
+RUNS=${RUNS:-7}
+OUT=${BENCH_DIR:-build-release/bench}
+mkdir -p "$OUT"
+SAMPLE=$OUT/sample-512x512x160x3.tif
+[ -f "$SAMPLE" ] || "$FLUXEL" sample "$SAMPLE" --size 512,512,160 --channels 3 >&2
+
+median_ms() {  # command...: median wall time of RUNS runs, in ms
+  local times=()
+  for _ in $(seq "$RUNS"); do
+    local t0 t1
+    t0=$(date +%s%N)
+    "$@" >/dev/null
+    t1=$(date +%s%N)
+    times+=($(((t1 - t0) / 1000)))
+  done
+  printf '%s\n' "${times[@]}" | sort -n | awk '{a[NR]=$1} END {m=(NR%2)?a[(NR+1)/2]:(a[NR/2]+a[NR/2+1])/2; printf "%.1f", m/1000}'
+}
+
+echo "== load: $SAMPLE ($(du -h "$SAMPLE" | cut -f1)), median of $RUNS runs, warm page cache"
+cat "$SAMPLE" >/dev/null
+cat_ms=$(median_ms cat "$SAMPLE")
+fluxel_ms=$("$FLUXEL" bench load "$SAMPLE" --runs "$RUNS" | /usr/bin/python3 -c 'import json,sys; print("%.1f" % json.load(sys.stdin)["median_ms"])')
+tifffile_ms=$(/usr/bin/python3 - "$SAMPLE" "$RUNS" <<'PY'
+import statistics, sys, time
+import tifffile
+path, runs = sys.argv[1], int(sys.argv[2])
+times = []
+for _ in range(runs):
+    t0 = time.perf_counter()
+    data = tifffile.imread(path)
+    times.append((time.perf_counter() - t0) * 1000)
+    assert data.size == 512 * 512 * 160 * 3
+print("%.1f" % statistics.median(times))
+PY
+)
+awk -v c="$cat_ms" -v f="$fluxel_ms" -v t="$tifffile_ms" 'BEGIN {
+  printf "  %-28s %9.1f ms\n", "cat > /dev/null (bytes only)", c
+  printf "  %-28s %9.1f ms\n", "fluxel bench load", f
+  printf "  %-28s %9.1f ms\n", "python3-tifffile imread", t
+  printf "  fluxel / cat      = %.2f  (target <= 2)\n", f / c
+  printf "  tifffile / fluxel = %.2f  (target >= 3)\n", t / f
+}'
