@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 
+#include "io/MemoryBudget.h"
 #include "io/tiff/Dialects.h"
 
 namespace fluxel::tiff {
@@ -142,6 +143,9 @@ TiffLayout imageJLayout(TiffFile& file, const PageInfo& first) {
       file.fail(ErrorCode::Corrupt, "first page has no strip offsets");
     }
     layout.contiguousOffset = offsets[0];
+    checkedByteCount(file.path(), {first.width, first.height, images, bytesPerVoxel(layout.type)},
+                     ReadOptions{});
+    requireFileSize(file.path(), offsets[0] + first.planeBytes(layout.type) * images);
     for (std::size_t i = 0; i < images; ++i) {
       layout.planes.push_back({0, 0, i % layout.channels, (i / layout.channels) % z,
                                i / (layout.channels * z)});

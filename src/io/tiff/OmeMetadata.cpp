@@ -139,6 +139,14 @@ TiffLayout omeLayout(TiffFile& file, const PageInfo& first) {
     return c;
   }();
   const std::size_t planeCount = counts[0] * counts[1] * counts[2];
+  // Each page holds at most one plane position: a count beyond the pages is a
+  // lie, refused before anything is sized by it.
+  const tdir_t pages = file.directoryCount();
+  if (planeCount > pages) {
+    file.fail(ErrorCode::Truncated, "OME-XML declares " + std::to_string(planeCount) +
+                                        " planes but the file has " + std::to_string(pages) +
+                                        " pages");
+  }
   auto addPlane = [&](std::size_t linear, tdir_t page) {
     std::size_t zct[3] = {0, 0, 0};  // z, c, t
     std::size_t rest = linear;
@@ -188,7 +196,6 @@ TiffLayout omeLayout(TiffFile& file, const PageInfo& first) {
   if (!anyTiffData) {
     for (std::size_t k = 0; k < planeCount; ++k) addPlane(k, static_cast<tdir_t>(k));
   }
-  const tdir_t pages = file.directoryCount();
   std::stable_sort(layout.planes.begin(), layout.planes.end(),
             [](const PlaneRef& a, const PlaneRef& b) { return a.page < b.page; });
   if (!layout.planes.empty() && layout.planes.back().page >= pages) {

@@ -1,0 +1,10 @@
+add_executable(fluxel
+  main.cpp
+  InfoCommand.cpp
+  SampleCommand.cpp
+  BenchCommand.cpp
+  Parsing.cpp
+)
+target_include_directories(fluxel PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(fluxel PRIVATE fluxel_io fluxel_process nlohmann_json::nlohmann_json CLI11::CLI11)
+fluxel_target_options(fluxel)

@@ -1,0 +1,26 @@
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "cli/Commands.h"
+#include "core/Error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"fluxel: interactive visualization of multi-channel 3D confocal microscopy data"};
+  app.require_subcommand(1);
+  fluxel::cli::addInfoCommand(app);
+  fluxel::cli::addSampleCommand(app);
+  fluxel::cli::addBenchCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const fluxel::Error& e) {
+    std::fprintf(stderr, "fluxel: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fluxel: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,120 @@
+// The fluxel command through its front door: what a user or a script sees.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "support/TestSupport.h"
+
+namespace fluxel {
+namespace {
+
+std::string fluxel(const std::string& args, int* status = nullptr) {
+  std::string output;
+  const int s = test::runCommand(test::shellQuote(test::fluxelBinary().string()) + " " + args,
+                                 &output);
+  if (status) *status = s;
+  return output;
+}
+
+TEST(Cli, SampleWritesAnImageJHyperstackThatTifffileReads) {
+  const auto dir = test::scratchDir("cli-sample");
+  const std::string file = (dir / "sample.tif").string();
+  int status = -1;
+  const std::string out =
+      fluxel("sample " + test::shellQuote(file) + " --size 64,48,20 --channels 3 --seed 7", &status);
+  ASSERT_EQ(status, 0) << out;
+
+  // Another tool sees the same hyperstack: channels, slices, spacing, unit.
+  const std::string check =
+      "import sys, tifffile\n"
+      "t = tifffile.TiffFile(sys.argv[1])\n"
+      "m = t.imagej_metadata\n"
+      "d = t.asarray()\n"
+      "x = t.pages[0].tags['XResolution'].value\n"
+      "print(d.shape, d.dtype, m['channels'], m['slices'], m['spacing'], m['unit'], "
+      "round(x[1] / x[0], 4), int(d.max()) > 0)\n";
+  std::ofstream(dir / "check.py") << check;
+  std::string seen;
+  ASSERT_EQ(test::runCommand(test::python() + " " + test::shellQuote((dir / "check.py").string()) +
+                                 " " + test::shellQuote(file),
+                             &seen),
+            0)
+      << seen;
+  EXPECT_EQ(seen, "(20, 3, 48, 64) uint8 3 20 2.0 micron 0.5 True\n");
+}
+
+TEST(Cli, InfoJsonHasTheDocumentedKeys) {
+  const auto dir = test::scratchDir("cli-info");
+  const std::string file = (dir / "sample.tif").string();
+  int status = -1;
+  fluxel("sample " + test::shellQuote(file) + " --size 32,30,10 --channels 2", &status);
+  ASSERT_EQ(status, 0);
+  const std::string out = fluxel("info --json " + test::shellQuote(file), &status);
+  ASSERT_EQ(status, 0) << out;
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j["size"], nlohmann::json({32, 30, 10}));
+  EXPECT_EQ(j["channels"], 2);
+  EXPECT_EQ(j["frames"], 1);
+  EXPECT_EQ(j["type"], "uint8");
+  EXPECT_EQ(j["spacing"], nlohmann::json({0.5, 0.5, 2.0}));
+  EXPECT_EQ(j["unit"], "µm");
+  EXPECT_EQ(j["reader"], "tiff/imagej");
+}
+
+TEST(Cli, InfoOnRealDataAndWithASpacingOverride) {
+  int status = -1;
+  const auto planes = test::sharedData() / "planes/cellfinder_crop";
+  const std::string out = fluxel(
+      "info --json --spacing 2,2,5 --unit µm " + test::shellQuote(planes.string()), &status);
+  ASSERT_EQ(status, 0) << out;
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j["size"], nlohmann::json({667, 510, 30}));
+  EXPECT_EQ(j["channels"], 2);
+  EXPECT_EQ(j["type"], "uint16");
+  EXPECT_EQ(j["spacing"], nlohmann::json({2.0, 2.0, 5.0}));
+}
+
+TEST(Cli, SeveralFilesGiveAnArrayOrOneDatasetOfChannels) {
+  const auto data = test::sharedData() / "imagej";
+  const std::string a = test::shellQuote((data / "spots_2ch.tif").string());
+  int status = -1;
+  auto j = nlohmann::json::parse(fluxel("info --json " + a + " " + a, &status));
+  ASSERT_EQ(status, 0);
+  ASSERT_TRUE(j.is_array());
+  EXPECT_EQ(j.size(), 2u);
+  j = nlohmann::json::parse(fluxel("info --json --files-are-channels " + a + " " + a, &status));
+  ASSERT_EQ(status, 0);
+  EXPECT_EQ(j["channels"], 4);
+}
+
+TEST(Cli, BadInputFailsWithAMessageNamingTheFile) {
+  const auto dir = test::scratchDir("cli-bad");
+  std::ofstream(dir / "broken.tif") << "not a tiff";
+  int status = 0;
+  const std::string out =
+      fluxel("info " + test::shellQuote((dir / "broken.tif").string()), &status);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(out.find("broken.tif"), std::string::npos) << out;
+  EXPECT_NE(out.find("neither TIFF nor NRRD"), std::string::npos) << out;
+  fluxel("sample " + test::shellQuote((dir / "x.tif").string()) + " --size 0,1,1", &status);
+  EXPECT_NE(status, 0);
+}
+
+TEST(Cli, BenchLoadPrintsTheMedian) {
+  const auto dir = test::scratchDir("cli-bench");
+  const std::string file = (dir / "s.tif").string();
+  int status = -1;
+  fluxel("sample " + test::shellQuote(file) + " --size 32,32,8", &status);
+  ASSERT_EQ(status, 0);
+  const auto j = nlohmann::json::parse(fluxel("bench load " + test::shellQuote(file) + " --runs 3", &status));
+  ASSERT_EQ(status, 0);
+  EXPECT_EQ(j["runs"], 3);
+  EXPECT_EQ(j["bytes"], 32 * 32 * 8 * 3);
+  EXPECT_GT(j["median_ms"].get<double>(), 0.0);
+}
+
+}  // namespace
+}  // namespace fluxel
