@@ -104,7 +104,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values("imagej_u8", "imagej_u16_time", "imagej_f32", "imagej_luts", "ome_u16",
                       "ome_u8_tzc", "plain_u16_be", "tiled_f32_deflate", "rgb_contig",
                       "rgb_planar", "with_previews", "plain_u16_lzw", "plain_u16_packbits",
-                      "plain_u16_deflate_tiled", "lsm", "planes", "planes_pattern"),
+                      "plain_u16_deflate_tiled", "lsm", "imagej_contiguous", "planes",
+                      "planes_pattern"),
     [](const auto& param) { return param.param; });
 
 TEST_F(TiffFixtures, OneFilePerChannelCombinesIntoChannels) {
