@@ -1,0 +1,461 @@
+// NRRD reader (teem's own format): attached (.nrrd) and detached (.nhdr) headers, raw and
+// gzip data (other encodings teem reads, such as ascii, pass through without the size checks).
+//
+// The file is opened twice with teem: once for the header only, so that the size it declares
+// is checked against the memory budget and against the data file before anything big is
+// allocated, and once for the data.
+
+#include "io/Readers.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <teem/nrrd.h>
+#include <zlib.h>
+
+#include "core/Error.h"
+#include "io/MemoryBudget.h"
+
+namespace fluxel {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Release {
+  void operator()(Nrrd* n) const { nrrdNuke(n); }
+  void operator()(NrrdIoState* s) const { nrrdIoStateNix(s); }
+  void operator()(FILE* f) const { std::fclose(f); }
+};
+using NrrdPtr = std::unique_ptr<Nrrd, Release>;
+using IoStatePtr = std::unique_ptr<NrrdIoState, Release>;
+using FilePtr = std::unique_ptr<FILE, Release>;
+
+// teem keeps its error messages (biff) and its verbosity in process-wide globals, so every
+// call into it holds one lock. Debian's teem defaults to verbosity 1 and then prints
+// "(_nrrdFormatNRRD_read: reading raw data ... done)" on stderr; 0 keeps it quiet.
+class TeemLock {
+ public:
+  TeemLock() : verbosity_(nrrdStateVerboseIO) { nrrdStateVerboseIO = 0; }
+  ~TeemLock() { nrrdStateVerboseIO = verbosity_; }
+
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_{mutex()};  // initialized before verbosity_ is saved
+  int verbosity_;
+};
+
+// biff's text has one line per call level, outermost first: "[nrrd] function: text". Keeps
+// the informative part, outermost to innermost, without the names and the bare "trouble".
+std::string takeTeemMessage() {
+  char* raw = biffGetDone(NRRD);
+  std::istringstream lines(raw ? raw : "");
+  std::free(raw);
+  std::string result, line;
+  while (std::getline(lines, line)) {
+    std::string_view text = line;
+    if (text.starts_with("[nrrd] "))
+      text.remove_prefix(7);
+    const std::size_t name =
+        text.find_first_not_of("_0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ");
+    if (name > 0 && name < text.size() && text[name] == ':')
+      text.remove_prefix(name + 1);
+    text.remove_prefix(std::min(text.size(), text.find_first_not_of(" \t")));
+    text = text.substr(0, text.find_last_not_of(" \t\r") + 1);
+    if (text.empty() || text == "trouble" || text.starts_with("trouble reading"))
+      continue;
+    if (!result.empty())
+      result += ": ";
+    result += text;
+  }
+  return "teem: " + (result.empty() ? std::string("unknown error") : result);
+}
+
+// teem has no error codes, only words; these are the phrases of teem 1.12. It drops errno
+// when a data file does not open: a missing one is the usual cause.
+ErrorCode classify(const std::string& message, bool readingData) {
+  using enum ErrorCode;
+  static const std::pair<const char*, ErrorCode> phrases[] = {
+      {"fread got only", Truncated}, {"hit EOF", Truncated},      {"fseek", Truncated},
+      {"No such file", NotFound},    {"couldn't open", NotFound}, {"couldn't allocate", TooLarge},
+      {"too large", TooLarge}};
+  static const char* const contradictions[] = {"already set",     "but dimension is",
+                                               "space dimension", "requires size",
+                                               "can't have",      "problem with nrrd"};
+  for (const auto& [phrase, code] : phrases) {
+    if (message.find(phrase) != std::string::npos)
+      return code;
+  }
+  if (readingData)
+    return Corrupt;  // the header was fine a moment ago: the data is damaged
+  for (const char* phrase : contradictions) {
+    if (message.find(phrase) != std::string::npos)
+      return Inconsistent;
+  }
+  return Unreadable;
+}
+
+// What zlib finds in the gzip stream at `offset` of `file`: how it ends, how many bytes it
+// inflates to, and whether more follows (a second member, which zlib's inflate stops at).
+struct GzipScan {
+  enum { Whole, Cut, Damaged } end = Damaged;
+  std::size_t bytes = 0;
+  bool more = false;
+  std::string message;
+};
+
+GzipScan scanGzip(FILE* file, long offset) {
+  GzipScan scan;
+  z_stream zs{};
+  if (std::fseek(file, offset, SEEK_SET) != 0 || inflateInit2(&zs, 16 + MAX_WBITS) != Z_OK)
+    return scan;
+  std::vector<unsigned char> in(1 << 16), out(1 << 16);
+  int ret = Z_OK;
+  while (ret == Z_OK) {
+    if (zs.avail_in == 0) {
+      zs.avail_in = static_cast<uInt>(std::fread(in.data(), 1, in.size(), file));
+      zs.next_in = in.data();
+      if (zs.avail_in == 0)
+        break;
+    }
+    zs.next_out = out.data();
+    zs.avail_out = static_cast<uInt>(out.size());
+    ret = inflate(&zs, Z_NO_FLUSH);
+  }
+  scan.end = ret == Z_STREAM_END                 ? GzipScan::Whole
+             : ret == Z_OK || ret == Z_BUF_ERROR ? GzipScan::Cut
+                                                 : GzipScan::Damaged;
+  scan.bytes = zs.total_out;
+  scan.more = ret == Z_STREAM_END && (zs.avail_in > 0 || std::fgetc(file) != EOF);
+  scan.message = std::string("zlib: ") + (zs.msg ? zs.msg : "error " + std::to_string(ret));
+  inflateEnd(&zs);
+  return scan;
+}
+
+// What pass one learns: the header, and the data file positioned where the data starts
+// (teem applies "line skip" and, for uncompressed data, "byte skip"). No data file when the
+// data is split over several files: teem keeps only a single one open.
+struct Header {
+  NrrdPtr nrrd;
+  std::string encoding;
+  std::string dataName;  // as the header names it; empty when attached
+  FilePtr dataFile;
+  long dataOffset = 0;
+  long byteSkip = 0;
+};
+
+// nrrdLoad does not open "-" as a file but reads standard input.
+std::string teemPath(const fs::path& path) {
+  return path == "-" ? std::string("./-") : path.string();
+}
+
+Header readHeader(const fs::path& path) {
+  Header h;
+  h.nrrd.reset(nrrdNew());
+  IoStatePtr nio(nrrdIoStateNew());
+  if (!h.nrrd || !nio)
+    throw Error(ErrorCode::TooLarge, path, "out of memory");
+  nio->skipData = AIR_TRUE;
+  nio->keepNrrdDataFileOpen = AIR_TRUE;
+  TeemLock lock;
+  const bool loaded = nrrdLoad(h.nrrd.get(), teemPath(path).c_str(), nio.get()) == 0;
+  // On success the kept file is ours. On failure nrrdLoad has closed the header file, which
+  // is also the data file of an attached header; a detached data file is still ours.
+  FILE* kept = nio->dataFile;
+  nio->dataFile = nullptr;
+  if (kept && (loaded || kept != nio->headerFile))
+    h.dataFile.reset(kept);
+  if (!loaded) {
+    const std::string message = takeTeemMessage();
+    throw Error(classify(message, false), path, message);
+  }
+  h.encoding = nio->encoding ? nio->encoding->name : "";
+  if (nio->dataFNArr && nio->dataFNArr->len > 0)
+    h.dataName = nio->dataFN[0];
+  h.byteSkip = nio->byteSkip;
+  if (h.dataFile)
+    h.dataOffset = std::ftell(h.dataFile.get());
+  return h;
+}
+
+// How the teem axes map to channels and x, y, z.
+struct Layout {
+  VoxelType type = VoxelType::UInt8;
+  int channelAxis = -1;  // -1 for a 3D file
+  std::size_t channels = 1;
+  std::array<unsigned, 3> spatial{0, 1, 2};
+  Extent extent;
+};
+
+// "space directions: none" is stored as a NaN vector.
+bool hasDirection(const Nrrd& n, unsigned axis) {
+  return n.spaceDim > 0 && std::isfinite(n.axis[axis].spaceDirection[0]);
+}
+
+Layout describe(const fs::path& path, const Nrrd& n) {
+  const int t = n.type;
+  if (t != nrrdTypeUChar && t != nrrdTypeUShort && t != nrrdTypeFloat) {
+    throw Error(ErrorCode::Unsupported, path,
+                "voxel type \"" + std::string(airEnumStr(nrrdType, t)) +
+                    "\" is not supported (only uchar, ushort and float are)");
+  }
+  if (n.dim != 3 && n.dim != 4) {
+    throw Error(ErrorCode::Unsupported, path,
+                std::to_string(n.dim) +
+                    "D data is not supported: a volume needs 3 axes, or 4 with one for channels");
+  }
+  Layout l;
+  l.type = t == nrrdTypeUChar    ? VoxelType::UInt8
+           : t == nrrdTypeUShort ? VoxelType::UInt16
+                                 : VoxelType::Float32;
+  // Channels lie along an axis whose kind is known but not a domain kind (vector, RGB-color,
+  // list, ...) or whose space direction is "none".
+  std::vector<unsigned> channelAxes;
+  for (unsigned a = 0; a < n.dim; ++a) {
+    const int kind = n.axis[a].kind;
+    if ((kind != nrrdKindUnknown && !nrrdKindIsDomain(kind)) ||
+        (n.spaceDim > 0 && !hasDirection(n, a))) {
+      channelAxes.push_back(a);
+    }
+  }
+  // Nothing says: a short fastest axis is interleaved channels (RGB and the like).
+  if (n.dim == 4 && channelAxes.empty() && n.axis[0].size <= 16 &&
+      n.axis[0].kind == nrrdKindUnknown && !hasDirection(n, 0)) {
+    channelAxes.push_back(0);
+  }
+  if (channelAxes.size() != n.dim - 3) {
+    throw Error(ErrorCode::Unsupported, path,
+                std::to_string(channelAxes.size()) + " of the " + std::to_string(n.dim) +
+                    " axes are non-spatial (by kind or space direction \"none\"), but a " +
+                    (n.dim == 3 ? "3D file needs none" : "4D file needs one, for channels"));
+  }
+  if (n.dim == 4) {
+    l.channelAxis = static_cast<int>(channelAxes[0]);
+    l.channels = n.axis[l.channelAxis].size;
+    for (unsigned a = 0, next = 0; a < 4; ++a) {
+      if (static_cast<int>(a) != l.channelAxis)
+        l.spatial[next++] = a;
+    }
+  }
+  l.extent = {n.axis[l.spatial[0]].size, n.axis[l.spatial[1]].size, n.axis[l.spatial[2]].size};
+  return l;
+}
+
+// Axis spacing if set, else the length of the space direction, else 1. A negative spacing
+// only says the axis runs backwards.
+double spacingOf(const Nrrd& n, unsigned axis) {
+  const double s = n.axis[axis].spacing;
+  if (std::isfinite(s) && s != 0.0)
+    return std::abs(s);
+  if (hasDirection(n, axis)) {
+    const double norm = nrrdSpaceVecNorm(n.spaceDim, n.axis[axis].spaceDirection);
+    if (std::isfinite(norm) && norm > 0.0)
+      return norm;
+  }
+  return 1.0;
+}
+
+std::string normalizeUnit(std::string unit) {
+  for (const char* micro : {"um", "micron", "microns", "\xC2\xB5m", "\xCE\xBCm", "\xB5m"}) {
+    if (unit == micro)
+      return "\xC2\xB5m";
+  }
+  return unit;
+}
+
+// The units of the spatial axes (teem allows them only without space directions), else the
+// space units that the direction vectors are measured in.
+std::string unitOf(const Nrrd& n, const Layout& l) {
+  for (unsigned a : l.spatial) {
+    if (n.axis[a].units && *n.axis[a].units)
+      return normalizeUnit(n.axis[a].units);
+  }
+  for (unsigned d = 0; d < n.spaceDim && d < NRRD_SPACE_DIM_MAX; ++d) {
+    if (n.spaceUnits[d] && *n.spaceUnits[d])
+      return normalizeUnit(n.spaceUnits[d]);
+  }
+  return {};
+}
+
+std::vector<ChannelInfo> channelInfos(const Nrrd& n, const Layout& l) {
+  std::vector<ChannelInfo> infos(l.channels);
+  const int kind = l.channelAxis < 0 ? nrrdKindUnknown : n.axis[l.channelAxis].kind;
+  const bool rgb = kind == nrrdKindRGBColor || kind == nrrdKindRGBAColor;
+  for (std::size_t c = 0; c < l.channels; ++c) {
+    static const char* const rgbNames[] = {"Red", "Green", "Blue", "Alpha"};
+    infos[c].name = rgb ? rgbNames[c] : "Channel " + std::to_string(c + 1);
+  }
+  return infos;
+}
+
+[[noreturn]] void throwGzipError(const fs::path& path, const GzipScan& scan, std::size_t wanted,
+                                 const std::string& teemMessage) {
+  const std::string suffix = teemMessage.empty() ? "" : "; " + teemMessage;
+  if (scan.end == GzipScan::Damaged)
+    throw Error(ErrorCode::Corrupt, path,
+                "the gzip data is damaged (" + scan.message + ")" + suffix);
+  throw Error(ErrorCode::Truncated, path,
+              std::string(scan.end == GzipScan::Cut ? "the gzip data breaks off after "
+                                                    : "the gzip data holds only ") +
+                  std::to_string(scan.bytes) + " of the " + std::to_string(wanted) +
+                  " bytes the header declares" + suffix);
+}
+
+// Checks the data file before the data is allocated. Raw data is read with fread, so a short
+// file shows in its size. teem's gzip reader takes data without the gzip signature (1f 8b) as
+// uncompressed bytes and returns garbage without an error, and leaks its zlib state when it
+// fails; the trailer's uncompressed size (ISIZE) tells whether the stream is whole, and only
+// when it disagrees is the stream inflated here. With several data files teem keeps none
+// open; it then says "fread got only ..." itself.
+void checkDataFile(const fs::path& path, const Header& h, std::size_t needed) {
+  FILE* f = h.dataFile.get();
+  if (!f || std::fseek(f, 0, SEEK_END) != 0)
+    return;
+  const long end = std::ftell(f);
+  const std::size_t have = end > h.dataOffset ? static_cast<std::size_t>(end - h.dataOffset) : 0;
+  const std::string holds =
+      (h.dataName.empty() ? "the file holds " : "data file \"" + h.dataName + "\" holds ") +
+      std::to_string(have) + " bytes of data";
+  if (h.encoding == "raw" && have < needed) {
+    throw Error(ErrorCode::Truncated, path,
+                holds + " but the header declares " + std::to_string(needed));
+  }
+  if (h.encoding != "gzip")
+    return;
+  std::array<unsigned char, 4> head{}, tail{};
+  std::fseek(f, h.dataOffset, SEEK_SET);
+  const bool signature =
+      std::fread(head.data(), 1, 2, f) == 2 && head[0] == 0x1f && head[1] == 0x8b;
+  if (!signature) {
+    throw Error(have < 2 ? ErrorCode::Truncated : ErrorCode::Corrupt, path,
+                holds + ", which do not start a gzip stream");
+  }
+  const std::size_t wanted = needed + static_cast<std::size_t>(std::max(h.byteSkip, 0L));
+  std::fseek(f, end - 4, SEEK_SET);
+  if (have >= 18 && std::fread(tail.data(), 1, 4, f) == 4 &&
+      (tail[0] | tail[1] << 8 | tail[2] << 16 | static_cast<std::uint32_t>(tail[3]) << 24) ==
+          static_cast<std::uint32_t>(wanted)) {
+    return;
+  }
+  const GzipScan scan = scanGzip(f, h.dataOffset);
+  // Data that is all there reads, even when the trailer is cut off (teem ignores the trailer).
+  if (scan.end == GzipScan::Damaged || (scan.bytes < wanted && !scan.more))
+    throwGzipError(path, scan, wanted, "");
+}
+
+NrrdPtr readData(const fs::path& path, const Header& h, std::size_t needed) {
+  NrrdPtr n(nrrdNew());
+  IoStatePtr nio(nrrdIoStateNew());
+  if (!n || !nio)
+    throw Error(ErrorCode::TooLarge, path, "out of memory");
+  std::string message;
+  {
+    TeemLock lock;
+    if (nrrdLoad(n.get(), teemPath(path).c_str(), nio.get()) == 0)
+      return n;
+    message = takeTeemMessage();
+  }
+  const ErrorCode code = classify(message, true);
+  // teem says "expected N bytes but received M" for a cut and for a damaged gzip stream alike.
+  if (h.encoding == "gzip" && code == ErrorCode::Corrupt && h.dataFile)
+    throwGzipError(path, scanGzip(h.dataFile.get(), h.dataOffset), needed, message);
+  throw Error(code, path, message);
+}
+
+// Copies channel c out of teem's array (axis 0 fastest) into a new x-fastest volume.
+template <typename T>
+Volume extractChannel(const Nrrd& n, const Layout& l, std::size_t c) {
+  std::array<std::size_t, 4> stride{1, 1, 1, 1};
+  for (unsigned a = 1; a < n.dim; ++a)
+    stride[a] = stride[a - 1] * n.axis[a - 1].size;
+  const std::size_t sx = stride[l.spatial[0]], sy = stride[l.spatial[1]];
+  const std::size_t sz = stride[l.spatial[2]], sc = stride[l.channelAxis];
+  Volume v = Volume::allocate(l.type, l.extent);
+  T* dst = v.voxels<T>().data();
+  const T* src = static_cast<const T*>(n.data) + c * sc;
+  for (std::size_t z = 0; z < l.extent.z; ++z) {
+    for (std::size_t y = 0; y < l.extent.y; ++y) {
+      const T* row = src + z * sz + y * sy;
+      for (std::size_t x = 0; x < l.extent.x; ++x)
+        *dst++ = row[x * sx];
+    }
+  }
+  return v;
+}
+
+class NrrdReader final : public Reader {
+ public:
+  std::string_view name() const override { return "nrrd"; }
+
+  bool probe(const ProbeInput& input) const override {
+    static constexpr std::string_view magic = "NRRD000";
+    return !input.isDirectory && input.head.size() >= magic.size() &&
+           std::memcmp(input.head.data(), magic.data(), magic.size()) == 0;
+  }
+
+  Dataset read(const fs::path& path, const ReadOptions& options) const override {
+    Header header = readHeader(path);
+    const Layout layout = describe(path, *header.nrrd);
+    const std::size_t bytes = checkedByteCount(path,
+                                               {layout.extent.x, layout.extent.y, layout.extent.z,
+                                                layout.channels, bytesPerVoxel(layout.type)},
+                                               options);
+    // Splitting channels copies them out of teem's buffer: the peak is twice the data.
+    if (layout.channels > 1)
+      checkedByteCount(path, {bytes, 2}, options);
+    checkDataFile(path, header, bytes);
+
+    NrrdPtr n = readData(path, header, bytes);
+    bool same = n->dim == header.nrrd->dim && n->type == header.nrrd->type && n->data;
+    for (unsigned a = 0; same && a < n->dim; ++a) {
+      same = n->axis[a].size == header.nrrd->axis[a].size;
+    }
+    if (!same)
+      throw Error(ErrorCode::Inconsistent, path, "the file changed while being read");
+
+    const glm::dvec3 spacing{spacingOf(*n, layout.spatial[0]), spacingOf(*n, layout.spatial[1]),
+                             spacingOf(*n, layout.spatial[2])};
+    const std::string unit = unitOf(*n, layout);
+    Dataset dataset(channelInfos(*n, layout), 1);
+    for (std::size_t c = 0; c < layout.channels; ++c) {
+      Volume v;
+      if (layout.channels == 1) {
+        // One channel is already x-fastest: take teem's malloc'd buffer instead of copying.
+        auto* data = static_cast<std::byte*>(n->data);
+        n->data = nullptr;  // nrrdNuke then frees the rest of the struct only
+        v = Volume::adopt(layout.type, layout.extent, data, [](std::byte* p) { std::free(p); });
+      } else {
+        v = visitVoxelType(layout.type,
+                           [&](auto tag) { return extractChannel<decltype(tag)>(*n, layout, c); });
+      }
+      v.setSpacing(spacing);
+      v.setUnit(unit);
+      dataset.setVolume(c, 0, std::move(v));
+    }
+    dataset.setSource(path.string());
+    dataset.setReader("nrrd");
+    return dataset;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Reader> makeNrrdReader() {
+  return std::make_unique<NrrdReader>();
+}
+
+}  // namespace fluxel
