@@ -17,5 +17,6 @@ check core 'Q|GL/|GLES|EGL/|epoxy|tiff|teem/|pugixml|nlohmann|CLI/|io/|process/|
   'core is plain C++ and glm'
 check io 'Q|GL/|EGL/|process/|render/|app/|cli/' 'io sees only core'
 check process 'Q|GL/|EGL/|tiff|teem/|io/|render/|app/|cli/' 'process sees only core'
+check render 'Q|io/|app/|cli/' 'render sees core and process'
 [ $status -eq 0 ] && echo "layering ok"
 exit $status

@@ -24,6 +24,8 @@ std::string_view toString(ErrorCode code) {
       return "invalid argument";
     case ErrorCode::WriteFailed:
       return "write failed";
+    case ErrorCode::Cancelled:
+      return "cancelled";
   }
   return "error";
 }

@@ -20,6 +20,7 @@ enum class ErrorCode {
   Corrupt,          // the decoder reported damaged data
   InvalidArgument,  // a caller passed a bad value (option, size, path)
   WriteFailed,      // writing an output file failed
+  Cancelled,        // the user stopped a long computation before it finished
 };
 
 std::string_view toString(ErrorCode code);

@@ -1,5 +1,6 @@
 #include "core/Volume.h"
 
+#include <atomic>
 #include <cstring>
 #include <string>
 
@@ -7,12 +8,20 @@
 
 namespace fluxel {
 
+namespace {
+std::uint64_t nextId() {
+  static std::atomic<std::uint64_t> counter{0};
+  return ++counter;
+}
+}  // namespace
+
 Volume Volume::allocate(VoxelType type, Extent extent) {
   Volume v;
   v.type_ = type;
   v.extent_ = extent;
   // new std::byte[n] default-initializes: no zeroing pass.
   v.data_ = Buffer(new std::byte[v.byteSize()], &releaseNew);
+  v.id_ = nextId();
   return v;
 }
 
@@ -21,6 +30,7 @@ Volume Volume::zeros(VoxelType type, Extent extent) {
   v.type_ = type;
   v.extent_ = extent;
   v.data_ = Buffer(new std::byte[v.byteSize()](), &releaseNew);
+  v.id_ = nextId();
   return v;
 }
 
@@ -29,6 +39,7 @@ Volume Volume::adopt(VoxelType type, Extent extent, std::byte* data, void (*rele
   v.type_ = type;
   v.extent_ = extent;
   v.data_ = Buffer(data, release);
+  v.id_ = nextId();
   return v;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -69,6 +70,14 @@ class Volume {
     return {reinterpret_cast<const T*>(data_.get()), voxelCount()};
   }
 
+  // Identity of this buffer, never reused by another allocation, and a count
+  // of announced changes: caches of the voxels (GPU textures, block ranges)
+  // are valid for one (id, version) pair.
+  std::uint64_t id() const { return id_; }
+  std::uint64_t version() const { return version_; }
+  // Call after changing voxels in place so caches rebuild.
+  void markModified() { ++version_; }
+
   std::size_t index(std::size_t x, std::size_t y, std::size_t z) const {
     return (z * extent_.y + y) * extent_.x + x;
   }
@@ -85,6 +94,8 @@ class Volume {
   glm::dvec3 spacing_{1.0, 1.0, 1.0};
   std::string unit_;
   Buffer data_{nullptr, &releaseNew};
+  std::uint64_t id_ = 0;
+  std::uint64_t version_ = 0;
 };
 
 }  // namespace fluxel

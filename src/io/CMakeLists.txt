@@ -2,6 +2,7 @@
 # this target: nothing above io sees libtiff, teem or pugixml.
 add_library(fluxel_io
   MemoryBudget.cpp
+  PngFile.cpp
   ReaderRegistry.cpp
   tiff/TiffFile.cpp
   tiff/TiffPage.cpp
@@ -16,6 +17,6 @@ add_library(fluxel_io
 )
 target_include_directories(fluxel_io PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${TEEM_INCLUDE_DIR})
 target_link_libraries(fluxel_io PUBLIC fluxel_core
-                                PRIVATE TIFF::TIFF pugixml::pugixml ${TEEM_LIBRARY} ZLIB::ZLIB
+                                PRIVATE TIFF::TIFF pugixml::pugixml ${TEEM_LIBRARY} ZLIB::ZLIB PNG::PNG
                                         Threads::Threads)
 fluxel_target_options(fluxel_io)

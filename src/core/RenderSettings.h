@@ -1,0 +1,56 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+namespace fluxel {
+
+// Per-channel look: the paper's transfer function, colour and shading. All
+// intensities are normalized to [0, 1] over the channel's display range
+// (see docs/transfer-function.md for the exact definition).
+struct ChannelSettings {
+  bool visible = true;
+  glm::vec3 color{1.0f, 1.0f, 1.0f};
+  float luminance = 1.0f;  // brightness multiplier of the colour
+  float alpha = 0.8f;      // opacity at the peak of the tent
+  float gamma = 1.0f;      // t ← t^(1/gamma)
+  float offset = 1.0f;     // intensity of the tent's peak, in [low, high]
+  float low = 0.1f;        // intensities below contribute nothing
+  float high = 1.0f;       // intensities above contribute nothing
+  float boundary = 0.0f;   // gradient-magnitude cut-off; 0 keeps everything
+  float sampleRate = 1.0f; // samples per voxel along the ray
+  bool shading = true;
+  float ambient = 0.4f, diffuse = 0.7f, specular = 0.3f, shininess = 20.0f;
+  bool mip = false;        // maximum intensity projection instead of compositing
+  // Display range in voxel units: the value mapped to 0 and to 1.
+  float rangeMin = 0.0f, rangeMax = 255.0f;
+};
+
+enum class RenderMode : std::uint8_t { Layered, DepthSorted, Composite };
+enum class Projection : std::uint8_t { Perspective, Orthographic };
+
+// Camera looking at the volume's centre. Rotation angles are degrees about
+// the x, y and z axes, applied in that order; zoom 1 fits the volume in view.
+struct CameraSettings {
+  Projection projection = Projection::Perspective;
+  glm::vec3 rotation{0.0f, 0.0f, 0.0f};
+  float zoom = 1.0f;
+  float panX = 0.0f, panY = 0.0f;  // in units of the view height
+  float fieldOfView = 30.0f;       // vertical, degrees (perspective only)
+};
+
+// How one view draws its channels.
+struct ViewSettings {
+  RenderMode mode = RenderMode::DepthSorted;
+  glm::vec3 background{0.0f, 0.0f, 0.0f};
+  bool depthCue = false;
+  float depthCueScale = 0.6f;  // V_scale of the paper's formula
+  // Layered mode: channel indices from bottom to top; empty = 0, 1, 2, ...
+  std::vector<std::size_t> layerOrder;
+  CameraSettings camera;
+};
+
+}  // namespace fluxel

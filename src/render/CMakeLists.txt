@@ -1,0 +1,37 @@
+# Rendering: the narrow renderer interface, the CPU reference renderer and the
+# OpenGL 4.5 ray caster (headless through EGL, or in the GUI's context).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+
+# Shaders are .glsl files compiled into the binary: each becomes a string in
+# a generated source file, regenerated when a shader changes.
+set(shader_files
+  ${CMAKE_CURRENT_SOURCE_DIR}/shared/RayMath.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/gl/shaders/raycast.comp
+  ${CMAKE_CURRENT_SOURCE_DIR}/gl/shaders/blend.comp
+)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${shader_files})
+set(shader_cpp "namespace fluxel::shaders {\n")
+foreach(file ${shader_files})
+  get_filename_component(name ${file} NAME)
+  string(MAKE_C_IDENTIFIER ${name} id)
+  file(READ ${file} text)
+  string(APPEND shader_cpp "extern const char* const ${id} = R\"glsl(${text})glsl\";\n")
+endforeach()
+string(APPEND shader_cpp "}  // namespace fluxel::shaders\n")
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/ShaderSources.cpp CONTENT "${shader_cpp}" @ONLY)
+
+add_library(fluxel_render
+  PassPlan.cpp
+  RayGeometry.cpp
+  CpuRenderer.cpp
+  gl/GlContext.cpp
+  gl/GlProgram.cpp
+  gl/VolumeBricks.cpp
+  gl/GlRenderer.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/ShaderSources.cpp
+)
+target_include_directories(fluxel_render PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(fluxel_render PUBLIC fluxel_core fluxel_process PRIVATE PkgConfig::EPOXY
+                                    Threads::Threads)
+fluxel_target_options(fluxel_render)

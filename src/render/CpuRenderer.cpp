@@ -1,0 +1,194 @@
+#include "render/CpuRenderer.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "process/Parallel.h"
+#include "render/PassPlan.h"
+#include "render/RayGeometry.h"
+
+namespace fluxel {
+
+namespace {
+
+using glm::vec3;
+using glm::vec4;
+
+// Trilinear sampling with texel centres at (i + 0.5) / n and clamped edges,
+// as GL_LINEAR with GL_CLAMP_TO_EDGE does; returns the stored value
+// normalized like a texture (unsigned integers to [0, 1]).
+class Sampler {
+ public:
+  explicit Sampler(const Volume& v) : volume_(v) {
+    const Extent e = v.extent();
+    n_ = {e.x, e.y, e.z};
+    norm_ = v.type() == VoxelType::UInt8 ? 1.0f / 255.0f
+            : v.type() == VoxelType::UInt16 ? 1.0f / 65535.0f
+                                            : 1.0f;
+  }
+
+  float operator()(vec3 tc) const {
+    float f[3];
+    std::size_t i0[3], i1[3];
+    for (int a = 0; a < 3; ++a) {
+      const float u = std::clamp(tc[a] * static_cast<float>(n_[a]) - 0.5f, 0.0f,
+                                 static_cast<float>(n_[a] - 1));
+      const float fl = std::floor(u);
+      f[a] = u - fl;
+      i0[a] = static_cast<std::size_t>(fl);
+      i1[a] = std::min(i0[a] + 1, n_[a] - 1);
+    }
+    auto at = [&](std::size_t x, std::size_t y, std::size_t z) {
+      return static_cast<float>(volume_.valueAt(x, y, z));
+    };
+    const float c00 = glm::mix(at(i0[0], i0[1], i0[2]), at(i1[0], i0[1], i0[2]), f[0]);
+    const float c10 = glm::mix(at(i0[0], i1[1], i0[2]), at(i1[0], i1[1], i0[2]), f[0]);
+    const float c01 = glm::mix(at(i0[0], i0[1], i1[2]), at(i1[0], i0[1], i1[2]), f[0]);
+    const float c11 = glm::mix(at(i0[0], i1[1], i1[2]), at(i1[0], i1[1], i1[2]), f[0]);
+    return glm::mix(glm::mix(c00, c10, f[1]), glm::mix(c01, c11, f[1]), f[2]) * norm_;
+  }
+
+ private:
+  const Volume& volume_;
+  std::array<std::size_t, 3> n_{};
+  float norm_;
+};
+
+struct PassChannel {
+  Sampler sampler;
+  ValueMap map;
+  shader::ChannelTf tf;
+  float mipValue(vec3 tc) const { return sampler(tc) * map.scale + map.bias; }
+};
+
+bool intersectBox(vec3 origin, vec3 dir, vec3 half, float& tNear, float& tFar) {
+  const vec3 inv = 1.0f / dir;
+  const vec3 t0 = (-half - origin) * inv;
+  const vec3 t1 = (half - origin) * inv;
+  const vec3 lo = glm::min(t0, t1), hi = glm::max(t0, t1);
+  tNear = std::max({lo.x, lo.y, lo.z, 0.0f});
+  tFar = std::min({hi.x, hi.y, hi.z});
+  return tFar > tNear;
+}
+
+struct Context {
+  const FrameRequest& request;
+  const RayGeometry& geo;
+};
+
+vec4 castRay(const Context& ctx, const RenderPass& pass, std::vector<PassChannel>& channels,
+             std::size_t px, std::size_t py) {
+  const RayGeometry& g = ctx.geo;
+  const float W = static_cast<float>(ctx.request.width), H = static_cast<float>(ctx.request.height);
+  const glm::vec2 ndc((static_cast<float>(px) + 0.5f) / W * 2.0f - 1.0f,
+                      1.0f - (static_cast<float>(py) + 0.5f) / H * 2.0f);
+  vec4 p0 = g.inverseViewProjection * vec4(ndc, -1.0f, 1.0f);
+  vec4 p1 = g.inverseViewProjection * vec4(ndc, 1.0f, 1.0f);
+  const vec3 origin = vec3(p0) / p0.w;
+  const vec3 dir = glm::normalize(vec3(p1) / p1.w - origin);
+  float tNear = 0, tFar = 0;
+  if (!intersectBox(origin, dir, g.halfSize, tNear, tFar)) return vec4(0.0f);
+
+  const float step = g.minSpacing / pass.sampleRate;
+  const float jitter = ctx.request.jitter
+                           ? shader::pixelJitter(static_cast<shader::uint>(px),
+                                                 static_cast<shader::uint>(py),
+                                                 ctx.request.frameIndex)
+                           : 0.5f;
+  const vec3 texStep = 1.0f / g.extent;
+  const glm::vec4 viewRow(g.view[0][2], g.view[1][2], g.view[2][2], g.view[3][2]);
+  const ViewSettings& view = ctx.request.view;
+
+  vec3 color(0.0f);
+  float alpha = 0.0f;
+  float maxValue = -1.0f;
+  for (float k = 0.0f;; k += 1.0f) {
+    const float t = tNear + (k + jitter) * step;
+    if (t > tFar) break;
+    const vec3 p = origin + t * dir;
+    const vec3 tc((p.x + g.halfSize.x) / (2.0f * g.halfSize.x),
+                  (g.halfSize.y - p.y) / (2.0f * g.halfSize.y),
+                  (g.halfSize.z - p.z) / (2.0f * g.halfSize.z));
+    if (pass.mip) {
+      const PassChannel& c = channels[0];
+      const float v = c.mipValue(tc);
+      if (v >= c.tf.low && v <= c.tf.high) maxValue = std::max(maxValue, v);
+      continue;
+    }
+    vec3 sampleColor(0.0f);
+    float opacitySum = 0.0f, transparency = 1.0f;
+    for (PassChannel& c : channels) {
+      const float v = c.mipValue(tc);
+      const float w = shader::tentWeight(v, c.tf);
+      if (w <= 0.0f) continue;
+      auto s = [&](vec3 q) { return c.sampler(q) * c.map.scale; };
+      const vec3 grad((s(tc + vec3(texStep.x, 0, 0)) - s(tc - vec3(texStep.x, 0, 0))) /
+                          (2.0f * g.spacing.x),
+                      -(s(tc + vec3(0, texStep.y, 0)) - s(tc - vec3(0, texStep.y, 0))) /
+                          (2.0f * g.spacing.y),
+                      -(s(tc + vec3(0, 0, texStep.z)) - s(tc - vec3(0, 0, texStep.z))) /
+                          (2.0f * g.spacing.z));
+      const float b = shader::boundaryWeight(glm::length(grad) * g.minSpacing, c.tf);
+      const float a = shader::sampleOpacity(w, b, c.tf);
+      if (a <= 0.0f) continue;
+      vec3 col = shader::shadeColor(c.tf.color * w, grad, dir, c.tf);
+      if (view.depthCue) {
+        const float depth = -glm::dot(viewRow, vec4(p, 1.0f));
+        col = shader::depthCue(col, depth, g.depthFront, g.depthBack, view.depthCueScale,
+                               view.background);
+      }
+      sampleColor += col * a;
+      opacitySum += a;
+      transparency *= 1.0f - a;
+    }
+    if (opacitySum <= 0.0f) continue;
+    const float sampleAlpha = 1.0f - transparency;
+    color += (1.0f - alpha) * sampleColor / opacitySum * sampleAlpha;
+    alpha += (1.0f - alpha) * sampleAlpha;
+    if (alpha > 0.995f) break;
+  }
+  if (pass.mip) {
+    const shader::ChannelTf& tf = channels[0].tf;
+    if (maxValue < tf.low) return vec4(0.0f);  // nothing inside [low, high]
+    const float w = shader::tentWeight(maxValue, tf);
+    return vec4(tf.color * w, std::clamp(tf.alpha * w, 0.0f, 1.0f));
+  }
+  return vec4(color, alpha);
+}
+
+}  // namespace
+
+Image CpuRenderer::render(const FrameRequest& request) {
+  checkRequest(request);
+  const RayGeometry geo = makeRayGeometry(request);
+  const std::vector<RenderPass> passes = planPasses(request);
+  const std::size_t W = request.width, H = request.height;
+  std::vector<vec4> accum(W * H, vec4(0.0f));
+  const Context ctx{request, geo};
+
+  for (const RenderPass& pass : passes) {
+    parallelFor(0, H, threads_, [&](std::size_t y) {
+      std::vector<PassChannel> channels;
+      for (std::size_t c : pass.channels) {
+        const RenderChannel& rc = request.channels[c];
+        channels.push_back({Sampler(*rc.volume), valueMap(*rc.volume, rc.settings),
+                            channelTf(rc.settings, pass.sampleRate)});
+      }
+      for (std::size_t x = 0; x < W; ++x) {
+        const vec4 src = castRay(ctx, pass, channels, x, y);
+        vec4& dst = accum[y * W + x];
+        if (pass.blend == PassBlend::Over) {
+          dst = src + (1.0f - src.a) * dst;
+        } else {
+          dst = glm::min(dst + src, vec4(1e30f, 1e30f, 1e30f, 1.0f));
+        }
+      }
+    });
+  }
+
+  return finishFrame(accum, W, H, request.view.background);
+}
+
+}  // namespace fluxel

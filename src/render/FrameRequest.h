@@ -1,0 +1,41 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "core/Image.h"
+#include "core/RenderSettings.h"
+#include "core/Volume.h"
+
+namespace fluxel {
+
+// One channel to draw: its voxels (owned by the caller, alive during the
+// call) and its look. All channels of a request share extent and spacing.
+struct RenderChannel {
+  const Volume* volume = nullptr;
+  ChannelSettings settings;
+};
+
+// Everything a renderer needs for one frame: the narrow interface between
+// the model and the GL or CPU implementation.
+struct FrameRequest {
+  std::vector<RenderChannel> channels;
+  ViewSettings view;
+  std::size_t width = 512, height = 512;
+  // Jittered ray starts avoid wood-grain artefacts; without jitter every ray
+  // samples at the centre of each step (voxel centres on axis-aligned views).
+  bool jitter = true;
+  std::uint32_t frameIndex = 0;  // varies the jitter pattern between frames
+  // Multiplies every channel's sample rate (below 1 while interacting).
+  float sampleRateScale = 1.0f;
+};
+
+class Renderer {
+ public:
+  virtual ~Renderer() = default;
+  // Throws Error(InvalidArgument) for an empty or inconsistent request.
+  virtual Image render(const FrameRequest& request) = 0;
+};
+
+}  // namespace fluxel

@@ -1,0 +1,92 @@
+#include "render/RayGeometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "core/Error.h"
+
+namespace fluxel {
+
+void checkRequest(const FrameRequest& request) {
+  if (request.width == 0 || request.height == 0 || request.width > 16384 ||
+      request.height > 16384) {
+    throw Error(ErrorCode::InvalidArgument, "image size must be between 1 and 16384 pixels");
+  }
+  if (request.channels.empty()) throw Error(ErrorCode::InvalidArgument, "nothing to render");
+  const Volume* first = request.channels[0].volume;
+  for (const RenderChannel& c : request.channels) {
+    if (!c.volume || c.volume->empty()) {
+      throw Error(ErrorCode::InvalidArgument, "a channel has no voxels");
+    }
+    if (c.volume->extent() != first->extent() || c.volume->spacing() != first->spacing()) {
+      throw Error(ErrorCode::InvalidArgument, "channels of one view must share size and spacing");
+    }
+    if (!(c.settings.rangeMax > c.settings.rangeMin)) {
+      throw Error(ErrorCode::InvalidArgument, "a channel's display range is empty");
+    }
+  }
+}
+
+RayGeometry makeRayGeometry(const FrameRequest& request) {
+  const Volume& v = *request.channels.at(0).volume;
+  RayGeometry g;
+  g.extent = glm::vec3(v.extent().x, v.extent().y, v.extent().z);
+  g.spacing = glm::vec3(v.spacing());
+  g.halfSize = 0.5f * g.extent * g.spacing;
+  g.minSpacing = std::min({g.spacing.x, g.spacing.y, g.spacing.z});
+
+  const CameraSettings& cam = request.view.camera;
+  const float radius = glm::length(g.halfSize);
+  const float aspect = static_cast<float>(request.width) / static_cast<float>(request.height);
+  const float zoom = std::max(cam.zoom, 1e-3f);
+  const bool ortho = cam.projection == Projection::Orthographic;
+  const float halfFov = glm::radians(std::clamp(cam.fieldOfView, 1.0f, 120.0f)) * 0.5f;
+  // The camera stands where the bounding sphere just fits the field of view;
+  // zoom narrows the view rather than moving the camera, so the depth range
+  // (and with it depth cueing) does not change with zoom.
+  const float distance = ortho ? 3.0f * radius : radius / std::sin(halfFov);
+  const float halfHeight = ortho ? radius / zoom : distance * std::tan(halfFov) / zoom;
+
+  glm::mat4 rotation(1.0f);
+  rotation = glm::rotate(rotation, glm::radians(cam.rotation.z), glm::vec3(0, 0, 1));
+  rotation = glm::rotate(rotation, glm::radians(cam.rotation.y), glm::vec3(0, 1, 0));
+  rotation = glm::rotate(rotation, glm::radians(cam.rotation.x), glm::vec3(1, 0, 0));
+  const glm::vec3 pan(-2.0f * cam.panX * halfHeight, -2.0f * cam.panY * halfHeight, -distance);
+  g.view = glm::translate(glm::mat4(1.0f), pan) * rotation;
+
+  const float nearPlane = std::max(distance - 1.5f * radius, 1e-3f * radius);
+  const float farPlane = distance + 1.5f * radius;
+  const glm::mat4 projection =
+      ortho ? glm::ortho(-halfHeight * aspect, halfHeight * aspect, -halfHeight, halfHeight,
+                         nearPlane, farPlane)
+            : glm::frustum(-halfHeight * aspect * nearPlane / distance,
+                           halfHeight * aspect * nearPlane / distance,
+                           -halfHeight * nearPlane / distance, halfHeight * nearPlane / distance,
+                           nearPlane, farPlane);
+  g.inverseViewProjection = glm::inverse(projection * g.view);
+  g.depthFront = distance - radius;
+  g.depthBack = distance + radius;
+  return g;
+}
+
+bool viewPresetRotation(const char* name, glm::vec3& rotation) {
+  struct Preset {
+    const char* name;
+    glm::vec3 rotation;
+  };
+  static const Preset presets[] = {{"+z", {0, 0, 0}},  {"-z", {0, 180, 0}}, {"+x", {0, -90, 0}},
+                                   {"-x", {0, 90, 0}}, {"+y", {90, 0, 0}},  {"-y", {-90, 0, 0}}};
+  for (const Preset& p : presets) {
+    if (std::strcmp(p.name, name) == 0) {
+      rotation = p.rotation;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace fluxel

@@ -1,0 +1,34 @@
+#pragma once
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+
+#include "render/FrameRequest.h"
+
+namespace fluxel {
+
+// Camera and volume placement for one frame, shared by both renderers.
+// World space is physical (spacing applied), centred on the volume. Voxel
+// x runs along world +x, voxel y along world -y and voxel z along world -z,
+// so the default +z view shows slice 0 in front, oriented as in Fiji.
+struct RayGeometry {
+  glm::mat4 view{1.0f};
+  glm::mat4 inverseViewProjection{1.0f};
+  glm::vec3 halfSize{0.5f};     // half the volume's physical size
+  glm::vec3 extent{1.0f};       // voxels along x, y, z
+  glm::vec3 spacing{1.0f};
+  float minSpacing = 1.0f;      // Δs₀: one step per voxel of the finest axis
+  float depthFront = 0.0f, depthBack = 1.0f;  // view-space depth range of the volume
+};
+
+RayGeometry makeRayGeometry(const FrameRequest& request);
+
+// Validates that a request has channels of one extent and spacing, a non-zero
+// image size and sane settings; throws Error(InvalidArgument) otherwise.
+void checkRequest(const FrameRequest& request);
+
+// Rotation angles (degrees) that look at the volume from +x, -x, +y, -y, +z
+// or -z; nullopt-like false return for an unknown name.
+bool viewPresetRotation(const char* name, glm::vec3& rotation);
+
+}  // namespace fluxel

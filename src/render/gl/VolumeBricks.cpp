@@ -1,0 +1,164 @@
+#include "render/gl/VolumeBricks.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "core/Error.h"
+#include "process/Parallel.h"
+
+namespace fluxel {
+
+VolumeBricks::VolumeBricks(const Volume& volume, std::size_t maxEdge, bool resident)
+    : volume_(volume), resident_(resident) {
+  const Extent e = volume.extent();
+  const std::size_t n[3] = {e.x, e.y, e.z};
+  // Owned size per brick: a multiple of the block size that leaves room for
+  // the apron inside the largest texture.
+  std::array<std::size_t, 3> owned{};
+  for (int a = 0; a < 3; ++a) {
+    if (n[a] <= maxEdge) {
+      owned[a] = n[a];
+    } else {
+      if (maxEdge < kBlock + 2 * kApron) {
+        throw Error(ErrorCode::InvalidArgument, "brick size too small");
+      }
+      owned[a] = (maxEdge - 2 * kApron) / kBlock * kBlock;
+    }
+  }
+  for (std::size_t z = 0; z < n[2]; z += owned[2]) {
+    for (std::size_t y = 0; y < n[1]; y += owned[1]) {
+      for (std::size_t x = 0; x < n[0]; x += owned[0]) {
+        Brick b;
+        const std::size_t start[3] = {x, y, z};
+        for (int a = 0; a < 3; ++a) {
+          b.begin[a] = start[a];
+          b.end[a] = std::min(start[a] + owned[a], n[a]);
+          b.regionBegin[a] = b.begin[a] >= kApron ? b.begin[a] - kApron : 0;
+          b.regionEnd[a] = std::min(b.end[a] + kApron, n[a]);
+        }
+        bricks_.push_back(b);
+      }
+    }
+  }
+  computeBlockRanges();
+}
+
+VolumeBricks::~VolumeBricks() {
+  for (Brick& b : bricks_) {
+    if (b.texture) glDeleteTextures(1, &b.texture);
+  }
+}
+
+GLuint VolumeBricks::bind(std::size_t index) {
+  Brick& b = bricks_.at(index);
+  if (!b.texture) upload(b);
+  return b.texture;
+}
+
+void VolumeBricks::unbind(std::size_t index) {
+  Brick& b = bricks_.at(index);
+  if (!resident_ && b.texture) {
+    glDeleteTextures(1, &b.texture);
+    b.texture = 0;
+  }
+}
+
+void VolumeBricks::upload(Brick& b) {
+  const Extent e = volume_.extent();
+  GLenum internal = GL_R8, type = GL_UNSIGNED_BYTE;
+  if (volume_.type() == VoxelType::UInt16) {
+    internal = GL_R16;
+    type = GL_UNSIGNED_SHORT;
+  } else if (volume_.type() == VoxelType::Float32) {
+    internal = GL_R32F;
+    type = GL_FLOAT;
+  }
+  glCreateTextures(GL_TEXTURE_3D, 1, &b.texture);
+  const auto w = static_cast<GLsizei>(b.regionEnd[0] - b.regionBegin[0]);
+  const auto h = static_cast<GLsizei>(b.regionEnd[1] - b.regionBegin[1]);
+  const auto d = static_cast<GLsizei>(b.regionEnd[2] - b.regionBegin[2]);
+  glTextureStorage3D(b.texture, 1, internal, w, h, d);
+  // The sub-box is read straight out of the volume: no staging copy.
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glPixelStorei(GL_UNPACK_ROW_LENGTH, static_cast<GLint>(e.x));
+  glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, static_cast<GLint>(e.y));
+  glPixelStorei(GL_UNPACK_SKIP_PIXELS, static_cast<GLint>(b.regionBegin[0]));
+  glPixelStorei(GL_UNPACK_SKIP_ROWS, static_cast<GLint>(b.regionBegin[1]));
+  glPixelStorei(GL_UNPACK_SKIP_IMAGES, static_cast<GLint>(b.regionBegin[2]));
+  glTextureSubImage3D(b.texture, 0, 0, 0, 0, w, h, d, GL_RED, type, volume_.bytes().data());
+  glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+  glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, 0);
+  glPixelStorei(GL_UNPACK_SKIP_PIXELS, 0);
+  glPixelStorei(GL_UNPACK_SKIP_ROWS, 0);
+  glPixelStorei(GL_UNPACK_SKIP_IMAGES, 0);
+  glTextureParameteri(b.texture, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTextureParameteri(b.texture, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) {
+    glTextureParameteri(b.texture, wrap, GL_CLAMP_TO_EDGE);
+  }
+  if (glGetError() != GL_NO_ERROR) {
+    glDeleteTextures(1, &b.texture);
+    b.texture = 0;
+    throw Error(ErrorCode::TooLarge, "the GPU cannot hold a volume brick of " + std::to_string(w) +
+                                         "×" + std::to_string(h) + "×" + std::to_string(d));
+  }
+}
+
+void VolumeBricks::computeBlockRanges() {
+  const Extent e = volume_.extent();
+  grid_ = {(e.x + kBlock - 1) / kBlock, (e.y + kBlock - 1) / kBlock, (e.z + kBlock - 1) / kBlock};
+  const std::size_t blocks = grid_[0] * grid_[1] * grid_[2];
+  std::vector<float> lo(blocks), hi(blocks);
+  const float norm = volume_.type() == VoxelType::UInt8    ? 1.0f / 255.0f
+                     : volume_.type() == VoxelType::UInt16 ? 1.0f / 65535.0f
+                                                           : 1.0f;
+  // Plain per-block ranges, one z row of blocks per work item.
+  parallelFor(0, grid_[2] * grid_[1], 0, [&](std::size_t row) {
+    const std::size_t bz = row / grid_[1], by = row % grid_[1];
+    visitVoxelType(volume_.type(), [&](auto tag) {
+      using T = decltype(tag);
+      const T* data = reinterpret_cast<const T*>(volume_.bytes().data());
+      for (std::size_t bx = 0; bx < grid_[0]; ++bx) {
+        T mn = std::numeric_limits<T>::max(), mx = std::numeric_limits<T>::lowest();
+        for (std::size_t z = bz * kBlock; z < std::min((bz + 1) * kBlock, e.z); ++z) {
+          for (std::size_t y = by * kBlock; y < std::min((by + 1) * kBlock, e.y); ++y) {
+            const T* line = data + (z * e.y + y) * e.x;
+            for (std::size_t x = bx * kBlock; x < std::min((bx + 1) * kBlock, e.x); ++x) {
+              mn = std::min(mn, line[x]);
+              mx = std::max(mx, line[x]);
+            }
+          }
+        }
+        const std::size_t i = (bz * grid_[1] + by) * grid_[0] + bx;
+        lo[i] = static_cast<float>(mn) * norm;
+        hi[i] = static_cast<float>(mx) * norm;
+      }
+    });
+  });
+  // A sample in a block touches voxels one beyond it (trilinear), so each
+  // block's range takes in its 26 neighbours: conservative and exact enough.
+  blockMin_.assign(blocks, 0.0f);
+  blockMax_.assign(blocks, 0.0f);
+  auto index = [&](std::size_t x, std::size_t y, std::size_t z) {
+    return (z * grid_[1] + y) * grid_[0] + x;
+  };
+  parallelFor(0, grid_[2], 0, [&](std::size_t z) {
+    for (std::size_t y = 0; y < grid_[1]; ++y) {
+      for (std::size_t x = 0; x < grid_[0]; ++x) {
+        float mn = std::numeric_limits<float>::max(), mx = std::numeric_limits<float>::lowest();
+        for (std::size_t nz = z ? z - 1 : 0; nz <= std::min(z + 1, grid_[2] - 1); ++nz) {
+          for (std::size_t ny = y ? y - 1 : 0; ny <= std::min(y + 1, grid_[1] - 1); ++ny) {
+            for (std::size_t nx = x ? x - 1 : 0; nx <= std::min(x + 1, grid_[0] - 1); ++nx) {
+              mn = std::min(mn, lo[index(nx, ny, nz)]);
+              mx = std::max(mx, hi[index(nx, ny, nz)]);
+            }
+          }
+        }
+        blockMin_[index(x, y, z)] = mn;
+        blockMax_[index(x, y, z)] = mx;
+      }
+    }
+  });
+}
+
+}  // namespace fluxel

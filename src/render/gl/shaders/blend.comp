@@ -1,0 +1,33 @@
+// Combines a finished pass image into the frame's accumulation image: over
+// (layered) or added (composite, MIP), converting a MIP pass's maximum into a
+// colour through the channel's transfer function. Included after RayMath.glsl.
+layout(local_size_x = 8, local_size_y = 8) in;
+
+layout(rgba32f, binding = 0) uniform image2D passImage;
+layout(rgba32f, binding = 1) uniform image2D accum;
+uniform int mip;
+uniform int blendAdd;
+uniform int firstPass;  // 1: the accumulation image holds nothing yet
+uniform ChannelTf tf;
+uniform ivec2 imageSize;
+
+void main() {
+  ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+  if (pixel.x >= imageSize.x || pixel.y >= imageSize.y) return;
+  vec4 src = imageLoad(passImage, pixel);
+  if (mip != 0) {
+    float maxValue = src.r;
+    src = vec4(0.0f);
+    if (maxValue >= tf.low) {
+      float w = tentWeight(maxValue, tf);
+      src = vec4(tf.color * w, clamp(tf.alpha * w, 0.0f, 1.0f));
+    }
+  }
+  vec4 dst = firstPass != 0 ? vec4(0.0f) : imageLoad(accum, pixel);
+  if (blendAdd != 0) {
+    dst = vec4(dst.rgb + src.rgb, min(dst.a + src.a, 1.0f));
+  } else {
+    dst = src + (1.0f - src.a) * dst;
+  }
+  imageStore(accum, pixel, dst);
+}
