@@ -1,0 +1,191 @@
+// The GL ray caster against the CPU reference, on a small sample, for every
+// mode, MIP, shading, depth cueing and each transfer-function parameter. The
+// tolerance is that of test::withinRenderTolerance (docs/rendering.md); a
+// failure writes both images and their difference.
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <string>
+
+#include "process/SampleGenerator.h"
+#include "render/CpuRenderer.h"
+#include "render/ImageCompare.h"
+#include "render/RenderTestSupport.h"
+
+namespace fluxel {
+namespace {
+
+const Dataset& sample() {
+  static const Dataset d = [] {
+    SampleOptions o;
+    o.size = {48, 44, 20};
+    o.seed = 5;
+    return generateSample(o);
+  }();
+  return d;
+}
+
+FrameRequest baseRequest() {
+  FrameRequest r;
+  r.width = 64;
+  r.height = 56;
+  r.view.camera.rotation = {25, -35, 10};
+  const glm::vec3 colours[] = {{0, 1, 0}, {1, 0, 1}, {0, 0.6f, 1}};
+  for (std::size_t c = 0; c < sample().channelCount(); ++c) {
+    ChannelSettings s;
+    s.color = colours[c % 3];
+    s.low = 0.08f;
+    s.alpha = 0.6f;
+    s.rangeMax = 200.0f;
+    r.channels.push_back({&sample().volume(c), s});
+  }
+  return r;
+}
+
+struct Variant {
+  const char* name;
+  std::function<void(FrameRequest&)> change;
+};
+
+void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
+
+class GlMatchesCpu : public ::testing::TestWithParam<Variant> {};
+
+TEST_P(GlMatchesCpu, WithinTolerance) {
+  FrameRequest r = baseRequest();
+  GetParam().change(r);
+  const Image cpu = CpuRenderer().render(r);
+  const Image gl = test::glRenderer().render(r);
+  const test::ImageDiff d = test::compareImages(cpu, gl);
+  const bool ok = test::withinRenderTolerance(d);
+  EXPECT_TRUE(ok) << "mean " << d.mean << ", p99 " << d.p99 << ", max " << d.max << "; images in "
+                  << (ok ? "" : test::writeFailureImages(std::string("gl-vs-cpu-") + GetParam().name, cpu, gl));
+
+  // The variant must change the picture, or it tests nothing.
+  if (std::string(GetParam().name) != "base") {
+    const Image base = CpuRenderer().render(baseRequest());
+    const test::ImageDiff change = test::compareImages(base, cpu);
+    EXPECT_TRUE(change.mean > 0.05 && change.max > 8)
+        << GetParam().name << " has no effect: mean " << change.mean << ", max " << change.max;
+  }
+  // And the picture must not be empty.
+  int brightest = 0;
+  for (std::size_t i = 0; i < cpu.rgba.size(); ++i) {
+    if (i % 4 != 3) brightest = std::max(brightest, int(cpu.rgba[i]));
+  }
+  EXPECT_GT(brightest, 40);
+}
+
+auto allChannels(std::function<void(ChannelSettings&)> f) {
+  return [f](FrameRequest& r) {
+    for (auto& c : r.channels) f(c.settings);
+  };
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Settings, GlMatchesCpu,
+    ::testing::Values(
+        Variant{"base", [](FrameRequest&) {}},
+        Variant{"layered", [](FrameRequest& r) { r.view.mode = RenderMode::Layered; }},
+        Variant{"layered_order",
+                [](FrameRequest& r) {
+                  r.view.mode = RenderMode::Layered;
+                  r.view.layerOrder = {2, 0, 1};
+                }},
+        Variant{"composite", [](FrameRequest& r) { r.view.mode = RenderMode::Composite; }},
+        Variant{"mip", allChannels([](ChannelSettings& s) { s.mip = true; })},
+        Variant{"mip_one_channel", [](FrameRequest& r) { r.channels[1].settings.mip = true; }},
+        Variant{"no_shading", allChannels([](ChannelSettings& s) { s.shading = false; })},
+        Variant{"specular",
+                allChannels([](ChannelSettings& s) {
+                  s.specular = 1.0f;
+                  s.shininess = 2.0f;
+                  s.diffuse = 0.2f;
+                })},
+        Variant{"ambient_diffuse",
+                allChannels([](ChannelSettings& s) {
+                  s.ambient = 0.1f;
+                  s.diffuse = 1.0f;
+                })},
+        Variant{"depth_cue",
+                [](FrameRequest& r) {
+                  r.view.depthCue = true;
+                  r.view.depthCueScale = 0.9f;
+                  r.view.background = {0.2f, 0.2f, 0.3f};
+                }},
+        Variant{"background", [](FrameRequest& r) { r.view.background = {0.5f, 0.4f, 0.1f}; }},
+        Variant{"gamma", allChannels([](ChannelSettings& s) { s.gamma = 3.0f; })},
+        Variant{"offset", allChannels([](ChannelSettings& s) { s.offset = 0.35f; })},
+        Variant{"low", allChannels([](ChannelSettings& s) { s.low = 0.3f; })},
+        Variant{"high", allChannels([](ChannelSettings& s) { s.high = 0.5f; })},
+        Variant{"boundary", allChannels([](ChannelSettings& s) { s.boundary = 0.3f; })},
+        Variant{"alpha", allChannels([](ChannelSettings& s) { s.alpha = 0.15f; })},
+        Variant{"luminance", allChannels([](ChannelSettings& s) { s.luminance = 2.5f; })},
+        Variant{"color", [](FrameRequest& r) { r.channels[0].settings.color = {1, 0.5f, 0}; }},
+        Variant{"sample_rate", allChannels([](ChannelSettings& s) { s.sampleRate = 0.4f; })},
+        Variant{"invisible", [](FrameRequest& r) { r.channels[0].settings.visible = false; }},
+        Variant{"range", allChannels([](ChannelSettings& s) { s.rangeMax = 80.0f; })},
+        Variant{"ortho",
+                [](FrameRequest& r) { r.view.camera.projection = Projection::Orthographic; }},
+        Variant{"zoom_pan",
+                [](FrameRequest& r) {
+                  r.view.camera.zoom = 2.0f;
+                  r.view.camera.panX = 0.1f;
+                  r.view.camera.panY = -0.05f;
+                }},
+        Variant{"view_from_x", [](FrameRequest& r) { r.view.camera.rotation = {0, -90, 0}; }},
+        Variant{"anisotropic",
+                [](FrameRequest& r) {
+                  // Spacing lives on the volumes; use a copy with z stretched.
+                  static std::vector<Volume> stretched = [] {
+                    std::vector<Volume> v;
+                    for (std::size_t c = 0; c < sample().channelCount(); ++c) {
+                      v.push_back(sample().volume(c).clone());
+                      v.back().setSpacing({0.5, 0.5, 3.0});
+                    }
+                    return v;
+                  }();
+                  for (std::size_t c = 0; c < r.channels.size(); ++c) r.channels[c].volume = &stretched[c];
+                }}),
+    [](const auto& param) { return std::string(param.param.name); });
+
+TEST(GlRenderer, BricksGiveTheSamePictureAsOneTexture) {
+  FrameRequest r = baseRequest();
+  const Image whole = test::glRenderer().render(r);
+  GlRendererOptions options;
+  options.maxBrickEdge = 20;  // 48×44×20 → several bricks per axis
+  GlRenderer bricked(options);
+  const Image parts = bricked.render(r);
+  const test::ImageDiff d = test::compareImages(whole, parts);
+  EXPECT_LE(d.max, 2) << "mean " << d.mean;
+  // Streaming bricks through a budget smaller than the data: same picture.
+  options.gpuBudgetBytes = 1000;
+  GlRenderer streamed(options);
+  EXPECT_LE(test::compareImages(whole, streamed.render(r)).max, 2);
+}
+
+TEST(GlRenderer, EmptySpaceSkippingDoesNotChangeThePicture) {
+  for (RenderMode mode : {RenderMode::DepthSorted, RenderMode::Layered}) {
+    FrameRequest r = baseRequest();
+    r.view.mode = mode;
+    for (auto& c : r.channels) c.settings.low = 0.3f;
+    GlRendererOptions options;
+    options.emptySpaceSkipping = false;
+    GlRenderer plain(options);
+    const test::ImageDiff d = test::compareImages(test::glRenderer().render(r), plain.render(r));
+    EXPECT_LE(d.max, 1) << "mean " << d.mean;
+  }
+}
+
+TEST(GlRenderer, JitterVariesWithTheFrameButStaysClose) {
+  FrameRequest r = baseRequest();
+  const Image a = test::glRenderer().render(r);
+  r.frameIndex = 7;
+  const Image b = test::glRenderer().render(r);
+  const test::ImageDiff d = test::compareImages(a, b);
+  EXPECT_GT(d.max, 0);
+  EXPECT_LT(d.mean, 3.0);
+}
+
+}  // namespace
+}  // namespace fluxel
