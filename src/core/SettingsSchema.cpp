@@ -208,7 +208,8 @@ std::string formatSetting(const SettingValue& value) {
   if (const auto* s = std::get_if<std::string>(&value)) return *s;
   std::string out;
   for (std::size_t i : std::get<std::vector<std::size_t>>(value)) {
-    out += (out.empty() ? "" : ",") + std::to_string(i);
+    if (!out.empty()) out += ',';
+    out += std::to_string(i);
   }
   return out;
 }
