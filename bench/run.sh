@@ -45,3 +45,36 @@ awk -v c="$cat_ms" -v f="$fluxel_ms" -v t="$tifffile_ms" 'BEGIN {
   printf "  fluxel / cat      = %.2f  (target <= 2)\n", f / c
   printf "  tifffile / fluxel = %.2f  (target >= 3)\n", t / f
 }'
+
+echo "== median 3×3×3: channel 0 of $SAMPLE (512×512×160 uint8), median of $RUNS runs"
+median_of() {  # fluxel bench median options...: its median_ms
+  "$FLUXEL" bench median "$SAMPLE" --channel 0 --runs "$RUNS" "$@" |
+    /usr/bin/python3 -c 'import json,sys; j=json.load(sys.stdin); print("%.1f %d %s" % (j["median_ms"], j["threads"], j["simd"]))'
+}
+read -r one_ms _ simd < <(median_of --threads 1)
+read -r all_ms threads _ < <(median_of --threads 0)
+# scipy takes ~15 s a run: fewer runs, and the same work (mode="nearest" is
+# fluxel's edge rule), checked voxel for voxel against fluxel's output.
+FILTERED=$OUT/median-c0.tif
+"$FLUXEL" process "$SAMPLE" -o "$FILTERED" --median 3 --channel 0 >/dev/null
+read -r scipy_ms same < <(/usr/bin/python3 - "$SAMPLE" "$FILTERED" "${SCIPY_RUNS:-3}" <<'PY'
+import statistics, sys, time
+import numpy as np, tifffile
+from scipy.ndimage import median_filter
+data = tifffile.imread(sys.argv[1])[:, 0]
+times = []
+for _ in range(int(sys.argv[3])):
+    t0 = time.perf_counter()
+    out = median_filter(data, size=3, mode="nearest")
+    times.append((time.perf_counter() - t0) * 1000)
+same = np.array_equal(out, tifffile.imread(sys.argv[2])[:, 0])
+print("%.1f %s" % (statistics.median(times), "yes" if same else "NO"))
+PY
+)
+awk -v o="$one_ms" -v a="$all_ms" -v t="$threads" -v s="$scipy_ms" -v simd="$simd" -v same="$same" 'BEGIN {
+  printf "  %-34s %9.1f ms  (%s)\n", "fluxel bench median, 1 thread", o, simd
+  printf "  %-34s %9.1f ms\n", "fluxel bench median, " t " threads", a
+  printf "  %-34s %9.1f ms\n", "scipy.ndimage.median_filter", s
+  printf "  speed-up 1 -> %d threads = %.2f\n", t, o / a
+  printf "  scipy / fluxel (%d threads) = %.1f  (target >= 20; same voxels: %s)\n", t, s / a, same
+}'

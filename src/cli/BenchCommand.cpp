@@ -2,13 +2,17 @@
 #include <chrono>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "cli/Commands.h"
+#include "core/Error.h"
+#include "core/Parallel.h"
 #include "io/ReaderRegistry.h"
+#include "process/MedianFilter.h"
 
 namespace fluxel::cli {
 
@@ -40,14 +44,76 @@ void runLoad(const LoadBenchOptions& o) {
     reader = d.reader();
   }
   const double med = median(ms);
-  const nlohmann::json out{{"benchmark", "load"},
-                           {"file", o.file},
-                           {"reader", reader},
-                           {"runs", o.runs},
-                           {"bytes", bytes},
-                           {"median_ms", med},
-                           {"min_ms", *std::min_element(ms.begin(), ms.end())},
-                           {"mib_per_s", static_cast<double>(bytes) / (1024.0 * 1024.0) / (med / 1000.0)}};
+  const nlohmann::json out{
+      {"benchmark", "load"},
+      {"file", o.file},
+      {"reader", reader},
+      {"runs", o.runs},
+      {"bytes", bytes},
+      {"median_ms", med},
+      {"min_ms", *std::min_element(ms.begin(), ms.end())},
+      {"mib_per_s", static_cast<double>(bytes) / (1024.0 * 1024.0) / (med / 1000.0)}};
+  std::cout << out.dump(2) << "\n";
+}
+
+struct MedianBenchOptions {
+  std::string file;
+  int runs = 5;
+  unsigned threads = 0;
+  std::size_t channel = 0;
+  std::size_t size = 3;
+  std::optional<std::size_t> zRadius;
+};
+
+const char* simdName(MedianSimd simd) {
+  switch (simd) {
+    case MedianSimd::Avx512:
+      return "avx512";
+    case MedianSimd::Avx2:
+      return "avx2";
+    case MedianSimd::Baseline:
+      break;
+  }
+  return "baseline";
+}
+
+// Median-filters one channel (frame 0) `runs` times and reports the median
+// wall time, allocation of the result included, as a user waits for it.
+void runMedian(const MedianBenchOptions& o) {
+  const Dataset d = openDataset(o.file);
+  if (o.channel >= d.channelCount()) {
+    throw Error(ErrorCode::InvalidArgument, o.file,
+                "has no channel " + std::to_string(o.channel) + " (numbered from 0)");
+  }
+  const Volume& v = d.volume(o.channel);
+  MedianOptions options;
+  options.radius = o.size / 2;
+  options.zRadius = o.zRadius;
+  options.threads = o.threads;
+  std::vector<double> ms;
+  for (int r = 0; r < o.runs; ++r) {
+    const auto start = std::chrono::steady_clock::now();
+    const Volume out = medianFilter(v, options);
+    const auto stop = std::chrono::steady_clock::now();
+    ms.push_back(std::chrono::duration<double, std::milli>(stop - start).count());
+  }
+  const double med = median(ms);
+  const Extent e = v.extent();
+  const std::size_t rz = o.zRadius.value_or(options.radius);
+  const nlohmann::json out{
+      {"benchmark", "median"},
+      {"file", o.file},
+      {"channel", o.channel},
+      {"size", {e.x, e.y, e.z}},
+      {"type", std::string(toString(v.type()))},
+      {"window",
+       std::to_string(o.size) + "x" + std::to_string(o.size) + "x" + std::to_string(2 * rz + 1)},
+      {"threads", resolveThreads(o.threads, e.y * e.z)},
+      {"simd", simdName(bestMedianSimd())},
+      {"runs", o.runs},
+      {"median_ms", med},
+      {"min_ms", *std::min_element(ms.begin(), ms.end())},
+      {"mvoxels_per_s", static_cast<double>(v.voxelCount()) / 1e6 / (med / 1000.0)}};
   std::cout << out.dump(2) << "\n";
 }
 
@@ -63,6 +129,21 @@ void addBenchCommand(CLI::App& app) {
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   cmd->callback([load] { runLoad(*load); });
+
+  auto med = std::make_shared<MedianBenchOptions>();
+  CLI::App* m = bench->add_subcommand("median", "Time the median filter on one channel");
+  m->add_option("file", med->file, "Volume file")->required();
+  m->add_option("--threads", med->threads, "Threads (0 = all cores)")->capture_default_str();
+  m->add_option("--runs", med->runs, "Number of timed runs")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  m->add_option("--channel", med->channel, "Channel to filter (from 0)")->capture_default_str();
+  m->add_option("--size", med->size, "Window N×N×N (3 or 5)")
+      ->check(CLI::IsMember({3, 5}))
+      ->capture_default_str();
+  m->add_option("--z-radius", med->zRadius, "Reach along z (0-2; default: the xy radius)")
+      ->check(CLI::Range(0, 2));
+  m->callback([med] { runMedian(*med); });
 }
 
 }  // namespace fluxel::cli

@@ -3,8 +3,14 @@ add_executable(fluxel
   InfoCommand.cpp
   SampleCommand.cpp
   BenchCommand.cpp
+  ProcessCommand.cpp
+  HistogramCommand.cpp
   Parsing.cpp
+  RenderSetup.cpp
+  RenderCommand.cpp
+  SettingsCommand.cpp
+  BenchRenderCommand.cpp
 )
 target_include_directories(fluxel PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(fluxel PRIVATE fluxel_io fluxel_process nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(fluxel PRIVATE fluxel_io fluxel_process fluxel_render nlohmann_json::nlohmann_json CLI11::CLI11)
 fluxel_target_options(fluxel)

@@ -12,6 +12,12 @@ namespace fluxel::cli {
 void addInfoCommand(CLI::App& app);
 void addSampleCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
+void addProcessCommand(CLI::App& app);
+void addHistogramCommand(CLI::App& app);
+void addRenderCommand(CLI::App& app);
+void addSettingsCommand(CLI::App& app);
+// Adds `render` under the `bench` sub-command.
+void addBenchRenderCommand(CLI::App& bench);
 
 // Parses "X,Y,Z" into three numbers; throws CLI::ValidationError otherwise.
 std::array<double, 3> parseTriple(const std::string& text, const std::string& what);

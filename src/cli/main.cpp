@@ -11,6 +11,11 @@ int main(int argc, char** argv) {
   fluxel::cli::addInfoCommand(app);
   fluxel::cli::addSampleCommand(app);
   fluxel::cli::addBenchCommand(app);
+  fluxel::cli::addProcessCommand(app);
+  fluxel::cli::addHistogramCommand(app);
+  fluxel::cli::addBenchRenderCommand(*app.get_subcommand("bench"));
+  fluxel::cli::addRenderCommand(app);
+  fluxel::cli::addSettingsCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

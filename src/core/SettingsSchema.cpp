@@ -95,6 +95,8 @@ std::string_view typeName(SettingType type) {
       return "true or false";
     case SettingType::Color:
       return "three numbers R,G,B in 0..1";
+    case SettingType::Vector:
+      return "three comma-separated numbers";
     case SettingType::Choice:
       return "one of the listed names";
     case SettingType::IndexList:
@@ -176,7 +178,7 @@ const std::vector<Setting<ViewSettings>>& viewSettingsSchema() {
           "camera.projection", [](V& v) -> Projection& { return v.camera.projection; },
           {"perspective", "ortho"}, "Perspective or orthographic projection."),
       {"camera.rotation",
-       SettingType::Color,  // three numbers; range checked as degrees below
+       SettingType::Vector,
        "Rotation about x, y, z in degrees, applied in that order.",
        -360,
        360,
@@ -236,6 +238,7 @@ void checkSetting(const Setting<Owner>& s, const SettingValue& value) {
       if (!std::holds_alternative<bool>(value)) fail("wrong type");
       break;
     case SettingType::Color:
+    case SettingType::Vector:
       if (!std::holds_alternative<glm::vec3>(value)) fail("wrong type");
       for (int i = 0; i < 3; ++i) inRange(std::get<glm::vec3>(value)[i]);
       break;
@@ -281,7 +284,8 @@ SettingValue parseSetting(const Setting<Owner>& s, std::string_view text) {
         fail();
       }
       break;
-    case SettingType::Color: {
+    case SettingType::Color:
+    case SettingType::Vector: {
       const auto parts = splitComma(text);
       if (parts.size() != 3) fail();
       glm::vec3 c{};

@@ -16,7 +16,7 @@ namespace fluxel {
 // One description of every setting: its key, type, range, default and what it
 // does. The project file, the CLI's --set keys, the GUI panels and the docs
 // are all derived from these tables, so a setting is declared exactly once.
-enum class SettingType { Float, Bool, Color, Choice, IndexList };
+enum class SettingType { Float, Bool, Color, Vector, Choice, IndexList };
 
 using SettingValue = std::variant<double, bool, glm::vec3, std::string, std::vector<std::size_t>>;
 
@@ -25,7 +25,7 @@ struct Setting {
   std::string_view key;
   SettingType type;
   std::string_view doc;
-  double min = 0.0, max = 0.0;                // Float
+  double min = 0.0, max = 0.0;                // Float, each component of Color/Vector
   std::vector<std::string_view> choices = {}; // Choice
   std::function<SettingValue(const Owner&)> get;
   std::function<void(Owner&, const SettingValue&)> set;

@@ -16,6 +16,8 @@ struct ReadOptions {
   // Upper bound on the bytes a reader may allocate; 0 means "what the system
   // reports as available".
   std::size_t memoryLimit = 0;
+  // Threads decoding pages; 0 = one per core.
+  unsigned threads = 0;
 };
 
 }  // namespace fluxel

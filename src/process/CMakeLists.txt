@@ -4,6 +4,12 @@ add_library(fluxel_process
   SampleAnatomy.cpp
   SampleFibres.cpp
   SampleRaster.cpp
+  Task.cpp
+  MedianFilter.cpp
+  Gradient.cpp
+  Histogram.cpp
+  AutoLevels.cpp
+  HistogramImage.cpp
 )
 target_include_directories(fluxel_process PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(fluxel_process PUBLIC fluxel_core PRIVATE Threads::Threads)

@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "core/Error.h"
-#include "process/Parallel.h"
+#include "core/Parallel.h"
 #include "process/Random.h"
 #include "process/SampleScene.h"
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "process/Parallel.h"
+#include "core/Parallel.h"
 #include "render/PassPlan.h"
 #include "render/RayGeometry.h"
 

@@ -18,14 +18,16 @@ namespace fs = std::filesystem;
 class BadTiff : public ::testing::TestWithParam<std::tuple<const char*, ErrorCode>> {
  public:
   static void SetUpTestSuite() {
-    dir_ = test::scratchDir("bad-tiffs");
-    const std::string script = (test::sourceDir() / "tests/fixtures/make_bad_tiffs.py").string();
-    std::string output;
-    ASSERT_EQ(test::runCommand(test::python() + " " + test::shellQuote(script) + " " +
-                                   test::shellQuote(dir_.string()),
-                               &output),
-              0)
-        << output;
+    const std::string script = "tests/fixtures/make_bad_tiffs.py";
+    dir_ = test::sharedFixture("bad-tiffs", test::sourceText(script), [&](const fs::path& out) {
+      std::string output;
+      const int status = test::runCommand(test::python() + " " +
+                                              test::shellQuote((test::sourceDir() / script).string()) +
+                                              " " + test::shellQuote(out.string()),
+                                          &output);
+      EXPECT_EQ(status, 0) << output;
+      return status == 0;
+    });
   }
   static fs::path dir_;
 };

@@ -21,14 +21,18 @@ namespace fs = std::filesystem;
 class TiffFixtures : public ::testing::TestWithParam<std::string> {
  public:
   static void SetUpTestSuite() {
-    dir_ = test::scratchDir("tiff-fixtures");
-    std::string output;
-    const std::string script = (test::sourceDir() / "tests/fixtures/make_tiff_fixtures.py").string();
-    const int status = test::runCommand(
-        test::python() + " " + test::shellQuote(script) + " " + test::shellQuote(dir_.string()),
-        &output);
-    ASSERT_EQ(status, 0) << output;
+    const std::string script = "tests/fixtures/make_tiff_fixtures.py";
+    dir_ = test::sharedFixture("tiff", test::sourceText(script), [&](const fs::path& out) {
+      std::string output;
+      const int status = test::runCommand(test::python() + " " +
+                                              test::shellQuote((test::sourceDir() / script).string()) +
+                                              " " + test::shellQuote(out.string()),
+                                          &output);
+      EXPECT_EQ(status, 0) << output;
+      return status == 0;
+    });
     std::ifstream in(dir_ / "manifest.json");
+    ASSERT_TRUE(in) << "no fixtures in " << dir_;
     manifest_ = nlohmann::json::parse(in);
   }
 

@@ -1,4 +1,4 @@
-#include "process/Parallel.h"
+#include "core/Parallel.h"
 
 #include <gtest/gtest.h>
 

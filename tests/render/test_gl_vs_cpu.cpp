@@ -150,6 +150,7 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& param) { return std::string(param.param.name); });
 
 TEST(GlRenderer, BricksGiveTheSamePictureAsOneTexture) {
+  test::glContext();
   FrameRequest r = baseRequest();
   const Image whole = test::glRenderer().render(r);
   GlRendererOptions options;
@@ -165,6 +166,7 @@ TEST(GlRenderer, BricksGiveTheSamePictureAsOneTexture) {
 }
 
 TEST(GlRenderer, EmptySpaceSkippingDoesNotChangeThePicture) {
+  test::glContext();  // a renderer needs a current context
   for (RenderMode mode : {RenderMode::DepthSorted, RenderMode::Layered}) {
     FrameRequest r = baseRequest();
     r.view.mode = mode;

@@ -2,6 +2,8 @@
 
 #include <array>
 #include <cstdio>
+#include <fstream>
+#include <unistd.h>
 #include <sys/wait.h>
 
 namespace fluxel::test {
@@ -15,6 +17,31 @@ std::filesystem::path scratchDir(const std::string& name) {
   const std::filesystem::path dir = std::filesystem::path(FLUXEL_TEST_OUTPUT) / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::string sourceText(const std::string& relativePath) {
+  std::ifstream in(sourceDir() / relativePath, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+std::filesystem::path sharedFixture(const std::string& name, const std::string& key,
+                                    const std::function<bool(const std::filesystem::path&)>& generate) {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::path(FLUXEL_TEST_OUTPUT) / "fixtures";
+  const fs::path dir = root / (name + "-" + std::to_string(std::hash<std::string>{}(key)));
+  if (fs::exists(dir)) return dir;
+  fs::create_directories(root);
+  const fs::path temp = root / (name + ".tmp-" + std::to_string(static_cast<long>(::getpid())));
+  fs::remove_all(temp);
+  fs::create_directories(temp);
+  if (!generate(temp)) {
+    fs::remove_all(temp);
+    return dir;  // the caller's assertions on the missing files report it
+  }
+  std::error_code ec;
+  fs::rename(temp, dir, ec);
+  if (ec) fs::remove_all(temp);  // another process made it first
   return dir;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace fluxel::test {
@@ -10,6 +11,17 @@ std::filesystem::path sharedData();
 std::filesystem::path sourceDir();
 // A fresh, empty folder for one test's files, under the build tree.
 std::filesystem::path scratchDir(const std::string& name);
+// A folder of generated input files shared by the tests of one suite. CTest
+// runs every test in its own process, several at once, so the folder is made
+// once: `generate(dir)` fills a private folder that is then renamed into
+// place; a process that loses the race uses the winner's. `key` names the
+// content (e.g. the generating script's text), so a changed generator makes a
+// new folder. Returns the folder; failures are reported through gtest.
+std::filesystem::path sharedFixture(const std::string& name, const std::string& key,
+                                    const std::function<bool(const std::filesystem::path&)>& generate);
+// The text of a file of the source tree (for fixture keys).
+std::string sourceText(const std::string& relativePath);
+
 // The fluxel command-line binary built with the tests.
 std::filesystem::path fluxelBinary();
 // Debian's python3, which has numpy and tifffile.

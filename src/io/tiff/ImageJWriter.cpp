@@ -30,9 +30,11 @@ std::string description(const Dataset& d) {
   if (d.channelCount() > 1) text += "mode=composite\n";
   const std::string unit = d.unit() == "µm" ? "micron" : d.unit();
   if (!unit.empty()) text += "unit=" + unit + "\n";
+  // ImageJ writes the z spacing as a decimal number ("2.0", never "2").
   char spacing[64];
-  std::snprintf(spacing, sizeof spacing, "spacing=%.9g\n", d.spacing().z);
-  text += spacing;
+  std::snprintf(spacing, sizeof spacing, "%.9g", d.spacing().z);
+  text += "spacing=" + std::string(spacing) +
+          (std::string(spacing).find_first_of(".e") == std::string::npos ? ".0" : "") + "\n";
   text += "loop=false\n";
   return text;
 }

@@ -131,7 +131,7 @@ class PlaneSequenceReader final : public Reader {
     }
     // The first plane decides size, type and xy spacing; every other plane
     // must agree with it.
-    tiff::TiffFile firstFile(seq.channels[0][0], "r");
+    tiff::TiffFile firstFile(seq.channels[0][0], "rm");
     const tiff::PageInfo first = tiff::readPageInfo(firstFile);
     const VoxelType type = tiff::pageVoxelType(firstFile, first);
     const Extent extent{first.width, first.height, depth};
@@ -154,7 +154,7 @@ class PlaneSequenceReader final : public Reader {
       v.setSpacing(spacing);
       v.setUnit(unit);
       for (std::size_t z = 0; z < depth; ++z) {
-        tiff::TiffFile file(seq.channels[c][z], "r");
+        tiff::TiffFile file(seq.channels[c][z], "rm");
         const tiff::PageInfo page = tiff::readPageInfo(file);
         if (page.width != first.width || page.height != first.height ||
             tiff::pageVoxelType(file, page) != type) {

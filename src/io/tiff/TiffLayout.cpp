@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/Parallel.h"
 #include "io/MemoryBudget.h"
 #include "io/tiff/TiffPage.h"
 
@@ -59,6 +60,42 @@ void readContiguous(TiffFile& file, const TiffLayout& layout, Dataset& dataset) 
   }
 }
 
+// Decodes planes [begin, end) of the layout (ordered by page); a range may
+// start inside a page's group of planes only at a page boundary, which the
+// caller ensures by splitting at page changes.
+void readPages(TiffFile& file, const TiffLayout& layout, Dataset& dataset, std::size_t begin,
+               std::size_t end) {
+  const Extent e = layout.extent;
+  const std::size_t planeBytes = e.x * e.y * bytesPerVoxel(layout.type);
+  // Start at a page boundary: skip planes that share the page of the one before.
+  while (begin > 0 && begin < end && layout.planes[begin].page == layout.planes[begin - 1].page) ++begin;
+  while (end < layout.planes.size() && end > 0 && layout.planes[end].page == layout.planes[end - 1].page) ++end;
+  std::vector<std::byte*> destinations;
+  for (std::size_t i = begin; i < end;) {
+    const tdir_t pageIndex = layout.planes[i].page;
+    file.setDirectory(pageIndex);
+    const PageInfo page = readPageInfo(file);
+    if (page.width != e.x || page.height != e.y || pageVoxelType(file, page) != layout.type) {
+      file.fail(ErrorCode::Inconsistent,
+                "page " + std::to_string(pageIndex + 1) + " is " + std::to_string(page.width) +
+                    "×" + std::to_string(page.height) + " " +
+                    std::string(toString(pageVoxelType(file, page))) + ", the first page is " +
+                    std::to_string(e.x) + "×" + std::to_string(e.y) + " " +
+                    std::string(toString(layout.type)));
+    }
+    destinations.assign(page.samplesPerPixel, nullptr);
+    for (; i < end && layout.planes[i].page == pageIndex; ++i) {
+      const PlaneRef& p = layout.planes[i];
+      if (p.sample >= page.samplesPerPixel) {
+        file.fail(ErrorCode::Inconsistent, "page " + std::to_string(pageIndex + 1) +
+                                               " has no sample " + std::to_string(p.sample + 1));
+      }
+      destinations[p.sample] = dataset.volume(p.channel, p.frame).bytes().data() + p.z * planeBytes;
+    }
+    readPlanes(file, page, layout.type, destinations);
+  }
+}
+
 }  // namespace
 
 Dataset readLayout(TiffFile& file, const TiffLayout& layout, const ReadOptions& options) {
@@ -90,31 +127,20 @@ Dataset readLayout(TiffFile& file, const TiffLayout& layout, const ReadOptions& 
     return dataset;
   }
 
-  const std::size_t planeBytes = e.x * e.y * bytesPerVoxel(layout.type);
-  std::vector<std::byte*> destinations;
-  for (std::size_t i = 0; i < layout.planes.size();) {
-    const tdir_t pageIndex = layout.planes[i].page;
-    file.setDirectory(pageIndex);
-    const PageInfo page = readPageInfo(file);
-    if (page.width != e.x || page.height != e.y || pageVoxelType(file, page) != layout.type) {
-      file.fail(ErrorCode::Inconsistent,
-                "page " + std::to_string(pageIndex + 1) + " is " + std::to_string(page.width) +
-                    "×" + std::to_string(page.height) + " " +
-                    std::string(toString(pageVoxelType(file, page))) + ", the first page is " +
-                    std::to_string(e.x) + "×" + std::to_string(e.y) + " " +
-                    std::string(toString(layout.type)));
+  // Two halves of the pages on two threads, each with its own libtiff
+  // handle: the kernel's zeroing of fresh pages and the copy out of the page
+  // cache then run on both cores.
+  const std::size_t threads = resolveThreads(options.threads, layout.planes.size() / 64 + 1);
+  parallelFor(0, threads, static_cast<unsigned>(threads), [&](std::size_t part) {
+    const std::size_t begin = layout.planes.size() * part / threads;
+    const std::size_t end = layout.planes.size() * (part + 1) / threads;
+    if (part == 0) {
+      readPages(file, layout, dataset, begin, end);
+    } else {
+      TiffFile own(file.path(), "rm");
+      readPages(own, layout, dataset, begin, end);
     }
-    destinations.assign(page.samplesPerPixel, nullptr);
-    for (; i < layout.planes.size() && layout.planes[i].page == pageIndex; ++i) {
-      const PlaneRef& p = layout.planes[i];
-      if (p.sample >= page.samplesPerPixel) {
-        file.fail(ErrorCode::Inconsistent, "page " + std::to_string(pageIndex + 1) +
-                                               " has no sample " + std::to_string(p.sample + 1));
-      }
-      destinations[p.sample] = dataset.volume(p.channel, p.frame).bytes().data() + p.z * planeBytes;
-    }
-    readPlanes(file, page, layout.type, destinations);
-  }
+  });
   return dataset;
 }
 

@@ -55,7 +55,9 @@ class TiffReader final : public Reader {
     return !input.isDirectory && hasTiffMagic(input.head);
   }
   Dataset read(const std::filesystem::path& path, const ReadOptions& options) const override {
-    tiff::TiffFile file(path, "r");
+    // "m": no memory map. libtiff then reads uncompressed strips straight
+    // into our planes, without faulting in a mapping first.
+    tiff::TiffFile file(path, "rm");
     const tiff::PageInfo first = tiff::readPageInfo(file);
     tiff::TiffLayout layout;
     if (tiff::isLsm(file)) {

@@ -12,10 +12,11 @@ namespace shaders {
 extern const char* const RayMath_glsl;
 }
 
-GlProgram::GlProgram(const char* body) {
-  const char* sources[] = {"#version 450 core\n#define SHARED\n", shaders::RayMath_glsl, "\n", body};
+GlProgram::GlProgram(const char* body, const std::string& defines) {
+  const char* sources[] = {"#version 450 core\n#define SHARED\n", defines.c_str(),
+                           shaders::RayMath_glsl, "\n", body};
   const GLuint shader = glCreateShader(GL_COMPUTE_SHADER);
-  glShaderSource(shader, 4, sources, nullptr);
+  glShaderSource(shader, 5, sources, nullptr);
   glCompileShader(shader);
   GLint ok = 0;
   glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);

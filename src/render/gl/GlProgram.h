@@ -15,7 +15,8 @@ class GlProgram {
  public:
   // Compiles "#version 450" + the shared math + `body`; throws Error with the
   // driver's log on failure.
-  explicit GlProgram(const char* body);
+  // `defines` is inserted before the shared math, e.g. "#define CHANNELS 2\n".
+  explicit GlProgram(const char* body, const std::string& defines = {});
   ~GlProgram();
   GlProgram(const GlProgram&) = delete;
   GlProgram& operator=(const GlProgram&) = delete;

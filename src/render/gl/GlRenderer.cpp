@@ -45,7 +45,17 @@ struct ImageTexture {
 
 struct GlRenderer::Impl {
   GlRendererOptions options;
-  std::unique_ptr<GlProgram> raycast, blend;
+  std::unique_ptr<GlProgram> raycast[kMaxChannels], blend;
+
+  // The ray caster compiled for `count` channels, on first use.
+  GlProgram& raycaster(std::size_t count) {
+    auto& program = raycast[count - 1];
+    if (!program) {
+      program = std::make_unique<GlProgram>(shaders::raycast_comp,
+                                            "#define CHANNELS " + std::to_string(count) + "\n");
+    }
+    return *program;
+  }
   ImageTexture passImage, accum;
   GLuint occupancy = 0;
   std::size_t maxEdge = 0;
@@ -108,7 +118,6 @@ struct GlRenderer::Impl {
 
 GlRenderer::GlRenderer(GlRendererOptions options) : impl_(std::make_unique<Impl>()) {
   impl_->options = options;
-  impl_->raycast = std::make_unique<GlProgram>(shaders::raycast_comp);
   impl_->blend = std::make_unique<GlProgram>(shaders::blend_comp);
   GLint max3d = 0;
   glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
@@ -138,24 +147,28 @@ Image GlRenderer::render(const FrameRequest& request) {
   std::size_t totalBytes = 0;
   for (const RenderChannel& c : request.channels) totalBytes += c.volume->byteSize();
 
-  GlProgram& rc = *m.raycast;
-  rc.set("inverseViewProjection", geo.inverseViewProjection);
-  rc.set("viewDepthRow", glm::vec4(geo.view[0][2], geo.view[1][2], geo.view[2][2], geo.view[3][2]));
-  rc.set("halfSize", geo.halfSize);
-  rc.set("extent", geo.extent);
-  rc.set("spacing", geo.spacing);
-  rc.set("minSpacing", geo.minSpacing);
-  rc.set("depthFront", geo.depthFront);
-  rc.set("depthBack", geo.depthBack);
-  rc.set("depthCueOn", request.view.depthCue ? 1 : 0);
-  rc.set("depthCueScale", request.view.depthCueScale);
-  rc.set("background", request.view.background);
-  rc.set("jitterOn", request.jitter ? 1 : 0);
-  rc.set("frameIndex", static_cast<unsigned>(request.frameIndex));
-  rc.set("imageSize", glm::ivec2(W, H));
-  rc.set("occupancy", kMaxChannels);
-  rc.set("skipping", m.options.emptySpaceSkipping ? 1 : 0);
-  for (int i = 0; i < kMaxChannels; ++i) rc.set("volumes[" + std::to_string(i) + "]", i);
+  auto setFrameUniforms = [&](GlProgram& rc, std::size_t count) {
+    rc.set("inverseViewProjection", geo.inverseViewProjection);
+    rc.set("viewDepthRow",
+           glm::vec4(geo.view[0][2], geo.view[1][2], geo.view[2][2], geo.view[3][2]));
+    rc.set("halfSize", geo.halfSize);
+    rc.set("extent", geo.extent);
+    rc.set("spacing", geo.spacing);
+    rc.set("minSpacing", geo.minSpacing);
+    rc.set("depthFront", geo.depthFront);
+    rc.set("depthBack", geo.depthBack);
+    rc.set("depthCueOn", request.view.depthCue ? 1 : 0);
+    rc.set("depthCueScale", request.view.depthCueScale);
+    rc.set("background", request.view.background);
+    rc.set("jitterOn", request.jitter ? 1 : 0);
+    rc.set("frameIndex", static_cast<unsigned>(request.frameIndex));
+    rc.set("imageSize", glm::ivec2(W, H));
+    rc.set("occupancy", kMaxChannels);
+    rc.set("skipping", m.options.emptySpaceSkipping ? 1 : 0);
+    for (std::size_t i = 0; i < count; ++i) {
+      rc.set("volumes[" + std::to_string(i) + "]", static_cast<int>(i));
+    }
+  };
   const GLuint groupsX = static_cast<GLuint>((W + 7) / 8), groupsY = static_cast<GLuint>((H + 7) / 8);
 
   bool firstPass = true;
@@ -164,7 +177,8 @@ Image GlRenderer::render(const FrameRequest& request) {
       // More channels than texture slots mix in groups; rare (depth mode, >4).
       const std::size_t count = std::min<std::size_t>(kMaxChannels, pass.channels.size() - first);
       std::vector<VolumeBricks*> vols;
-      rc.set("channelCount", static_cast<int>(count));
+      GlProgram& rc = m.raycaster(count);
+      setFrameUniforms(rc, count);
       rc.set("mip", pass.mip ? 1 : 0);
       rc.set("stepLength", geo.minSpacing / pass.sampleRate);
       for (std::size_t i = 0; i < count; ++i) {

@@ -4,7 +4,7 @@
 #include <limits>
 
 #include "core/Error.h"
-#include "process/Parallel.h"
+#include "core/Parallel.h"
 
 namespace fluxel {
 

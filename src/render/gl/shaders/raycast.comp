@@ -6,11 +6,12 @@ layout(local_size_x = 8, local_size_y = 8) in;
 
 layout(rgba32f, binding = 0) uniform image2D passImage;
 
-const int kMaxChannels = 4;
-uniform sampler3D volumes[kMaxChannels];
-uniform ChannelTf tfs[kMaxChannels];
-uniform vec2 valueMaps[kMaxChannels];  // normalized = stored × x + y
-uniform int channelCount;
+// CHANNELS is defined per compiled variant (1 to 4), so every loop over
+// channels unrolls and each sampler is indexed by a constant: indexing a
+// sampler array with a variable is several times slower on llvmpipe.
+uniform sampler3D volumes[CHANNELS];
+uniform ChannelTf tfs[CHANNELS];
+uniform vec2 valueMaps[CHANNELS];  // normalized = stored × x + y
 uniform int mip;            // 1: single-channel maximum intensity projection
 uniform int firstBrick;     // 1: the pass image holds nothing yet
 
@@ -45,7 +46,8 @@ uniform vec3 blockOrigin;   // texture coordinate where block (0,0,0) starts
 uniform int skipping;
 
 float stored(int c, vec3 tc) {
-  return texture(volumes[c], tc * brickScale + brickOffset).r;
+  // An explicit level: compute shaders have no derivatives to choose one.
+  return textureLod(volumes[c], tc * brickScale + brickOffset, 0.0f).r;
 }
 
 vec3 tcToWorld(vec3 tc) {
@@ -105,6 +107,11 @@ void main() {
   float jitter = jitterOn != 0 ? pixelJitter(uint(pixel.x), uint(pixel.y), frameIndex) : 0.5f;
   float k = max(ceil((segNear - tNear) / stepLength - jitter), 0.0f);
   vec3 texStep = 1.0f / extent;
+  // Texture coordinates are affine in t: tc = tcOrigin + t · tcDir.
+  vec3 tcOrigin = vec3((origin.x + halfSize.x) / (2.0f * halfSize.x),
+                       (halfSize.y - origin.y) / (2.0f * halfSize.y),
+                       (halfSize.z - origin.z) / (2.0f * halfSize.z));
+  vec3 tcDir = vec3(dir.x, -dir.y, -dir.z) / (2.0f * halfSize);
 
   vec3 color = vec3(0.0f);
   float alpha = dst.a;  // so early termination sees the nearer bricks
@@ -113,8 +120,7 @@ void main() {
     float t = tNear + (k + jitter) * stepLength;
     if (t > segFar) break;
     vec3 p = origin + t * dir;
-    vec3 tc = vec3((p.x + halfSize.x) / (2.0f * halfSize.x), (halfSize.y - p.y) / (2.0f * halfSize.y),
-                   (halfSize.z - p.z) / (2.0f * halfSize.z));
+    vec3 tc = tcOrigin + t * tcDir;
     // Ownership is half-open so a sample on a brick face is drawn once.
     if (any(lessThan(tc, brickMin)) || any(greaterThanEqual(tc, brickMax))) {
       if (t >= segFar - 1e-6f) break;
@@ -138,7 +144,7 @@ void main() {
     vec3 sampleColor = vec3(0.0f);
     float opacitySum = 0.0f;
     float transparency = 1.0f;
-    for (int c = 0; c < channelCount; ++c) {
+    for (int c = 0; c < CHANNELS; ++c) {
       float v = stored(c, tc) * valueMaps[c].x + valueMaps[c].y;
       float w = tentWeight(v, tfs[c]);
       if (w <= 0.0f) continue;

@@ -1,0 +1,77 @@
+#include <algorithm>
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/Commands.h"
+#include "cli/RenderSetup.h"
+#include "render/gl/GlContext.h"
+#include "render/gl/GlRenderer.h"
+
+namespace fluxel::cli {
+
+namespace {
+
+struct RenderBenchOptions {
+  SceneOptions scene;
+  int frames = 12;
+};
+
+// Orbits the camera once around the volume, one frame per step, and reports
+// the median frame time. The first frame (shader compilation, texture upload)
+// is timed separately.
+void run(const RenderBenchOptions& o) {
+  Scene scene = buildScene(o.scene);
+  GlContext context;
+  GlRenderer renderer;
+  FrameRequest request = frameRequest(scene, o.scene.width, o.scene.height);
+  const glm::vec3 start = request.view.camera.rotation;
+  auto clock = [] { return std::chrono::steady_clock::now(); };
+  auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  const auto t0 = clock();
+  renderer.render(request);
+  const double firstMs = ms(t0, clock());
+  std::vector<double> times;
+  for (int f = 0; f < o.frames; ++f) {
+    request.view.camera.rotation = start + glm::vec3(15.0f, 360.0f * static_cast<float>(f) /
+                                                                static_cast<float>(o.frames),
+                                                     0.0f);
+    request.frameIndex = static_cast<std::uint32_t>(f);
+    const auto a = clock();
+    renderer.render(request);
+    times.push_back(ms(a, clock()));
+  }
+  std::sort(times.begin(), times.end());
+  const double median = times.size() % 2 ? times[times.size() / 2]
+                                         : 0.5 * (times[times.size() / 2 - 1] + times[times.size() / 2]);
+  const char* modes[] = {"layered", "depth", "composite"};
+  const nlohmann::json out{{"benchmark", "render"},
+                           {"renderer", context.renderer()},
+                           {"mode", modes[static_cast<int>(scene.view.mode)]},
+                           {"width", o.scene.width},
+                           {"height", o.scene.height},
+                           {"frames", o.frames},
+                           {"first_frame_ms", firstMs},
+                           {"median_ms", median},
+                           {"min_ms", times.front()},
+                           {"max_ms", times.back()}};
+  std::cout << out.dump(2) << "\n";
+}
+
+}  // namespace
+
+void addBenchRenderCommand(CLI::App& bench) {
+  auto options = std::make_shared<RenderBenchOptions>();
+  CLI::App* cmd = bench.add_subcommand("render", "Time frames of an orbiting camera (GL)");
+  addSceneOptions(*cmd, options->scene);
+  cmd->add_option("--frames", options->frames, "Timed frames")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  cmd->callback([options] { run(*options); });
+}
+
+}  // namespace fluxel::cli

@@ -1,0 +1,134 @@
+// `fluxel render` and `fluxel settings` through the front door.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "core/SettingsSchema.h"
+#include "io/PngFile.h"
+#include "support/TestSupport.h"
+
+namespace fluxel {
+namespace {
+
+std::string fluxel(const std::string& args, int* status) {
+  std::string output;
+  // No display: the renderer must not need one.
+  *status = test::runCommand("env -u DISPLAY -u WAYLAND_DISPLAY " +
+                                 test::shellQuote(test::fluxelBinary().string()) + " " + args,
+                             &output);
+  return output;
+}
+
+double meanBrightness(const Image& image) {
+  double sum = 0;
+  for (std::size_t i = 0; i < image.rgba.size(); ++i) {
+    if (i % 4 != 3) sum += image.rgba[i];
+  }
+  return sum / (3.0 * static_cast<double>(image.width * image.height));
+}
+
+class RenderCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    // Keyed by the binary's time stamp: a rebuilt generator makes a new sample.
+    const std::string key = std::to_string(
+        std::filesystem::last_write_time(test::fluxelBinary()).time_since_epoch().count());
+    dir_ = test::sharedFixture("cli-render", key, [](const std::filesystem::path& out) {
+      int status = -1;
+      const std::string log = fluxel(
+          "sample " + test::shellQuote((out / "s.tif").string()) + " --size 64,60,24", &status);
+      EXPECT_EQ(status, 0) << log;
+      return status == 0;
+    });
+  }
+  // Each test writes its pictures into its own folder.
+  static std::string png(const std::string& name) {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    const auto dir = dir_.parent_path() / (std::string("cli-render-") + info->name());
+    std::filesystem::create_directories(dir);
+    return (dir / name).string();
+  }
+  static std::string sample() { return test::shellQuote((dir_ / "s.tif").string()); }
+  static std::filesystem::path dir_;
+};
+std::filesystem::path RenderCli::dir_;
+
+TEST_F(RenderCli, RendersASensibleDefaultPictureWithoutADisplay) {
+  int status = -1;
+  const std::string out = fluxel("render " + sample() + " -o " + png("default.png") +
+                                     " --width 96 --height 80", &status);
+  ASSERT_EQ(status, 0) << out;
+  const Image image = readPng(png("default.png"));
+  EXPECT_EQ(image.width, 96u);
+  EXPECT_EQ(image.height, 80u);
+  // Something shows, and not everything is saturated.
+  EXPECT_GT(meanBrightness(image), 2.0);
+  EXPECT_LT(meanBrightness(image), 200.0);
+}
+
+TEST_F(RenderCli, EveryModeAndOptionIsAccepted) {
+  const char* variants[] = {"--mode layered", "--mode composite", "--mode depth", "--mip",
+                            "--projection ortho --view +x", "--view -y", "--background 0.2,0.2,0.2",
+                            "--set channel.1.visible=false --set alpha=0.2 --set camera.zoom=1.5"};
+  for (const char* v : variants) {
+    int status = -1;
+    const std::string out =
+        fluxel("render " + sample() + " -o " + png("v.png") + " --width 48 --height 48 " + v, &status);
+    EXPECT_EQ(status, 0) << v << ": " << out;
+  }
+}
+
+TEST_F(RenderCli, SetChangesThePictureAndBadKeysAreRefused) {
+  int status = -1;
+  fluxel("render " + sample() + " -o " + png("a.png") + " --width 48 --height 48", &status);
+  ASSERT_EQ(status, 0);
+  fluxel("render " + sample() + " -o " + png("b.png") + " --width 48 --height 48 --set luminance=3",
+         &status);
+  ASSERT_EQ(status, 0);
+  EXPECT_GT(meanBrightness(readPng(png("b.png"))), meanBrightness(readPng(png("a.png"))) * 1.3);
+
+  std::string out = fluxel("render " + sample() + " -o " + png("c.png") + " --set no_such=1", &status);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(out.find("no_such"), std::string::npos) << out;
+  out = fluxel("render " + sample() + " -o " + png("c.png") + " --set alpha=7", &status);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(out.find("outside"), std::string::npos) << out;
+  out = fluxel("render " + sample() + " -o " + png("c.png") + " --set channel.9.alpha=0.5", &status);
+  EXPECT_EQ(status, 1);
+}
+
+TEST_F(RenderCli, CpuAndGlRenderersAgree) {
+  int status = -1;
+  fluxel("render " + sample() + " -o " + png("gl.png") + " --width 40 --height 40", &status);
+  ASSERT_EQ(status, 0);
+  fluxel("render " + sample() + " -o " + png("cpu.png") + " --width 40 --height 40 --renderer cpu",
+         &status);
+  ASSERT_EQ(status, 0);
+  const Image a = readPng(png("gl.png")), b = readPng(png("cpu.png"));
+  double diff = 0;
+  for (std::size_t i = 0; i < a.rgba.size(); ++i) diff += std::abs(int(a.rgba[i]) - int(b.rgba[i]));
+  EXPECT_LT(diff / static_cast<double>(a.rgba.size()), 2.0);
+}
+
+TEST(SettingsDocs, CliDocumentsEverySettingOfTheSchema) {
+  std::ifstream in(test::sourceDir() / "docs/cli.md");
+  std::stringstream text;
+  text << in.rdbuf();
+  for (const auto& s : viewSettingsSchema()) {
+    EXPECT_NE(text.str().find("`" + std::string(s.key) + "`"), std::string::npos) << s.key;
+  }
+  for (const auto& s : channelSettingsSchema()) {
+    EXPECT_NE(text.str().find("`" + std::string(s.key) + "`"), std::string::npos) << s.key;
+  }
+  // The table in the docs is exactly what the program prints.
+  int status = -1;
+  const std::string table = fluxel("settings --markdown", &status);
+  ASSERT_EQ(status, 0);
+  EXPECT_NE(text.str().find(table), std::string::npos)
+      << "docs/cli.md is out of date: paste the output of `fluxel settings --markdown`";
+}
+
+}  // namespace
+}  // namespace fluxel

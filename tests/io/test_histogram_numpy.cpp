@@ -1,0 +1,88 @@
+// The 1D and 2D histograms of files written by tifffile agree with numpy's
+// numpy.histogram and numpy.histogram2d count for count: same edges, same
+// gradient, same bin rule.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "io/ReaderRegistry.h"
+#include "process/Histogram.h"
+#include "support/TestSupport.h"
+
+namespace fluxel {
+namespace {
+
+class HistogramVersusNumpy : public ::testing::TestWithParam<std::string> {
+ public:
+  static void SetUpTestSuite() {
+    dir_ = test::scratchDir("histogram-fixtures");
+    const std::string script =
+        (test::sourceDir() / "tests/fixtures/make_histogram_fixtures.py").string();
+    std::string output;
+    ASSERT_EQ(test::runCommand(test::python() + " " + test::shellQuote(script) + " " +
+                                   test::shellQuote(dir_.string()),
+                               &output),
+              0)
+        << output;
+    std::ifstream in(dir_ / "manifest.json");
+    manifest_ = nlohmann::json::parse(in);
+  }
+
+ protected:
+  static const nlohmann::json& find(const std::string& name) {
+    for (const auto& c : manifest_) {
+      if (c["name"] == name)
+        return c;
+    }
+    static const nlohmann::json none;
+    ADD_FAILURE() << "no fixture named " << name;
+    return none;
+  }
+  static std::filesystem::path dir_;
+  static nlohmann::json manifest_;
+};
+
+std::filesystem::path HistogramVersusNumpy::dir_;
+nlohmann::json HistogramVersusNumpy::manifest_;
+
+TEST_P(HistogramVersusNumpy, CountsMatchExactly) {
+  const nlohmann::json& c = find(GetParam());
+  ASSERT_FALSE(c.is_null());
+  ReadOptions read;
+  read.spacing = glm::dvec3(c["spacing"][0].get<double>(), c["spacing"][1].get<double>(),
+                            c["spacing"][2].get<double>());
+  const Dataset d = openDataset(dir_ / c["file"].get<std::string>(), read);
+  const Volume& v = d.volume(0);
+  ASSERT_EQ(std::string(toString(v.type())), c["type"].get<std::string>());
+
+  const Histogram1D h1 = histogram(v);
+  EXPECT_EQ(h1.edges, c["edges"].get<std::vector<double>>());
+  EXPECT_EQ(h1.counts, c["counts"].get<std::vector<std::uint64_t>>());
+  EXPECT_EQ(h1.total(), v.voxelCount());
+
+  const Histogram2D h2 = histogram2D(v);
+  EXPECT_EQ(h2.intensityEdges, c["edges"].get<std::vector<double>>());
+  EXPECT_EQ(h2.gradientFactor, c["factor"].get<double>());
+  EXPECT_EQ(h2.total(), v.voxelCount());
+  const auto joint = c["joint"].get<std::vector<std::vector<std::uint64_t>>>();
+  ASSERT_EQ(joint.size(), kHistogramBins);
+  std::size_t mismatches = 0;
+  for (std::size_t i = 0; i < kHistogramBins; ++i) {
+    for (std::size_t g = 0; g < kHistogramBins; ++g) {
+      if (h2.at(i, g) != joint[i][g] && ++mismatches <= 5) {
+        ADD_FAILURE() << "intensity bin " << i << ", gradient bin " << g << ": " << h2.at(i, g)
+                      << " voxels, numpy counts " << joint[i][g];
+      }
+    }
+  }
+  EXPECT_EQ(mismatches, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Files, HistogramVersusNumpy,
+                         ::testing::Values("u8", "u16", "f32", "u16_flat"));
+
+}  // namespace
+}  // namespace fluxel
