@@ -91,7 +91,8 @@ vec4 castRay(const Context& ctx, const RenderPass& pass, std::vector<PassChannel
   float tNear = 0, tFar = 0;
   if (!intersectBox(origin, dir, g.halfSize, tNear, tFar)) return vec4(0.0f);
 
-  const float step = g.minSpacing / pass.sampleRate;
+  const float step = shader::voxelStep(dir, g.spacing) / pass.sampleRate;
+  const float exponent = step / g.minSpacing;
   const float jitter = ctx.request.jitter
                            ? shader::pixelJitter(static_cast<shader::uint>(px),
                                                  static_cast<shader::uint>(py),
@@ -124,14 +125,18 @@ vec4 castRay(const Context& ctx, const RenderPass& pass, std::vector<PassChannel
       const float w = shader::tentWeight(v, c.tf);
       if (w <= 0.0f) continue;
       auto s = [&](vec3 q) { return c.sampler(q) * c.map.scale; };
-      const vec3 grad((s(tc + vec3(texStep.x, 0, 0)) - s(tc - vec3(texStep.x, 0, 0))) /
-                          (2.0f * g.spacing.x),
-                      -(s(tc + vec3(0, texStep.y, 0)) - s(tc - vec3(0, texStep.y, 0))) /
-                          (2.0f * g.spacing.y),
-                      -(s(tc + vec3(0, 0, texStep.z)) - s(tc - vec3(0, 0, texStep.z))) /
-                          (2.0f * g.spacing.z));
+      // Gradients cost six samples: only when shading or boundaries need them.
+      vec3 grad(0.0f);
+      if (c.tf.shading != 0 || c.tf.boundary > 0.0f) {
+        grad = vec3((s(tc + vec3(texStep.x, 0, 0)) - s(tc - vec3(texStep.x, 0, 0))) /
+                        (2.0f * g.spacing.x),
+                    -(s(tc + vec3(0, texStep.y, 0)) - s(tc - vec3(0, texStep.y, 0))) /
+                        (2.0f * g.spacing.y),
+                    -(s(tc + vec3(0, 0, texStep.z)) - s(tc - vec3(0, 0, texStep.z))) /
+                        (2.0f * g.spacing.z));
+      }
       const float b = shader::boundaryWeight(glm::length(grad) * g.minSpacing, c.tf);
-      const float a = shader::sampleOpacity(w, b, c.tf);
+      const float a = shader::sampleOpacity(w, b, exponent, c.tf);
       if (a <= 0.0f) continue;
       vec3 col = shader::shadeColor(c.tf.color * w, grad, dir, c.tf);
       if (view.depthCue) {
@@ -174,7 +179,7 @@ Image CpuRenderer::render(const FrameRequest& request) {
       for (std::size_t c : pass.channels) {
         const RenderChannel& rc = request.channels[c];
         channels.push_back({Sampler(*rc.volume), valueMap(*rc.volume, rc.settings),
-                            channelTf(rc.settings, pass.sampleRate)});
+                            channelTf(rc.settings)});
       }
       for (std::size_t x = 0; x < W; ++x) {
         const vec4 src = castRay(ctx, pass, channels, x, y);

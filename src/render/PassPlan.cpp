@@ -54,7 +54,7 @@ std::vector<RenderPass> planPasses(const FrameRequest& request) {
   return passes;
 }
 
-shader::ChannelTf channelTf(const ChannelSettings& s, float sampleRate) {
+shader::ChannelTf channelTf(const ChannelSettings& s) {
   shader::ChannelTf tf{};
   tf.color = s.color * s.luminance;
   tf.alpha = s.alpha;
@@ -67,7 +67,6 @@ shader::ChannelTf channelTf(const ChannelSettings& s, float sampleRate) {
   tf.diffuse = s.diffuse;
   tf.specular = s.specular;
   tf.shininess = s.shininess;
-  tf.opacityExponent = 1.0f / sampleRate;
   tf.shading = s.shading ? 1 : 0;
   return tf;
 }

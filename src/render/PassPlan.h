@@ -25,9 +25,8 @@ struct RenderPass {
 // Passes in the order they are combined: the first is at the bottom.
 std::vector<RenderPass> planPasses(const FrameRequest& request);
 
-// The shared transfer-function parameters of one channel for a pass with the
-// given sample rate.
-shader::ChannelTf channelTf(const ChannelSettings& s, float sampleRate);
+// The shared transfer-function parameters of one channel.
+shader::ChannelTf channelTf(const ChannelSettings& s);
 
 // Normalized intensity = stored value × scale + bias, where the stored value
 // is what a texture returns (unsigned integers normalized to [0, 1]).

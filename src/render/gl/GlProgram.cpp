@@ -62,7 +62,6 @@ void GlProgram::set(const std::string& name, const shader::ChannelTf& tf) {
   set(name + ".diffuse", tf.diffuse);
   set(name + ".specular", tf.specular);
   set(name + ".shininess", tf.shininess);
-  set(name + ".opacityExponent", tf.opacityExponent);
   set(name + ".shading", tf.shading);
 }
 

@@ -180,12 +180,12 @@ Image GlRenderer::render(const FrameRequest& request) {
       GlProgram& rc = m.raycaster(count);
       setFrameUniforms(rc, count);
       rc.set("mip", pass.mip ? 1 : 0);
-      rc.set("stepLength", geo.minSpacing / pass.sampleRate);
+      rc.set("sampleRate", pass.sampleRate);
       for (std::size_t i = 0; i < count; ++i) {
         const RenderChannel& ch = request.channels[pass.channels[first + i]];
         vols.push_back(&m.bricksFor(*ch.volume, totalBytes));
         const ValueMap map = valueMap(*ch.volume, ch.settings);
-        rc.set("tfs[" + std::to_string(i) + "]", channelTf(ch.settings, pass.sampleRate));
+        rc.set("tfs[" + std::to_string(i) + "]", channelTf(ch.settings));
         rc.set("valueMaps[" + std::to_string(i) + "]", glm::vec2(map.scale, map.bias));
       }
       m.uploadOccupancy(vols, request, RenderPass{std::vector<std::size_t>(
@@ -252,7 +252,7 @@ Image GlRenderer::render(const FrameRequest& request) {
       GlProgram& bl = *m.blend;
       bl.set("mip", pass.mip ? 1 : 0);
       bl.set("blendAdd", (pass.blend == PassBlend::Add || first > 0) ? 1 : 0);
-      bl.set("tf", channelTf(request.channels[pass.channels[first]].settings, pass.sampleRate));
+      bl.set("tf", channelTf(request.channels[pass.channels[first]].settings));
       bl.set("imageSize", glm::ivec2(W, H));
       bl.set("firstPass", firstPass ? 1 : 0);
       firstPass = false;

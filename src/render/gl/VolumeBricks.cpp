@@ -108,56 +108,42 @@ void VolumeBricks::computeBlockRanges() {
   const Extent e = volume_.extent();
   grid_ = {(e.x + kBlock - 1) / kBlock, (e.y + kBlock - 1) / kBlock, (e.z + kBlock - 1) / kBlock};
   const std::size_t blocks = grid_[0] * grid_[1] * grid_[2];
-  std::vector<float> lo(blocks), hi(blocks);
+  blockMin_.assign(blocks, 0.0f);
+  blockMax_.assign(blocks, 0.0f);
   const float norm = volume_.type() == VoxelType::UInt8    ? 1.0f / 255.0f
                      : volume_.type() == VoxelType::UInt16 ? 1.0f / 65535.0f
                                                            : 1.0f;
-  // Plain per-block ranges, one z row of blocks per work item.
+  // A sample inside a block interpolates voxels up to one beyond it, so each
+  // block's range covers its voxels and a one-voxel border: exact, and
+  // tighter than widening by whole neighbouring blocks.
+  auto span = [](std::size_t b, std::size_t n) {
+    const std::size_t lo = b * kBlock;
+    return std::pair<std::size_t, std::size_t>(lo ? lo - 1 : 0, std::min(lo + kBlock + 1, n));
+  };
   parallelFor(0, grid_[2] * grid_[1], 0, [&](std::size_t row) {
     const std::size_t bz = row / grid_[1], by = row % grid_[1];
+    const auto [z0, z1] = span(bz, e.z);
+    const auto [y0, y1] = span(by, e.y);
     visitVoxelType(volume_.type(), [&](auto tag) {
       using T = decltype(tag);
       const T* data = reinterpret_cast<const T*>(volume_.bytes().data());
       for (std::size_t bx = 0; bx < grid_[0]; ++bx) {
+        const auto [x0, x1] = span(bx, e.x);
         T mn = std::numeric_limits<T>::max(), mx = std::numeric_limits<T>::lowest();
-        for (std::size_t z = bz * kBlock; z < std::min((bz + 1) * kBlock, e.z); ++z) {
-          for (std::size_t y = by * kBlock; y < std::min((by + 1) * kBlock, e.y); ++y) {
+        for (std::size_t z = z0; z < z1; ++z) {
+          for (std::size_t y = y0; y < y1; ++y) {
             const T* line = data + (z * e.y + y) * e.x;
-            for (std::size_t x = bx * kBlock; x < std::min((bx + 1) * kBlock, e.x); ++x) {
+            for (std::size_t x = x0; x < x1; ++x) {
               mn = std::min(mn, line[x]);
               mx = std::max(mx, line[x]);
             }
           }
         }
         const std::size_t i = (bz * grid_[1] + by) * grid_[0] + bx;
-        lo[i] = static_cast<float>(mn) * norm;
-        hi[i] = static_cast<float>(mx) * norm;
+        blockMin_[i] = static_cast<float>(mn) * norm;
+        blockMax_[i] = static_cast<float>(mx) * norm;
       }
     });
-  });
-  // A sample in a block touches voxels one beyond it (trilinear), so each
-  // block's range takes in its 26 neighbours: conservative and exact enough.
-  blockMin_.assign(blocks, 0.0f);
-  blockMax_.assign(blocks, 0.0f);
-  auto index = [&](std::size_t x, std::size_t y, std::size_t z) {
-    return (z * grid_[1] + y) * grid_[0] + x;
-  };
-  parallelFor(0, grid_[2], 0, [&](std::size_t z) {
-    for (std::size_t y = 0; y < grid_[1]; ++y) {
-      for (std::size_t x = 0; x < grid_[0]; ++x) {
-        float mn = std::numeric_limits<float>::max(), mx = std::numeric_limits<float>::lowest();
-        for (std::size_t nz = z ? z - 1 : 0; nz <= std::min(z + 1, grid_[2] - 1); ++nz) {
-          for (std::size_t ny = y ? y - 1 : 0; ny <= std::min(y + 1, grid_[1] - 1); ++ny) {
-            for (std::size_t nx = x ? x - 1 : 0; nx <= std::min(x + 1, grid_[0] - 1); ++nx) {
-              mn = std::min(mn, lo[index(nx, ny, nz)]);
-              mx = std::max(mx, hi[index(nx, ny, nz)]);
-            }
-          }
-        }
-        blockMin_[index(x, y, z)] = mn;
-        blockMax_[index(x, y, z)] = mx;
-      }
-    }
   });
 }
 

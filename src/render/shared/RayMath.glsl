@@ -16,7 +16,6 @@ struct ChannelTf {
   float diffuse;
   float specular;
   float shininess;
-  float opacityExponent;  // Δs / Δs₀ for the opacity correction
   int shading;      // 0 or 1
 };
 
@@ -38,10 +37,18 @@ SHARED float boundaryWeight(float g, ChannelTf tf) {
   return smoothstep(0.5f * tf.boundary, tf.boundary, g);
 }
 
-// Opacity of one sample, corrected for the sample distance.
-SHARED float sampleOpacity(float t, float b, ChannelTf tf) {
+// Distance along a ray (direction `dir`, unit length) that crosses one voxel:
+// a ray along an axis takes one sample per voxel of that axis, so a coarse z
+// is not oversampled.
+SHARED float voxelStep(vec3 dir, vec3 spacing) {
+  return 1.0f / length(dir / spacing);
+}
+
+// Opacity of one sample, corrected for the sample distance. The exponent is
+// Δs / Δs₀: the sample distance over the finest voxel spacing.
+SHARED float sampleOpacity(float t, float b, float exponent, ChannelTf tf) {
   float a = clamp(tf.alpha * t * b, 0.0f, 1.0f);
-  return 1.0f - pow(1.0f - a, tf.opacityExponent);
+  return 1.0f - pow(1.0f - a, exponent);
 }
 
 // Phong shading with a headlight: light and eye along -rayDir. Fluorescence

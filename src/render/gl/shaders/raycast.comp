@@ -21,7 +21,7 @@ uniform vec3 halfSize;
 uniform vec3 extent;        // voxels of the whole volume
 uniform vec3 spacing;
 uniform float minSpacing;
-uniform float stepLength;
+uniform float sampleRate;  // samples per voxel along the ray
 uniform float depthFront;
 uniform float depthBack;
 uniform int depthCueOn;
@@ -104,6 +104,8 @@ void main() {
     return;
   }
 
+  float stepLength = voxelStep(dir, spacing) / sampleRate;
+  float exponent = stepLength / minSpacing;
   float jitter = jitterOn != 0 ? pixelJitter(uint(pixel.x), uint(pixel.y), frameIndex) : 0.5f;
   float k = max(ceil((segNear - tNear) / stepLength - jitter), 0.0f);
   vec3 texStep = 1.0f / extent;
@@ -149,14 +151,18 @@ void main() {
       float w = tentWeight(v, tfs[c]);
       if (w <= 0.0f) continue;
       float sc = valueMaps[c].x;
-      vec3 grad = vec3((stored(c, tc + vec3(texStep.x, 0, 0)) - stored(c, tc - vec3(texStep.x, 0, 0))) *
-                           sc / (2.0f * spacing.x),
-                       -(stored(c, tc + vec3(0, texStep.y, 0)) - stored(c, tc - vec3(0, texStep.y, 0))) *
-                           sc / (2.0f * spacing.y),
-                       -(stored(c, tc + vec3(0, 0, texStep.z)) - stored(c, tc - vec3(0, 0, texStep.z))) *
-                           sc / (2.0f * spacing.z));
+      // Gradients cost six samples: only when shading or boundaries need them.
+      vec3 grad = vec3(0.0f);
+      if (tfs[c].shading != 0 || tfs[c].boundary > 0.0f) {
+        grad = vec3((stored(c, tc + vec3(texStep.x, 0, 0)) - stored(c, tc - vec3(texStep.x, 0, 0))) *
+                        sc / (2.0f * spacing.x),
+                    -(stored(c, tc + vec3(0, texStep.y, 0)) - stored(c, tc - vec3(0, texStep.y, 0))) *
+                        sc / (2.0f * spacing.y),
+                    -(stored(c, tc + vec3(0, 0, texStep.z)) - stored(c, tc - vec3(0, 0, texStep.z))) *
+                        sc / (2.0f * spacing.z));
+      }
       float b = boundaryWeight(length(grad) * minSpacing, tfs[c]);
-      float a = sampleOpacity(w, b, tfs[c]);
+      float a = sampleOpacity(w, b, exponent, tfs[c]);
       if (a <= 0.0f) continue;
       vec3 col = shadeColor(tfs[c].color * w, grad, dir, tfs[c]);
       if (depthCueOn != 0) {
