@@ -99,7 +99,9 @@ struct GlRenderer::Impl {
       const auto& hi = vols[i]->blockMax();
       for (std::size_t b = 0; b < blocks; ++b) {
         const float vmin = lo[b] * map.scale + map.bias, vmax = hi[b] * map.scale + map.bias;
-        if (vmax >= rc.settings.low - margin && vmin <= rc.settings.high + margin) occupied[b] = 1;
+        if (vmax >= rc.settings.low - margin && vmin <= rc.settings.high + margin) {
+          occupied[b] = static_cast<std::uint8_t>(occupied[b] | (1u << i));
+        }
       }
     }
     if (occupancy) glDeleteTextures(1, &occupancy);

@@ -38,8 +38,8 @@ uniform vec3 brickMax;
 uniform vec3 brickScale;
 uniform vec3 brickOffset;
 
-// Empty-space skipping: one texel per block of the brick, 0 when no voxel
-// the block's samples can touch is inside any channel's [low, high].
+// Empty-space skipping: one texel per block, bit c set when a voxel that the
+// block's samples can touch is inside channel c's [low, high].
 uniform usampler3D occupancy;
 uniform vec3 blockSize;     // in whole-volume texture coordinates
 uniform vec3 blockOrigin;   // texture coordinate where block (0,0,0) starts
@@ -128,9 +128,11 @@ void main() {
       if (t >= segFar - 1e-6f) break;
       continue;
     }
+    uint occupied = 0xffu;
     if (skipping != 0) {
       vec3 cell = floor((tc - blockOrigin) / blockSize);
-      if (texelFetch(occupancy, ivec3(cell), 0).r == 0u) {
+      occupied = texelFetch(occupancy, ivec3(cell), 0).r;
+      if (occupied == 0u) {
         vec3 a = tcToWorld(blockOrigin + cell * blockSize);
         vec3 b = tcToWorld(blockOrigin + (cell + 1.0f) * blockSize);
         float tExit = exitOf(origin, invDir, min(a, b), max(a, b));
@@ -147,6 +149,7 @@ void main() {
     float opacitySum = 0.0f;
     float transparency = 1.0f;
     for (int c = 0; c < CHANNELS; ++c) {
+      if ((occupied & (1u << uint(c))) == 0u) continue;  // nothing of c here
       float v = stored(c, tc) * valueMaps[c].x + valueMaps[c].y;
       float w = tentWeight(v, tfs[c]);
       if (w <= 0.0f) continue;
