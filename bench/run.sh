@@ -78,3 +78,5 @@ awk -v o="$one_ms" -v a="$all_ms" -v t="$threads" -v s="$scipy_ms" -v simd="$sim
   printf "  speed-up 1 -> %d threads = %.2f\n", t, o / a
   printf "  scipy / fluxel (%d threads) = %.1f  (target >= 20; same voxels: %s)\n", t, s / a, same
 }'
+
+"$(dirname "$0")/render.sh" "$SAMPLE"

@@ -63,6 +63,7 @@ struct MedianBenchOptions {
   std::size_t channel = 0;
   std::size_t size = 3;
   std::optional<std::size_t> zRadius;
+  std::string simd;  // empty: the best this CPU has
 };
 
 const char* simdName(MedianSimd simd) {
@@ -90,6 +91,10 @@ void runMedian(const MedianBenchOptions& o) {
   options.radius = o.size / 2;
   options.zRadius = o.zRadius;
   options.threads = o.threads;
+  for (MedianSimd simd : {MedianSimd::Baseline, MedianSimd::Avx2, MedianSimd::Avx512}) {
+    if (o.simd == simdName(simd))
+      options.simd = simd;
+  }
   std::vector<double> ms;
   for (int r = 0; r < o.runs; ++r) {
     const auto start = std::chrono::steady_clock::now();
@@ -109,7 +114,7 @@ void runMedian(const MedianBenchOptions& o) {
       {"window",
        std::to_string(o.size) + "x" + std::to_string(o.size) + "x" + std::to_string(2 * rz + 1)},
       {"threads", resolveThreads(o.threads, e.y * e.z)},
-      {"simd", simdName(bestMedianSimd())},
+      {"simd", simdName(options.simd.value_or(bestMedianSimd()))},
       {"runs", o.runs},
       {"median_ms", med},
       {"min_ms", *std::min_element(ms.begin(), ms.end())},
@@ -143,6 +148,8 @@ void addBenchCommand(CLI::App& app) {
       ->capture_default_str();
   m->add_option("--z-radius", med->zRadius, "Reach along z (0-2; default: the xy radius)")
       ->check(CLI::Range(0, 2));
+  m->add_option("--simd", med->simd, "Code path (default: the best this CPU runs)")
+      ->check(CLI::IsMember({"baseline", "avx2", "avx512"}));
   m->callback([med] { runMedian(*med); });
 }
 

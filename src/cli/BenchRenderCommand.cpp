@@ -37,17 +37,18 @@ void run(const RenderBenchOptions& o) {
   const double firstMs = ms(t0, clock());
   std::vector<double> times;
   for (int f = 0; f < o.frames; ++f) {
-    request.view.camera.rotation = start + glm::vec3(15.0f, 360.0f * static_cast<float>(f) /
-                                                                static_cast<float>(o.frames),
-                                                     0.0f);
+    request.view.camera.rotation =
+        start +
+        glm::vec3(15.0f, 360.0f * static_cast<float>(f) / static_cast<float>(o.frames), 0.0f);
     request.frameIndex = static_cast<std::uint32_t>(f);
     const auto a = clock();
     renderer.render(request);
     times.push_back(ms(a, clock()));
   }
   std::sort(times.begin(), times.end());
-  const double median = times.size() % 2 ? times[times.size() / 2]
-                                         : 0.5 * (times[times.size() / 2 - 1] + times[times.size() / 2]);
+  const double median = times.size() % 2
+                            ? times[times.size() / 2]
+                            : 0.5 * (times[times.size() / 2 - 1] + times[times.size() / 2]);
   const char* modes[] = {"layered", "depth", "composite"};
   const nlohmann::json out{{"benchmark", "render"},
                            {"renderer", context.renderer()},

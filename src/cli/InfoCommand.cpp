@@ -27,7 +27,8 @@ nlohmann::json describe(const Dataset& d) {
   nlohmann::json channels = nlohmann::json::array();
   for (const ChannelInfo& c : d.channels()) {
     nlohmann::json entry{{"name", c.name}};
-    if (c.color) entry["color"] = {c.color->r, c.color->g, c.color->b};
+    if (c.color)
+      entry["color"] = {c.color->r, c.color->g, c.color->b};
     channels.push_back(entry);
   }
   return {{"file", d.source()},
@@ -49,7 +50,8 @@ void printText(const Dataset& d) {
   std::printf("  reader    %s\n", d.reader().c_str());
   std::printf("  size      %zu × %zu × %zu\n", e.x, e.y, e.z);
   std::printf("  channels  %zu:", d.channelCount());
-  for (const ChannelInfo& c : d.channels()) std::printf(" [%s]", c.name.c_str());
+  for (const ChannelInfo& c : d.channels())
+    std::printf(" [%s]", c.name.c_str());
   std::printf("\n  frames    %zu\n", d.frameCount());
   std::printf("  type      %s\n", std::string(toString(d.type())).c_str());
   std::printf("  spacing   %g × %g × %g %s\n", s.x, s.y, s.z, d.unit().c_str());
@@ -62,21 +64,25 @@ void run(const InfoOptions& o) {
     const auto s = parseTriple(o.spacing, "--spacing");
     read.spacing = glm::dvec3(s[0], s[1], s[2]);
   }
-  if (!o.unit.empty()) read.unit = o.unit;
+  if (!o.unit.empty())
+    read.unit = o.unit;
 
   std::vector<Dataset> datasets;
   if (o.filesAreChannels) {
     std::vector<std::filesystem::path> paths(o.files.begin(), o.files.end());
     datasets.push_back(openChannels(paths, read));
   } else {
-    for (const std::string& f : o.files) datasets.push_back(openDataset(f, read));
+    for (const std::string& f : o.files)
+      datasets.push_back(openDataset(f, read));
   }
   if (o.json) {
     nlohmann::json out = nlohmann::json::array();
-    for (const Dataset& d : datasets) out.push_back(describe(d));
+    for (const Dataset& d : datasets)
+      out.push_back(describe(d));
     std::cout << (out.size() == 1 ? out[0] : out).dump(2) << "\n";
   } else {
-    for (const Dataset& d : datasets) printText(d);
+    for (const Dataset& d : datasets)
+      printText(d);
   }
 }
 
@@ -84,7 +90,8 @@ void run(const InfoOptions& o) {
 
 void addInfoCommand(CLI::App& app) {
   auto options = std::make_shared<InfoOptions>();
-  CLI::App* cmd = app.add_subcommand("info", "Describe volume files: size, channels, type, spacing");
+  CLI::App* cmd =
+      app.add_subcommand("info", "Describe volume files: size, channels, type, spacing");
   cmd->add_option("files", options->files,
                   "TIFF/OME-TIFF/LSM/NRRD files, folders of single-plane TIFFs, or patterns "
                   "such as 'stack/z*.tif'")

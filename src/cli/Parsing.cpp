@@ -15,7 +15,8 @@ std::array<double, 3> parseTriple(const std::string& text, const std::string& wh
     char* end = nullptr;
     const double v = std::strtod(item.c_str(), &end);
     if (n >= 3 || item.empty() || *end != '\0') {
-      throw CLI::ValidationError(what, "expected three comma-separated numbers, got '" + text + "'");
+      throw CLI::ValidationError(what,
+                                 "expected three comma-separated numbers, got '" + text + "'");
     }
     values[n++] = v;
   }

@@ -39,8 +39,8 @@ void run(const RenderCliOptions& o) {
 
 void addRenderCommand(CLI::App& app) {
   auto options = std::make_shared<RenderCliOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "render", "Render volumes to a PNG, headless (no display needed)");
+  CLI::App* cmd =
+      app.add_subcommand("render", "Render volumes to a PNG, headless (no display needed)");
   addSceneOptions(*cmd, options->scene);
   cmd->add_option("-o,--output", options->output, "Output PNG")->required();
   cmd->add_option("--renderer", options->renderer,

@@ -18,9 +18,14 @@ void addSceneOptions(CLI::App& cmd, SceneOptions& o) {
   cmd.add_flag("--files-are-channels", o.filesAreChannels,
                "Combine all inputs as the channels of one dataset");
   cmd.add_option("--spacing", o.spacing, "Override the voxel size: X,Y,Z");
-  cmd.add_option("--width", o.width, "Image width in pixels")->check(CLI::Range(1, 16384))->capture_default_str();
-  cmd.add_option("--height", o.height, "Image height in pixels")->check(CLI::Range(1, 16384))->capture_default_str();
-  cmd.add_option("--mode", o.mode, "Multi-channel mode")->check(CLI::IsMember({"layered", "depth", "composite"}));
+  cmd.add_option("--width", o.width, "Image width in pixels")
+      ->check(CLI::Range(1, 16384))
+      ->capture_default_str();
+  cmd.add_option("--height", o.height, "Image height in pixels")
+      ->check(CLI::Range(1, 16384))
+      ->capture_default_str();
+  cmd.add_option("--mode", o.mode, "Multi-channel mode")
+      ->check(CLI::IsMember({"layered", "depth", "composite"}));
   cmd.add_option("--projection", o.projection, "Camera projection")
       ->check(CLI::IsMember({"perspective", "ortho"}));
   cmd.add_option("--view", o.view, "Look along an axis")
@@ -48,10 +53,12 @@ void applySet(Scene& scene, const std::string& assignment) {
   if (key.rfind("channel.", 0) == 0) {
     const std::size_t dot = key.find('.', 8);
     std::size_t index = 0;
-    const auto [ptr, ec] = std::from_chars(key.data() + 8, key.data() + (dot == std::string::npos ? key.size() : dot), index);
+    const auto [ptr, ec] = std::from_chars(
+        key.data() + 8, key.data() + (dot == std::string::npos ? key.size() : dot), index);
     if (ec != std::errc() || dot == std::string::npos || index >= scene.channels.size()) {
       throw Error(ErrorCode::InvalidArgument, "--set " + key + ": no such channel (the data has " +
-                                                  std::to_string(scene.channels.size()) + ", counted from 0)");
+                                                  std::to_string(scene.channels.size()) +
+                                                  ", counted from 0)");
     }
     first = index;
     last = index + 1;
@@ -63,7 +70,8 @@ void applySet(Scene& scene, const std::string& assignment) {
                 "--set: unknown setting '" + key + "' (`fluxel settings` lists them)");
   }
   const SettingValue parsed = parseSetting(*s, value);
-  for (std::size_t c = first; c < last; ++c) s->set(scene.channels[c], parsed);
+  for (std::size_t c = first; c < last; ++c)
+    s->set(scene.channels[c], parsed);
 }
 
 Scene buildScene(const SceneOptions& o) {
@@ -80,12 +88,18 @@ Scene buildScene(const SceneOptions& o) {
                 "several inputs: add --files-are-channels to combine them as channels");
   }
   scene.channels = defaultChannelSettings(scene.dataset);
-  if (!o.mode.empty()) applySet(scene, "mode=" + o.mode);
-  if (!o.projection.empty()) applySet(scene, "camera.projection=" + o.projection);
-  if (!o.view.empty()) viewPresetRotation(o.view.c_str(), scene.view.camera.rotation);
-  if (o.mip) applySet(scene, "mip=true");
-  if (!o.background.empty()) applySet(scene, "background=" + o.background);
-  for (const std::string& s : o.sets) applySet(scene, s);
+  if (!o.mode.empty())
+    applySet(scene, "mode=" + o.mode);
+  if (!o.projection.empty())
+    applySet(scene, "camera.projection=" + o.projection);
+  if (!o.view.empty())
+    viewPresetRotation(o.view.c_str(), scene.view.camera.rotation);
+  if (o.mip)
+    applySet(scene, "mip=true");
+  if (!o.background.empty())
+    applySet(scene, "background=" + o.background);
+  for (const std::string& s : o.sets)
+    applySet(scene, s);
   return scene;
 }
 

@@ -16,7 +16,8 @@ std::string displayValue(const SettingValue& value) {
     std::snprintf(text, sizeof text, "%.6g", d);
     return std::string(text);
   };
-  if (const auto* d = std::get_if<double>(&value)) return number(*d);
+  if (const auto* d = std::get_if<double>(&value))
+    return number(*d);
   if (const auto* c = std::get_if<glm::vec3>(&value)) {
     return number(c->x) + "," + number(c->y) + "," + number(c->z);
   }
@@ -42,7 +43,8 @@ void printTable(const std::vector<Setting<Owner>>& schema, const Owner& defaults
         accepted = "X,Y,Z";
         break;
       case SettingType::Choice:
-        for (auto c : s.choices) accepted += (accepted.empty() ? "" : ", ") + std::string(c);
+        for (auto c : s.choices)
+          accepted += (accepted.empty() ? "" : ", ") + std::string(c);
         break;
       case SettingType::IndexList:
         accepted = "i,j,k…";
@@ -73,7 +75,8 @@ void addSettingsCommand(CLI::App& app) {
       std::printf("View settings:\n");
     }
     printTable(viewSettingsSchema(), ViewSettings{}, "", *markdown);
-    if (!*markdown) std::printf("Channel settings (all channels, or channel.N.KEY):\n");
+    if (!*markdown)
+      std::printf("Channel settings (all channels, or channel.N.KEY):\n");
     printTable(channelSettingsSchema(), ChannelSettings{}, "", *markdown);
   });
 }

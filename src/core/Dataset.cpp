@@ -25,31 +25,38 @@ void Dataset::setVolume(std::size_t channel, std::size_t frame, Volume volume) {
   this->volume(channel, frame) = std::move(volume);
 }
 
-VoxelType Dataset::type() const { return volumes_.empty() ? VoxelType::UInt8 : volumes_[0].type(); }
-Extent Dataset::extent() const { return volumes_.empty() ? Extent{} : volumes_[0].extent(); }
+VoxelType Dataset::type() const {
+  return volumes_.empty() ? VoxelType::UInt8 : volumes_[0].type();
+}
+Extent Dataset::extent() const {
+  return volumes_.empty() ? Extent{} : volumes_[0].extent();
+}
 glm::dvec3 Dataset::spacing() const {
   return volumes_.empty() ? glm::dvec3(1.0) : volumes_[0].spacing();
 }
-std::string Dataset::unit() const { return volumes_.empty() ? std::string() : volumes_[0].unit(); }
+std::string Dataset::unit() const {
+  return volumes_.empty() ? std::string() : volumes_[0].unit();
+}
 
 void Dataset::setSpacing(const glm::dvec3& spacing, const std::string& unit) {
   for (Volume& v : volumes_) {
     v.setSpacing(spacing);
-    if (!unit.empty()) v.setUnit(unit);
+    if (!unit.empty())
+      v.setUnit(unit);
   }
 }
 
 std::size_t Dataset::byteSize() const {
   std::size_t total = 0;
-  for (const Volume& v : volumes_) total += v.byteSize();
+  for (const Volume& v : volumes_)
+    total += v.byteSize();
   return total;
 }
 
 void Dataset::appendChannels(Dataset&& other) {
   if (other.frames_ != frames_ || other.extent() != extent() || other.type() != type()) {
-    throw Error(ErrorCode::Inconsistent,
-                "cannot combine " + other.source_ + " as channels of " + source_ +
-                    ": size, type or frame count differ");
+    throw Error(ErrorCode::Inconsistent, "cannot combine " + other.source_ + " as channels of " +
+                                             source_ + ": size, type or frame count differ");
   }
   const std::size_t oldChannels = channels_.size();
   const std::size_t newChannels = oldChannels + other.channels_.size();
@@ -64,7 +71,8 @@ void Dataset::appendChannels(Dataset&& other) {
     }
   }
   volumes_ = std::move(merged);
-  for (ChannelInfo& info : other.channels_) channels_.push_back(std::move(info));
+  for (ChannelInfo& info : other.channels_)
+    channels_.push_back(std::move(info));
 }
 
 }  // namespace fluxel

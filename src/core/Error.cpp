@@ -31,7 +31,10 @@ std::string_view toString(ErrorCode code) {
 }
 
 Error::Error(ErrorCode code, const std::filesystem::path& path, const std::string& reason)
-    : std::runtime_error(path.string() + ": " + reason), code_(code), path_(path), reason_(reason) {}
+    : std::runtime_error(path.string() + ": " + reason),
+      code_(code),
+      path_(path),
+      reason_(reason) {}
 
 Error::Error(ErrorCode code, const std::string& reason)
     : std::runtime_error(reason), code_(code), reason_(reason) {}

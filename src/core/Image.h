@@ -14,7 +14,9 @@ struct Image {
   Image() = default;
   Image(std::size_t w, std::size_t h) : width(w), height(h), rgba(w * h * 4, 0) {}
   std::uint8_t* pixel(std::size_t x, std::size_t y) { return &rgba[(y * width + x) * 4]; }
-  const std::uint8_t* pixel(std::size_t x, std::size_t y) const { return &rgba[(y * width + x) * 4]; }
+  const std::uint8_t* pixel(std::size_t x, std::size_t y) const {
+    return &rgba[(y * width + x) * 4];
+  }
 };
 
 }  // namespace fluxel

@@ -14,17 +14,17 @@ namespace fluxel {
 struct ChannelSettings {
   bool visible = true;
   glm::vec3 color{1.0f, 1.0f, 1.0f};
-  float luminance = 1.0f;  // brightness multiplier of the colour
-  float alpha = 0.8f;      // opacity at the peak of the tent
-  float gamma = 1.0f;      // t ← t^(1/gamma)
-  float offset = 1.0f;     // intensity of the tent's peak, in [low, high]
-  float low = 0.1f;        // intensities below contribute nothing
-  float high = 1.0f;       // intensities above contribute nothing
-  float boundary = 0.0f;   // gradient-magnitude cut-off; 0 keeps everything
-  float sampleRate = 1.0f; // samples per voxel along the ray
+  float luminance = 1.0f;   // brightness multiplier of the colour
+  float alpha = 0.8f;       // opacity at the peak of the tent
+  float gamma = 1.0f;       // t ← t^(1/gamma)
+  float offset = 1.0f;      // intensity of the tent's peak, in [low, high]
+  float low = 0.1f;         // intensities below contribute nothing
+  float high = 1.0f;        // intensities above contribute nothing
+  float boundary = 0.0f;    // gradient-magnitude cut-off; 0 keeps everything
+  float sampleRate = 1.0f;  // samples per voxel along the ray
   bool shading = true;
   float ambient = 0.4f, diffuse = 0.7f, specular = 0.3f, shininess = 20.0f;
-  bool mip = false;        // maximum intensity projection instead of compositing
+  bool mip = false;  // maximum intensity projection instead of compositing
   // Display range in voxel units: the value mapped to 0 and to 1.
   float rangeMin = 0.0f, rangeMax = 255.0f;
 };

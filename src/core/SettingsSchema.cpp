@@ -62,12 +62,14 @@ Setting<Owner> choiceSetting(std::string_view key, Access access,
           0,
           names,
           [access, names](const Owner& o) {
-            return SettingValue(std::string(names[static_cast<std::size_t>(access(const_cast<Owner&>(o)))]));
+            return SettingValue(
+                std::string(names[static_cast<std::size_t>(access(const_cast<Owner&>(o)))]));
           },
           [access, names](Owner& o, const SettingValue& v) {
             const std::string& s = std::get<std::string>(v);
             for (std::size_t i = 0; i < names.size(); ++i) {
-              if (names[i] == s) access(o) = static_cast<Enum>(i);
+              if (names[i] == s)
+                access(o) = static_cast<Enum>(i);
             }
           }};
 }
@@ -118,7 +120,8 @@ std::vector<std::string_view> splitComma(std::string_view text) {
   while (true) {
     const std::size_t comma = text.find(',', start);
     parts.push_back(text.substr(start, comma == std::string_view::npos ? comma : comma - start));
-    if (comma == std::string_view::npos) break;
+    if (comma == std::string_view::npos)
+      break;
     start = comma + 1;
   }
   return parts;
@@ -202,15 +205,19 @@ std::string formatSetting(const SettingValue& value) {
     std::snprintf(text, sizeof text, "%.9g", d);
     return std::string(text);
   };
-  if (const auto* d = std::get_if<double>(&value)) return number(*d);
-  if (const auto* b = std::get_if<bool>(&value)) return *b ? "true" : "false";
+  if (const auto* d = std::get_if<double>(&value))
+    return number(*d);
+  if (const auto* b = std::get_if<bool>(&value))
+    return *b ? "true" : "false";
   if (const auto* c = std::get_if<glm::vec3>(&value)) {
     return number(c->x) + "," + number(c->y) + "," + number(c->z);
   }
-  if (const auto* s = std::get_if<std::string>(&value)) return *s;
+  if (const auto* s = std::get_if<std::string>(&value))
+    return *s;
   std::string out;
   for (std::size_t i : std::get<std::vector<std::size_t>>(value)) {
-    if (!out.empty()) out += ',';
+    if (!out.empty())
+      out += ',';
     out += std::to_string(i);
   }
   return out;
@@ -219,9 +226,9 @@ std::string formatSetting(const SettingValue& value) {
 template <typename Owner>
 void checkSetting(const Setting<Owner>& s, const SettingValue& value) {
   auto fail = [&](const std::string& why) {
-    throw Error(ErrorCode::InvalidArgument,
-                "setting '" + std::string(s.key) + "': " + why + " (expected " +
-                    std::string(typeName(s.type)) + ")");
+    throw Error(ErrorCode::InvalidArgument, "setting '" + std::string(s.key) + "': " + why +
+                                                " (expected " + std::string(typeName(s.type)) +
+                                                ")");
   };
   auto inRange = [&](double d) {
     if (d < s.min || d > s.max) {
@@ -231,19 +238,24 @@ void checkSetting(const Setting<Owner>& s, const SettingValue& value) {
   };
   switch (s.type) {
     case SettingType::Float:
-      if (!std::holds_alternative<double>(value)) fail("wrong type");
+      if (!std::holds_alternative<double>(value))
+        fail("wrong type");
       inRange(std::get<double>(value));
       break;
     case SettingType::Bool:
-      if (!std::holds_alternative<bool>(value)) fail("wrong type");
+      if (!std::holds_alternative<bool>(value))
+        fail("wrong type");
       break;
     case SettingType::Color:
     case SettingType::Vector:
-      if (!std::holds_alternative<glm::vec3>(value)) fail("wrong type");
-      for (int i = 0; i < 3; ++i) inRange(std::get<glm::vec3>(value)[i]);
+      if (!std::holds_alternative<glm::vec3>(value))
+        fail("wrong type");
+      for (int i = 0; i < 3; ++i)
+        inRange(std::get<glm::vec3>(value)[i]);
       break;
     case SettingType::Choice: {
-      if (!std::holds_alternative<std::string>(value)) fail("wrong type");
+      if (!std::holds_alternative<std::string>(value))
+        fail("wrong type");
       const std::string& name = std::get<std::string>(value);
       bool known = false;
       std::string all;
@@ -251,11 +263,13 @@ void checkSetting(const Setting<Owner>& s, const SettingValue& value) {
         known = known || c == name;
         all += (all.empty() ? "" : ", ") + std::string(c);
       }
-      if (!known) fail("'" + name + "' is not one of " + all);
+      if (!known)
+        fail("'" + name + "' is not one of " + all);
       break;
     }
     case SettingType::IndexList:
-      if (!std::holds_alternative<std::vector<std::size_t>>(value)) fail("wrong type");
+      if (!std::holds_alternative<std::vector<std::size_t>>(value))
+        fail("wrong type");
       break;
   }
 }
@@ -271,7 +285,8 @@ SettingValue parseSetting(const Setting<Owner>& s, std::string_view text) {
   switch (s.type) {
     case SettingType::Float: {
       double d = 0;
-      if (!parseDouble(text, d)) fail();
+      if (!parseDouble(text, d))
+        fail();
       value = d;
       break;
     }
@@ -287,11 +302,13 @@ SettingValue parseSetting(const Setting<Owner>& s, std::string_view text) {
     case SettingType::Color:
     case SettingType::Vector: {
       const auto parts = splitComma(text);
-      if (parts.size() != 3) fail();
+      if (parts.size() != 3)
+        fail();
       glm::vec3 c{};
       for (int i = 0; i < 3; ++i) {
         double d = 0;
-        if (!parseDouble(parts[static_cast<std::size_t>(i)], d)) fail();
+        if (!parseDouble(parts[static_cast<std::size_t>(i)], d))
+          fail();
         c[i] = static_cast<float>(d);
       }
       value = c;
@@ -306,7 +323,8 @@ SettingValue parseSetting(const Setting<Owner>& s, std::string_view text) {
         for (std::string_view p : splitComma(text)) {
           std::size_t i = 0;
           const auto [ptr, ec] = std::from_chars(p.data(), p.data() + p.size(), i);
-          if (ec != std::errc() || ptr != p.data() + p.size()) fail();
+          if (ec != std::errc() || ptr != p.data() + p.size())
+            fail();
           list.push_back(i);
         }
       }
@@ -321,7 +339,8 @@ SettingValue parseSetting(const Setting<Owner>& s, std::string_view text) {
 template <typename Owner>
 const Setting<Owner>* findSetting(const std::vector<Setting<Owner>>& schema, std::string_view key) {
   for (const auto& s : schema) {
-    if (s.key == key) return &s;
+    if (s.key == key)
+      return &s;
   }
   return nullptr;
 }

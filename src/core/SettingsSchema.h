@@ -25,8 +25,8 @@ struct Setting {
   std::string_view key;
   SettingType type;
   std::string_view doc;
-  double min = 0.0, max = 0.0;                // Float, each component of Color/Vector
-  std::vector<std::string_view> choices = {}; // Choice
+  double min = 0.0, max = 0.0;                 // Float, each component of Color/Vector
+  std::vector<std::string_view> choices = {};  // Choice
   std::function<SettingValue(const Owner&)> get;
   std::function<void(Owner&, const SettingValue&)> set;
 };

@@ -4,8 +4,8 @@
 
 #include <atomic>
 #include <cstdlib>
-#include <new>
 #include <cstring>
+#include <new>
 #include <string>
 
 #include "core/Error.h"
@@ -28,15 +28,19 @@ constexpr std::size_t kHugePage = std::size_t{2} << 20;
 // 4 KiB, which costs more than reading the file that fills it.
 std::byte* allocateBytes(std::size_t bytes, bool& huge) {
   huge = bytes >= 4 * kHugePage;
-  if (!huge) return new std::byte[bytes];
+  if (!huge)
+    return new std::byte[bytes];
   const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
   void* p = std::aligned_alloc(kHugePage, rounded);
-  if (!p) throw std::bad_alloc();
+  if (!p)
+    throw std::bad_alloc();
   ::madvise(p, rounded, MADV_HUGEPAGE);
   return static_cast<std::byte*>(p);
 }
 
-void releaseAligned(std::byte* p) { std::free(p); }
+void releaseAligned(std::byte* p) {
+  std::free(p);
+}
 
 }  // namespace
 
@@ -54,7 +58,8 @@ Volume Volume::allocate(VoxelType type, Extent extent) {
 
 Volume Volume::zeros(VoxelType type, Extent extent) {
   Volume v = allocate(type, extent);
-  if (v.byteSize() > 0) std::memset(v.data_.get(), 0, v.byteSize());
+  if (v.byteSize() > 0)
+    std::memset(v.data_.get(), 0, v.byteSize());
   return v;
 }
 
@@ -69,7 +74,8 @@ Volume Volume::adopt(VoxelType type, Extent extent, std::byte* data, void (*rele
 
 Volume Volume::clone() const {
   Volume v = allocate(type_, extent_);
-  if (byteSize() > 0) std::memcpy(v.data_.get(), data_.get(), byteSize());
+  if (byteSize() > 0)
+    std::memcpy(v.data_.get(), data_.get(), byteSize());
   v.spacing_ = spacing_;
   v.unit_ = unit_;
   return v;

@@ -15,9 +15,12 @@ std::string_view toString(VoxelType type) {
 }
 
 std::optional<VoxelType> parseVoxelType(std::string_view name) {
-  if (name == "uint8") return VoxelType::UInt8;
-  if (name == "uint16") return VoxelType::UInt16;
-  if (name == "float32") return VoxelType::Float32;
+  if (name == "uint8")
+    return VoxelType::UInt8;
+  if (name == "uint16")
+    return VoxelType::UInt16;
+  if (name == "float32")
+    return VoxelType::Float32;
   return std::nullopt;
 }
 

@@ -16,7 +16,8 @@ std::size_t availableMemory() {
   std::size_t kib = 0;
   std::string unit;
   while (meminfo >> key >> kib >> unit) {
-    if (key == "MemAvailable:") return kib * 1024;
+    if (key == "MemAvailable:")
+      return kib * 1024;
   }
   return std::numeric_limits<std::size_t>::max() / 4;
 }
@@ -43,7 +44,8 @@ std::size_t checkedByteCount(const std::filesystem::path& file,
   bool overflow = false;
   for (std::size_t f : factors) {
     approx *= static_cast<double>(f);
-    if (f != 0 && total > std::numeric_limits<std::size_t>::max() / f) overflow = true;
+    if (f != 0 && total > std::numeric_limits<std::size_t>::max() / f)
+      overflow = true;
     total *= f;
   }
   if (overflow) {
@@ -62,7 +64,8 @@ std::size_t checkedByteCount(const std::filesystem::path& file,
 void requireFileSize(const std::filesystem::path& file, std::size_t needed) {
   std::error_code ec;
   const auto size = std::filesystem::file_size(file, ec);
-  if (ec) throw Error(ErrorCode::Unreadable, file, "cannot get the file size: " + ec.message());
+  if (ec)
+    throw Error(ErrorCode::Unreadable, file, "cannot get the file size: " + ec.message());
   if (size < needed) {
     throw Error(ErrorCode::Truncated, file,
                 "file holds " + std::to_string(size) + " bytes but its header declares " +

@@ -37,14 +37,17 @@ const Reader& ReaderRegistry::readerFor(const std::filesystem::path& path) const
     input.isDirectory = std::filesystem::is_directory(status);
     if (!input.isDirectory) {
       std::ifstream file(path, std::ios::binary);
-      if (!file) throw Error(ErrorCode::Unreadable, path, "cannot open the file for reading");
+      if (!file)
+        throw Error(ErrorCode::Unreadable, path, "cannot open the file for reading");
       file.read(reinterpret_cast<char*>(head.data()), head.size());
       input.head = std::span<const std::byte>(head.data(), static_cast<std::size_t>(file.gcount()));
-      if (input.head.empty()) throw Error(ErrorCode::Truncated, path, "the file is empty");
+      if (input.head.empty())
+        throw Error(ErrorCode::Truncated, path, "the file is empty");
     }
   }
   for (const auto& reader : readers_) {
-    if (reader->probe(input)) return *reader;
+    if (reader->probe(input))
+      return *reader;
   }
   throw Error(ErrorCode::UnknownFormat, path,
               input.isDirectory ? "the folder holds no image planes that a reader recognises"
@@ -54,8 +57,10 @@ const Reader& ReaderRegistry::readerFor(const std::filesystem::path& path) const
 Dataset openDataset(const std::filesystem::path& path, const ReadOptions& options) {
   const Reader& reader = ReaderRegistry::instance().readerFor(path);
   Dataset dataset = reader.read(path, options);
-  if (dataset.source().empty()) dataset.setSource(path.string());
-  if (dataset.reader().empty()) dataset.setReader(std::string(reader.name()));
+  if (dataset.source().empty())
+    dataset.setSource(path.string());
+  if (dataset.reader().empty())
+    dataset.setReader(std::string(reader.name()));
   if (options.spacing) {
     const glm::dvec3& s = *options.spacing;
     if (!(s.x > 0 && s.y > 0 && s.z > 0)) {
@@ -68,14 +73,15 @@ Dataset openDataset(const std::filesystem::path& path, const ReadOptions& option
   return dataset;
 }
 
-Dataset openChannels(const std::vector<std::filesystem::path>& paths,
-                     const ReadOptions& options) {
-  if (paths.empty()) throw Error(ErrorCode::InvalidArgument, "no input files given");
+Dataset openChannels(const std::vector<std::filesystem::path>& paths, const ReadOptions& options) {
+  if (paths.empty())
+    throw Error(ErrorCode::InvalidArgument, "no input files given");
   Dataset dataset = openDataset(paths.front(), options);
   for (std::size_t i = 1; i < paths.size(); ++i) {
     dataset.appendChannels(openDataset(paths[i], options));
   }
-  if (paths.size() > 1) dataset.setReader(dataset.reader() + "+channels");
+  if (paths.size() > 1)
+    dataset.setReader(dataset.reader() + "+channels");
   return dataset;
 }
 

@@ -55,45 +55,35 @@ constexpr std::size_t kFloatBins = 4096;
 
 FineHistogram fineHistogram(const Volume& volume, unsigned threads, TaskSpan task) {
   FineHistogram h;
-  ValueRange range;
-  if (volume.type() == VoxelType::Float32) {
-    range = valueRange(volume, threads, task.part(0, 0.3));
-    task = task.part(0.3, 1.0);
+  if (volume.type() != VoxelType::Float32) {
+    h.base = -0.5;
+    h.counts = valueCounts(volume, threads, task);
+  } else {
+    const ValueRange range = valueRange(volume, threads, task.part(0, 0.3));
     h.base = range.min;
     h.width = range.max > range.min ? (range.max - range.min) / kFloatBins : 1.0;
-    h.counts.assign(kFloatBins, 0);
-  } else {
-    h.base = -0.5;
-    h.counts.assign(volume.type() == VoxelType::UInt8 ? 256 : 65536, 0);
-  }
-  const Extent e = volume.extent();
-  const std::size_t rows = e.y * e.z;
-  const std::size_t grain = std::max<std::size_t>(1, 65536 / std::max<std::size_t>(e.x, 1));
-  TaskSteps steps(task, (rows + grain - 1) / grain);
-  const std::size_t bins = h.counts.size();
-  const auto parts = visitVoxelType(volume.type(), [&](auto tag) {
-    using T = decltype(tag);
-    const T* data = volume.voxels<T>().data();
-    return parallelAccumulate(
-        0, rows, grain, threads, [&] { return std::vector<std::uint64_t>(bins, 0); },
+    const Extent e = volume.extent();
+    const std::size_t rows = e.y * e.z;
+    const std::size_t grain = std::max<std::size_t>(1, 65536 / std::max<std::size_t>(e.x, 1));
+    TaskSteps steps(task.part(0.3, 1.0), (rows + grain - 1) / grain);
+    const float* data = volume.voxels<float>().data();
+    const auto parts = parallelAccumulate(
+        0, rows, grain, threads, [] { return std::vector<std::uint64_t>(kFloatBins, 0); },
         [&](std::vector<std::uint64_t>& counts, std::size_t lo, std::size_t hi) {
           steps.begin();
           for (std::size_t i = lo * e.x; i < hi * e.x; ++i) {
-            if constexpr (std::is_floating_point_v<T>) {
-              if (!std::isfinite(data[i]))
-                continue;
-              const double b = (static_cast<double>(data[i]) - h.base) / h.width;
-              ++counts[std::min(bins - 1, static_cast<std::size_t>(std::max(b, 0.0)))];
-            } else {
-              ++counts[data[i]];
-            }
+            if (!std::isfinite(data[i]))
+              continue;
+            const double b = (static_cast<double>(data[i]) - h.base) / h.width;
+            ++counts[std::min(kFloatBins - 1, static_cast<std::size_t>(std::max(b, 0.0)))];
           }
           steps.finish();
         });
-  });
-  for (const auto& counts : parts) {
-    for (std::size_t i = 0; i < bins; ++i)
-      h.counts[i] += counts[i];
+    h.counts.assign(kFloatBins, 0);
+    for (const auto& counts : parts) {
+      for (std::size_t i = 0; i < kFloatBins; ++i)
+        h.counts[i] += counts[i];
+    }
   }
   h.total =
       static_cast<double>(std::accumulate(h.counts.begin(), h.counts.end(), std::uint64_t{0}));

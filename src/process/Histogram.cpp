@@ -5,6 +5,7 @@
 #include <limits>
 #include <numeric>
 
+#include "core/Error.h"
 #include "process/Gradient.h"
 #include "process/GradientRow.h"
 #include "process/ParallelAccumulate.h"
@@ -110,44 +111,82 @@ Histogram1D Histogram2D::intensityHistogram() const {
   return h;
 }
 
-Histogram1D histogram(const Volume& volume, unsigned threads, TaskSpan task) {
-  Histogram1D h;
-  h.range = volume.type() == VoxelType::UInt8 ? ValueRange{}
-                                              : valueRange(volume, threads, task.part(0, 0.5));
-  h.edges = intensityEdges(volume.type(), h.range);
-  h.counts.assign(kHistogramBins, 0);
+std::vector<std::uint64_t> valueCounts(const Volume& volume, unsigned threads, TaskSpan task) {
+  if (volume.type() == VoxelType::Float32) {
+    throw Error(ErrorCode::InvalidArgument, "value counts are for integer volumes, not float32");
+  }
   const Extent e = volume.extent();
   const std::size_t rows = e.y * e.z;
   const std::size_t grain = rowGrain(e);
-  TaskSteps steps(volume.type() == VoxelType::UInt8 ? task : task.part(0.5, 1.0),
-                  (rows + grain - 1) / grain);
-  const BinLocator bin(h.edges);
-  const auto parts = visitVoxelType(volume.type(), [&](auto tag) {
+  const std::size_t values = volume.type() == VoxelType::UInt8 ? 256 : 65536;
+  TaskSteps steps(task, (rows + grain - 1) / grain);
+  std::vector<std::uint64_t> counts(values, 0);
+  visitVoxelType(volume.type(), [&](auto tag) {
     using T = decltype(tag);
-    const T* data = volume.voxels<T>().data();
-    return parallelAccumulate(
-        0, rows, grain, threads, [] { return std::vector<std::uint64_t>(kHistogramBins, 0); },
-        [&](std::vector<std::uint64_t>& counts, std::size_t lo, std::size_t hi) {
-          steps.begin();
-          for (std::size_t i = lo * e.x; i < hi * e.x; ++i) {
-            const std::ptrdiff_t b = bin(static_cast<double>(data[i]));
-            if (b >= 0)
-              ++counts[static_cast<std::size_t>(b)];
-          }
-          steps.finish();
-        });
+    if constexpr (!std::is_floating_point_v<T>) {
+      const T* data = volume.voxels<T>().data();
+      const auto parts = parallelAccumulate(
+          0, rows, grain, threads, [&] { return std::vector<std::uint64_t>(values, 0); },
+          [&](std::vector<std::uint64_t>& part, std::size_t lo, std::size_t hi) {
+            steps.begin();
+            for (std::size_t i = lo * e.x; i < hi * e.x; ++i)
+              ++part[data[i]];
+            steps.finish();
+          });
+      for (const auto& part : parts) {
+        for (std::size_t v = 0; v < values; ++v)
+          counts[v] += part[v];
+      }
+    }
   });
+  task.report(1.0);
+  return counts;
+}
+
+Histogram1D histogram(const Volume& volume, unsigned threads, TaskSpan task) {
+  Histogram1D h;
+  h.counts.assign(kHistogramBins, 0);
+  if (volume.type() != VoxelType::Float32) {
+    // Count each value once, then put the values in bins: the same rule as
+    // binning every voxel, for a fraction of the work.
+    const std::vector<std::uint64_t> values = valueCounts(volume, threads, task);
+    const auto first = std::find_if(values.begin(), values.end(), [](auto c) { return c > 0; });
+    const auto last = std::find_if(values.rbegin(), values.rend(), [](auto c) { return c > 0; });
+    if (first != values.end()) {
+      h.range = {static_cast<double>(first - values.begin()),
+                 static_cast<double>(values.rend() - last - 1)};
+    }
+    h.edges = intensityEdges(volume.type(), h.range);
+    const BinLocator bin(h.edges);
+    for (std::size_t v = 0; v < values.size(); ++v) {
+      const std::ptrdiff_t b = values[v] > 0 ? bin(static_cast<double>(v)) : -1;
+      if (b >= 0)
+        h.counts[static_cast<std::size_t>(b)] += values[v];
+    }
+    return h;
+  }
+  h.range = valueRange(volume, threads, task.part(0, 0.5));
+  h.edges = intensityEdges(volume.type(), h.range);
+  const Extent e = volume.extent();
+  const std::size_t rows = e.y * e.z;
+  const std::size_t grain = rowGrain(e);
+  TaskSteps steps(task.part(0.5, 1.0), (rows + grain - 1) / grain);
+  const BinLocator bin(h.edges);
+  const float* data = volume.voxels<float>().data();
+  const auto parts = parallelAccumulate(
+      0, rows, grain, threads, [] { return std::vector<std::uint64_t>(kHistogramBins, 0); },
+      [&](std::vector<std::uint64_t>& counts, std::size_t lo, std::size_t hi) {
+        steps.begin();
+        for (std::size_t i = lo * e.x; i < hi * e.x; ++i) {
+          const std::ptrdiff_t b = bin(static_cast<double>(data[i]));
+          if (b >= 0)
+            ++counts[static_cast<std::size_t>(b)];
+        }
+        steps.finish();
+      });
   for (const auto& counts : parts) {
     for (std::size_t i = 0; i < kHistogramBins; ++i)
       h.counts[i] += counts[i];
-  }
-  if (volume.type() == VoxelType::UInt8 && volume.voxelCount() > 0) {
-    // The range of a uint8 volume comes free with its counts.
-    const auto first = std::find_if(h.counts.begin(), h.counts.end(), [](auto c) { return c > 0; });
-    const auto last =
-        std::find_if(h.counts.rbegin(), h.counts.rend(), [](auto c) { return c > 0; });
-    h.range = {static_cast<double>(first - h.counts.begin()),
-               static_cast<double>(h.counts.rend() - last - 1)};
   }
   task.report(1.0);
   return h;
@@ -166,6 +205,14 @@ Histogram2D histogram2D(const Volume& volume, unsigned threads, TaskSpan task) {
   const std::size_t grain = rowGrain(e);
   TaskSteps steps(task.part(0.2, 1.0), (rows + grain - 1) / grain);
   const BinLocator intensityBin(h.intensityEdges), gradientBin(h.gradientEdges);
+  // Integer values: the intensity bin of every possible value, found once.
+  std::vector<std::int16_t> binOf;
+  if (volume.type() != VoxelType::Float32) {
+    binOf.resize(volume.type() == VoxelType::UInt8 ? 256 : 65536);
+    for (std::size_t v = 0; v < binOf.size(); ++v) {
+      binOf[v] = static_cast<std::int16_t>(intensityBin(static_cast<double>(v)));
+    }
+  }
   struct Partial {
     std::vector<std::uint64_t> counts;
     std::vector<double> gradient;  // of one row
@@ -186,7 +233,12 @@ Histogram2D histogram2D(const Volume& volume, unsigned threads, TaskSpan task) {
             gradient::magnitudeRow(data, e, volume.spacing(), y, z, p.gradient.data());
             const T* row = data + r * e.x;
             for (std::size_t x = 0; x < e.x; ++x) {
-              const std::ptrdiff_t i = intensityBin(static_cast<double>(row[x]));
+              std::ptrdiff_t i = 0;
+              if constexpr (std::is_floating_point_v<T>) {
+                i = intensityBin(static_cast<double>(row[x]));
+              } else {
+                i = binOf[row[x]];
+              }
               const std::ptrdiff_t g = gradientBin(std::min(1.0, p.gradient[x] * h.gradientFactor));
               if (i >= 0 && g >= 0) {
                 ++p.counts[static_cast<std::size_t>(g) * kHistogramBins +

@@ -27,6 +27,11 @@ struct Histogram1D {
 
 Histogram1D histogram(const Volume& volume, unsigned threads = 0, TaskSpan task = {});
 
+// For uint8 and uint16 volumes: how many voxels hold each value (256 or
+// 65536 counts). Throws Error(InvalidArgument) for float32.
+std::vector<std::uint64_t> valueCounts(const Volume& volume, unsigned threads = 0,
+                                       TaskSpan task = {});
+
 // The joint histogram of intensity and normalized gradient magnitude that
 // the transfer-function panel is read against: voxels binned by their value
 // (intensityEdges) and by g = min(1, |∇v| · gradientFactor) over

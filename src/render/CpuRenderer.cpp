@@ -24,7 +24,7 @@ class Sampler {
   explicit Sampler(const Volume& v) : volume_(v) {
     const Extent e = v.extent();
     n_ = {e.x, e.y, e.z};
-    norm_ = v.type() == VoxelType::UInt8 ? 1.0f / 255.0f
+    norm_ = v.type() == VoxelType::UInt8    ? 1.0f / 255.0f
             : v.type() == VoxelType::UInt16 ? 1.0f / 65535.0f
                                             : 1.0f;
   }
@@ -33,8 +33,8 @@ class Sampler {
     float f[3];
     std::size_t i0[3], i1[3];
     for (int a = 0; a < 3; ++a) {
-      const float u = std::clamp(tc[a] * static_cast<float>(n_[a]) - 0.5f, 0.0f,
-                                 static_cast<float>(n_[a] - 1));
+      const float u =
+          std::clamp(tc[a] * static_cast<float>(n_[a]) - 0.5f, 0.0f, static_cast<float>(n_[a] - 1));
       const float fl = std::floor(u);
       f[a] = u - fl;
       i0[a] = static_cast<std::size_t>(fl);
@@ -89,15 +89,15 @@ vec4 castRay(const Context& ctx, const RenderPass& pass, std::vector<PassChannel
   const vec3 origin = vec3(p0) / p0.w;
   const vec3 dir = glm::normalize(vec3(p1) / p1.w - origin);
   float tNear = 0, tFar = 0;
-  if (!intersectBox(origin, dir, g.halfSize, tNear, tFar)) return vec4(0.0f);
+  if (!intersectBox(origin, dir, g.halfSize, tNear, tFar))
+    return vec4(0.0f);
 
   const float step = shader::voxelStep(dir, g.spacing) / pass.sampleRate;
   const float exponent = step / g.minSpacing;
-  const float jitter = ctx.request.jitter
-                           ? shader::pixelJitter(static_cast<shader::uint>(px),
-                                                 static_cast<shader::uint>(py),
-                                                 ctx.request.frameIndex)
-                           : 0.5f;
+  const float jitter = ctx.request.jitter ? shader::pixelJitter(static_cast<shader::uint>(px),
+                                                                static_cast<shader::uint>(py),
+                                                                ctx.request.frameIndex)
+                                          : 0.5f;
   const vec3 texStep = 1.0f / g.extent;
   const glm::vec4 viewRow(g.view[0][2], g.view[1][2], g.view[2][2], g.view[3][2]);
   const ViewSettings& view = ctx.request.view;
@@ -107,7 +107,8 @@ vec4 castRay(const Context& ctx, const RenderPass& pass, std::vector<PassChannel
   float maxValue = -1.0f;
   for (float k = 0.0f;; k += 1.0f) {
     const float t = tNear + (k + jitter) * step;
-    if (t > tFar) break;
+    if (t > tFar)
+      break;
     const vec3 p = origin + t * dir;
     const vec3 tc((p.x + g.halfSize.x) / (2.0f * g.halfSize.x),
                   (g.halfSize.y - p.y) / (2.0f * g.halfSize.y),
@@ -115,7 +116,8 @@ vec4 castRay(const Context& ctx, const RenderPass& pass, std::vector<PassChannel
     if (pass.mip) {
       const PassChannel& c = channels[0];
       const float v = c.mipValue(tc);
-      if (v >= c.tf.low && v <= c.tf.high) maxValue = std::max(maxValue, v);
+      if (v >= c.tf.low && v <= c.tf.high)
+        maxValue = std::max(maxValue, v);
       continue;
     }
     vec3 sampleColor(0.0f);
@@ -123,21 +125,22 @@ vec4 castRay(const Context& ctx, const RenderPass& pass, std::vector<PassChannel
     for (PassChannel& c : channels) {
       const float v = c.mipValue(tc);
       const float w = shader::tentWeight(v, c.tf);
-      if (w <= 0.0f) continue;
+      if (w <= 0.0f)
+        continue;
       auto s = [&](vec3 q) { return c.sampler(q) * c.map.scale; };
       // Gradients cost six samples: only when shading or boundaries need them.
       vec3 grad(0.0f);
       if (c.tf.shading != 0 || c.tf.boundary > 0.0f) {
-        grad = vec3((s(tc + vec3(texStep.x, 0, 0)) - s(tc - vec3(texStep.x, 0, 0))) /
-                        (2.0f * g.spacing.x),
-                    -(s(tc + vec3(0, texStep.y, 0)) - s(tc - vec3(0, texStep.y, 0))) /
-                        (2.0f * g.spacing.y),
-                    -(s(tc + vec3(0, 0, texStep.z)) - s(tc - vec3(0, 0, texStep.z))) /
-                        (2.0f * g.spacing.z));
+        grad = vec3(
+            (s(tc + vec3(texStep.x, 0, 0)) - s(tc - vec3(texStep.x, 0, 0))) / (2.0f * g.spacing.x),
+            -(s(tc + vec3(0, texStep.y, 0)) - s(tc - vec3(0, texStep.y, 0))) / (2.0f * g.spacing.y),
+            -(s(tc + vec3(0, 0, texStep.z)) - s(tc - vec3(0, 0, texStep.z))) /
+                (2.0f * g.spacing.z));
       }
       const float b = shader::boundaryWeight(glm::length(grad) * g.minSpacing, c.tf);
       const float a = shader::sampleOpacity(w, b, exponent, c.tf);
-      if (a <= 0.0f) continue;
+      if (a <= 0.0f)
+        continue;
       vec3 col = shader::shadeColor(c.tf.color * w, grad, dir, c.tf);
       if (view.depthCue) {
         const float depth = -glm::dot(viewRow, vec4(p, 1.0f));
@@ -148,15 +151,18 @@ vec4 castRay(const Context& ctx, const RenderPass& pass, std::vector<PassChannel
       opacitySum += a;
       transparency *= 1.0f - a;
     }
-    if (opacitySum <= 0.0f) continue;
+    if (opacitySum <= 0.0f)
+      continue;
     const float sampleAlpha = 1.0f - transparency;
     color += (1.0f - alpha) * sampleColor / opacitySum * sampleAlpha;
     alpha += (1.0f - alpha) * sampleAlpha;
-    if (alpha > 0.995f) break;
+    if (alpha > 0.995f)
+      break;
   }
   if (pass.mip) {
     const shader::ChannelTf& tf = channels[0].tf;
-    if (maxValue < tf.low) return vec4(0.0f);  // nothing inside [low, high]
+    if (maxValue < tf.low)
+      return vec4(0.0f);  // nothing inside [low, high]
     const float w = shader::tentWeight(maxValue, tf);
     return vec4(tf.color * w, std::clamp(tf.alpha * w, 0.0f, 1.0f));
   }
@@ -178,8 +184,8 @@ Image CpuRenderer::render(const FrameRequest& request) {
       std::vector<PassChannel> channels;
       for (std::size_t c : pass.channels) {
         const RenderChannel& rc = request.channels[c];
-        channels.push_back({Sampler(*rc.volume), valueMap(*rc.volume, rc.settings),
-                            channelTf(rc.settings)});
+        channels.push_back(
+            {Sampler(*rc.volume), valueMap(*rc.volume, rc.settings), channelTf(rc.settings)});
       }
       for (std::size_t x = 0; x < W; ++x) {
         const vec4 src = castRay(ctx, pass, channels, x, y);

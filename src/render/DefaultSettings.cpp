@@ -17,7 +17,8 @@ double foregroundFraction(const Volume& v, double level) {
     const auto voxels = v.voxels<T>();
     std::size_t above = 0, seen = 0;
     for (std::size_t i = 0; i < voxels.size(); i += 7, ++seen) {
-      if (static_cast<double>(voxels[i]) > level) ++above;
+      if (static_cast<double>(voxels[i]) > level)
+        ++above;
     }
     return seen ? static_cast<double>(above) / static_cast<double>(seen) : 0.0;
   });
@@ -26,7 +27,8 @@ double foregroundFraction(const Volume& v, double level) {
 }  // namespace
 
 glm::vec3 defaultChannelColor(std::size_t index, std::size_t count) {
-  if (count == 1) return {1, 1, 1};
+  if (count == 1)
+    return {1, 1, 1};
   static const glm::vec3 fiji[] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1},
                                    {0, 1, 1}, {1, 0, 1}, {1, 1, 0}};
   return fiji[index % 7];

@@ -22,32 +22,39 @@ std::vector<RenderPass> planPasses(const FrameRequest& request) {
       mixed.blend = PassBlend::Over;
       mixed.sampleRate = 0.0f;
       for (std::size_t c = 0; c < n; ++c) {
-        if (!visible(c) || request.channels[c].settings.mip) continue;
+        if (!visible(c) || request.channels[c].settings.mip)
+          continue;
         mixed.channels.push_back(c);
         mixed.sampleRate = std::max(mixed.sampleRate, rate(c));
       }
-      if (!mixed.channels.empty()) passes.push_back(mixed);
+      if (!mixed.channels.empty())
+        passes.push_back(mixed);
       for (std::size_t c = 0; c < n; ++c) {
-        if (visible(c) && request.channels[c].settings.mip) passes.push_back(single(c, PassBlend::Add));
+        if (visible(c) && request.channels[c].settings.mip)
+          passes.push_back(single(c, PassBlend::Add));
       }
       break;
     }
     case RenderMode::Layered: {
       std::vector<std::size_t> order;
       for (std::size_t c : request.view.layerOrder) {
-        if (c < n && std::find(order.begin(), order.end(), c) == order.end()) order.push_back(c);
+        if (c < n && std::find(order.begin(), order.end(), c) == order.end())
+          order.push_back(c);
       }
       for (std::size_t c = 0; c < n; ++c) {
-        if (std::find(order.begin(), order.end(), c) == order.end()) order.push_back(c);
+        if (std::find(order.begin(), order.end(), c) == order.end())
+          order.push_back(c);
       }
       for (std::size_t c : order) {
-        if (visible(c)) passes.push_back(single(c, PassBlend::Over));
+        if (visible(c))
+          passes.push_back(single(c, PassBlend::Over));
       }
       break;
     }
     case RenderMode::Composite:
       for (std::size_t c = 0; c < n; ++c) {
-        if (visible(c)) passes.push_back(single(c, PassBlend::Add));
+        if (visible(c))
+          passes.push_back(single(c, PassBlend::Add));
       }
       break;
   }
@@ -73,8 +80,10 @@ shader::ChannelTf channelTf(const ChannelSettings& s) {
 
 ValueMap valueMap(const Volume& volume, const ChannelSettings& s) {
   float stored = 1.0f;  // voxel units per texture unit
-  if (volume.type() == VoxelType::UInt8) stored = 255.0f;
-  if (volume.type() == VoxelType::UInt16) stored = 65535.0f;
+  if (volume.type() == VoxelType::UInt8)
+    stored = 255.0f;
+  if (volume.type() == VoxelType::UInt16)
+    stored = 65535.0f;
   const float width = s.rangeMax - s.rangeMin;
   return {stored / width, -s.rangeMin / width};
 }

@@ -16,7 +16,8 @@ void checkRequest(const FrameRequest& request) {
       request.height > 16384) {
     throw Error(ErrorCode::InvalidArgument, "image size must be between 1 and 16384 pixels");
   }
-  if (request.channels.empty()) throw Error(ErrorCode::InvalidArgument, "nothing to render");
+  if (request.channels.empty())
+    throw Error(ErrorCode::InvalidArgument, "nothing to render");
   const Volume* first = request.channels[0].volume;
   for (const RenderChannel& c : request.channels) {
     if (!c.volume || c.volume->empty()) {

@@ -14,10 +14,10 @@ namespace fluxel {
 struct RayGeometry {
   glm::mat4 view{1.0f};
   glm::mat4 inverseViewProjection{1.0f};
-  glm::vec3 halfSize{0.5f};     // half the volume's physical size
-  glm::vec3 extent{1.0f};       // voxels along x, y, z
+  glm::vec3 halfSize{0.5f};  // half the volume's physical size
+  glm::vec3 extent{1.0f};    // voxels along x, y, z
   glm::vec3 spacing{1.0f};
-  float minSpacing = 1.0f;      // Δs₀: one step per voxel of the finest axis
+  float minSpacing = 1.0f;                    // Δs₀: one step per voxel of the finest axis
   float depthFront = 0.0f, depthBack = 1.0f;  // view-space depth range of the volume
 };
 

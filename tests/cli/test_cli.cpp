@@ -13,9 +13,10 @@ namespace {
 
 std::string fluxel(const std::string& args, int* status = nullptr) {
   std::string output;
-  const int s = test::runCommand(test::shellQuote(test::fluxelBinary().string()) + " " + args,
-                                 &output);
-  if (status) *status = s;
+  const int s =
+      test::runCommand(test::shellQuote(test::fluxelBinary().string()) + " " + args, &output);
+  if (status)
+    *status = s;
   return output;
 }
 
@@ -23,8 +24,8 @@ TEST(Cli, SampleWritesAnImageJHyperstackThatTifffileReads) {
   const auto dir = test::scratchDir("cli-sample");
   const std::string file = (dir / "sample.tif").string();
   int status = -1;
-  const std::string out =
-      fluxel("sample " + test::shellQuote(file) + " --size 64,48,20 --channels 3 --seed 7", &status);
+  const std::string out = fluxel(
+      "sample " + test::shellQuote(file) + " --size 64,48,20 --channels 3 --seed 7", &status);
   ASSERT_EQ(status, 0) << out;
 
   // Another tool sees the same hyperstack: channels, slices, spacing, unit.
@@ -67,8 +68,8 @@ TEST(Cli, InfoJsonHasTheDocumentedKeys) {
 TEST(Cli, InfoOnRealDataAndWithASpacingOverride) {
   int status = -1;
   const auto planes = test::sharedData() / "planes/cellfinder_crop";
-  const std::string out = fluxel(
-      "info --json --spacing 2,2,5 --unit µm " + test::shellQuote(planes.string()), &status);
+  const std::string out =
+      fluxel("info --json --spacing 2,2,5 --unit µm " + test::shellQuote(planes.string()), &status);
   ASSERT_EQ(status, 0) << out;
   const auto j = nlohmann::json::parse(out);
   EXPECT_EQ(j["size"], nlohmann::json({667, 510, 30}));
@@ -109,7 +110,8 @@ TEST(Cli, BenchLoadPrintsTheMedian) {
   int status = -1;
   fluxel("sample " + test::shellQuote(file) + " --size 32,32,8", &status);
   ASSERT_EQ(status, 0);
-  const auto j = nlohmann::json::parse(fluxel("bench load " + test::shellQuote(file) + " --runs 3", &status));
+  const auto j =
+      nlohmann::json::parse(fluxel("bench load " + test::shellQuote(file) + " --runs 3", &status));
   ASSERT_EQ(status, 0);
   EXPECT_EQ(j["runs"], 3);
   EXPECT_EQ(j["bytes"], 32 * 32 * 8 * 3);

@@ -1,6 +1,7 @@
 // `fluxel render` and `fluxel settings` through the front door.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -24,7 +25,8 @@ std::string fluxel(const std::string& args, int* status) {
 double meanBrightness(const Image& image) {
   double sum = 0;
   for (std::size_t i = 0; i < image.rgba.size(); ++i) {
-    if (i % 4 != 3) sum += image.rgba[i];
+    if (i % 4 != 3)
+      sum += image.rgba[i];
   }
   return sum / (3.0 * static_cast<double>(image.width * image.height));
 }
@@ -57,25 +59,37 @@ std::filesystem::path RenderCli::dir_;
 
 TEST_F(RenderCli, RendersASensibleDefaultPictureWithoutADisplay) {
   int status = -1;
-  const std::string out = fluxel("render " + sample() + " -o " + png("default.png") +
-                                     " --width 96 --height 80", &status);
+  const std::string out = fluxel(
+      "render " + sample() + " -o " + png("default.png") + " --width 96 --height 80", &status);
   ASSERT_EQ(status, 0) << out;
   const Image image = readPng(png("default.png"));
   EXPECT_EQ(image.width, 96u);
   EXPECT_EQ(image.height, 80u);
-  // Something shows, and not everything is saturated.
-  EXPECT_GT(meanBrightness(image), 2.0);
+  // Something shows (a sample is mostly dark background, and its dense
+  // channel starts transparent), and not everything is saturated.
+  EXPECT_GT(meanBrightness(image), 0.5);
   EXPECT_LT(meanBrightness(image), 200.0);
+  int brightest = 0;
+  for (std::size_t i = 0; i < image.rgba.size(); ++i) {
+    if (i % 4 != 3)
+      brightest = std::max(brightest, int(image.rgba[i]));
+  }
+  EXPECT_GT(brightest, 40);
 }
 
 TEST_F(RenderCli, EveryModeAndOptionIsAccepted) {
-  const char* variants[] = {"--mode layered", "--mode composite", "--mode depth", "--mip",
-                            "--projection ortho --view +x", "--view -y", "--background 0.2,0.2,0.2",
+  const char* variants[] = {"--mode layered",
+                            "--mode composite",
+                            "--mode depth",
+                            "--mip",
+                            "--projection ortho --view +x",
+                            "--view -y",
+                            "--background 0.2,0.2,0.2",
                             "--set channel.1.visible=false --set alpha=0.2 --set camera.zoom=1.5"};
   for (const char* v : variants) {
     int status = -1;
-    const std::string out =
-        fluxel("render " + sample() + " -o " + png("v.png") + " --width 48 --height 48 " + v, &status);
+    const std::string out = fluxel(
+        "render " + sample() + " -o " + png("v.png") + " --width 48 --height 48 " + v, &status);
     EXPECT_EQ(status, 0) << v << ": " << out;
   }
 }
@@ -89,13 +103,15 @@ TEST_F(RenderCli, SetChangesThePictureAndBadKeysAreRefused) {
   ASSERT_EQ(status, 0);
   EXPECT_GT(meanBrightness(readPng(png("b.png"))), meanBrightness(readPng(png("a.png"))) * 1.3);
 
-  std::string out = fluxel("render " + sample() + " -o " + png("c.png") + " --set no_such=1", &status);
+  std::string out =
+      fluxel("render " + sample() + " -o " + png("c.png") + " --set no_such=1", &status);
   EXPECT_EQ(status, 1);
   EXPECT_NE(out.find("no_such"), std::string::npos) << out;
   out = fluxel("render " + sample() + " -o " + png("c.png") + " --set alpha=7", &status);
   EXPECT_EQ(status, 1);
   EXPECT_NE(out.find("outside"), std::string::npos) << out;
-  out = fluxel("render " + sample() + " -o " + png("c.png") + " --set channel.9.alpha=0.5", &status);
+  out =
+      fluxel("render " + sample() + " -o " + png("c.png") + " --set channel.9.alpha=0.5", &status);
   EXPECT_EQ(status, 1);
 }
 
@@ -108,7 +124,8 @@ TEST_F(RenderCli, CpuAndGlRenderersAgree) {
   ASSERT_EQ(status, 0);
   const Image a = readPng(png("gl.png")), b = readPng(png("cpu.png"));
   double diff = 0;
-  for (std::size_t i = 0; i < a.rgba.size(); ++i) diff += std::abs(int(a.rgba[i]) - int(b.rgba[i]));
+  for (std::size_t i = 0; i < a.rgba.size(); ++i)
+    diff += std::abs(int(a.rgba[i]) - int(b.rgba[i]));
   EXPECT_LT(diff / static_cast<double>(a.rgba.size()), 2.0);
 }
 

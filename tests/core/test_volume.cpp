@@ -14,7 +14,8 @@ TEST(Volume, StoresVoxelsInNativeTypeXFastest) {
   EXPECT_EQ(v.voxelCount(), 24u);
   EXPECT_EQ(v.byteSize(), 48u);
   auto voxels = v.voxels<std::uint16_t>();
-  for (auto x : voxels) EXPECT_EQ(x, 0);
+  for (auto x : voxels)
+    EXPECT_EQ(x, 0);
   voxels[v.index(3, 2, 1)] = 777;
   EXPECT_EQ(voxels[23], 777);
   EXPECT_DOUBLE_EQ(v.valueAt(3, 2, 1), 777.0);

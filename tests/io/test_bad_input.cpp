@@ -21,10 +21,10 @@ class BadTiff : public ::testing::TestWithParam<std::tuple<const char*, ErrorCod
     const std::string script = "tests/fixtures/make_bad_tiffs.py";
     dir_ = test::sharedFixture("bad-tiffs", test::sourceText(script), [&](const fs::path& out) {
       std::string output;
-      const int status = test::runCommand(test::python() + " " +
-                                              test::shellQuote((test::sourceDir() / script).string()) +
-                                              " " + test::shellQuote(out.string()),
-                                          &output);
+      const int status = test::runCommand(
+          test::python() + " " + test::shellQuote((test::sourceDir() / script).string()) + " " +
+              test::shellQuote(out.string()),
+          &output);
       EXPECT_EQ(status, 0) << output;
       return status == 0;
     });
@@ -71,7 +71,8 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& param) {
       std::string n = std::get<0>(param.param);
       for (char& c : n) {
-        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+        if (!std::isalnum(static_cast<unsigned char>(c)))
+          c = '_';
       }
       return n;
     });

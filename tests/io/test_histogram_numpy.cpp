@@ -18,16 +18,19 @@ namespace {
 class HistogramVersusNumpy : public ::testing::TestWithParam<std::string> {
  public:
   static void SetUpTestSuite() {
-    dir_ = test::scratchDir("histogram-fixtures");
-    const std::string script =
-        (test::sourceDir() / "tests/fixtures/make_histogram_fixtures.py").string();
-    std::string output;
-    ASSERT_EQ(test::runCommand(test::python() + " " + test::shellQuote(script) + " " +
-                                   test::shellQuote(dir_.string()),
-                               &output),
-              0)
-        << output;
+    const std::string script = "tests/fixtures/make_histogram_fixtures.py";
+    dir_ = test::sharedFixture(
+        "histogram", test::sourceText(script), [&](const std::filesystem::path& out) {
+          std::string output;
+          const int status = test::runCommand(
+              test::python() + " " + test::shellQuote((test::sourceDir() / script).string()) + " " +
+                  test::shellQuote(out.string()),
+              &output);
+          EXPECT_EQ(status, 0) << output;
+          return status == 0;
+        });
     std::ifstream in(dir_ / "manifest.json");
+    ASSERT_TRUE(in) << "no fixtures in " << dir_;
     manifest_ = nlohmann::json::parse(in);
   }
 

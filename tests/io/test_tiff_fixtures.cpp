@@ -24,10 +24,10 @@ class TiffFixtures : public ::testing::TestWithParam<std::string> {
     const std::string script = "tests/fixtures/make_tiff_fixtures.py";
     dir_ = test::sharedFixture("tiff", test::sourceText(script), [&](const fs::path& out) {
       std::string output;
-      const int status = test::runCommand(test::python() + " " +
-                                              test::shellQuote((test::sourceDir() / script).string()) +
-                                              " " + test::shellQuote(out.string()),
-                                          &output);
+      const int status = test::runCommand(
+          test::python() + " " + test::shellQuote((test::sourceDir() / script).string()) + " " +
+              test::shellQuote(out.string()),
+          &output);
       EXPECT_EQ(status, 0) << output;
       return status == 0;
     });
@@ -39,7 +39,8 @@ class TiffFixtures : public ::testing::TestWithParam<std::string> {
  protected:
   static const nlohmann::json& find(const std::string& name) {
     for (const auto& c : manifest_) {
-      if (c["name"] == name) return c;
+      if (c["name"] == name)
+        return c;
     }
     static const nlohmann::json none;
     ADD_FAILURE() << "no fixture named " << name;
@@ -103,14 +104,14 @@ TEST_P(TiffFixtures, OpensWithExactValuesAndMetadata) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    WrittenByTifffileAndTiffcp, TiffFixtures,
-    ::testing::Values("imagej_u8", "imagej_u16_time", "imagej_f32", "imagej_luts", "ome_u16",
-                      "ome_u8_tzc", "plain_u16_be", "tiled_f32_deflate", "rgb_contig",
-                      "rgb_planar", "with_previews", "plain_u16_lzw", "plain_u16_packbits",
-                      "plain_u16_deflate_tiled", "lsm", "imagej_contiguous", "planes",
-                      "planes_pattern"),
-    [](const auto& param) { return param.param; });
+INSTANTIATE_TEST_SUITE_P(WrittenByTifffileAndTiffcp, TiffFixtures,
+                         ::testing::Values("imagej_u8", "imagej_u16_time", "imagej_f32",
+                                           "imagej_luts", "ome_u16", "ome_u8_tzc", "plain_u16_be",
+                                           "tiled_f32_deflate", "rgb_contig", "rgb_planar",
+                                           "with_previews", "plain_u16_lzw", "plain_u16_packbits",
+                                           "plain_u16_deflate_tiled", "lsm", "imagej_contiguous",
+                                           "planes", "planes_pattern"),
+                         [](const auto& param) { return param.param; });
 
 TEST_F(TiffFixtures, OneFilePerChannelCombinesIntoChannels) {
   const Dataset a = openDataset(dir_ / "imagej_u8.tif");

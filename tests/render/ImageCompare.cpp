@@ -34,7 +34,9 @@ ImageDiff compareImages(const Image& a, const Image& b) {
   return d;
 }
 
-bool withinRenderTolerance(const ImageDiff& d) { return d.mean <= 1.5 && d.p99 <= 12; }
+bool withinRenderTolerance(const ImageDiff& d) {
+  return d.mean <= 1.5 && d.p99 <= 12;
+}
 
 std::string writeFailureImages(const std::string& name, const Image& a, const Image& b) {
   const auto dir = scratchDir("render-failures/" + name);

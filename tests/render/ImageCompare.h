@@ -8,9 +8,9 @@ namespace fluxel::test {
 
 // Difference of two renders, in 8-bit units over the RGB channels.
 struct ImageDiff {
-  double mean = 0.0;       // mean absolute difference
-  double p99 = 0.0;        // 99th percentile of the per-pixel maximum difference
-  int max = 0;             // largest difference
+  double mean = 0.0;  // mean absolute difference
+  double p99 = 0.0;   // 99th percentile of the per-pixel maximum difference
+  int max = 0;        // largest difference
 };
 
 ImageDiff compareImages(const Image& a, const Image& b);

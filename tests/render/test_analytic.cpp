@@ -18,7 +18,8 @@ namespace {
 Volume randomVolume(Extent e, unsigned seed) {
   Volume v = Volume::allocate(VoxelType::UInt8, e);
   std::mt19937 rng(seed);
-  for (auto& x : v.voxels<std::uint8_t>()) x = static_cast<std::uint8_t>(rng() % 256);
+  for (auto& x : v.voxels<std::uint8_t>())
+    x = static_cast<std::uint8_t>(rng() % 256);
   return v;
 }
 
@@ -53,7 +54,8 @@ FrameRequest axisAligned(const Volume& v) {
 class Analytic : public ::testing::TestWithParam<bool> {  // true: GL, false: CPU
  protected:
   Image render(const FrameRequest& r) {
-    if (GetParam()) return test::glRenderer().render(r);
+    if (GetParam())
+      return test::glRenderer().render(r);
     return CpuRenderer().render(r);
   }
 };
@@ -69,7 +71,8 @@ TEST_P(Analytic, OrthographicAxisAlignedMipIsTheExactMaxProjection) {
   for (std::size_t y = 0; y < 20; ++y) {
     for (std::size_t x = 0; x < 24; ++x) {
       int expected = 0;
-      for (std::size_t z = 0; z < 12; ++z) expected = std::max(expected, int(v.valueAt(x, y, z)));
+      for (std::size_t z = 0; z < 12; ++z)
+        expected = std::max(expected, int(v.valueAt(x, y, z)));
       worst = std::max(worst, std::abs(int(image.pixel(x, y)[0]) - expected));
     }
   }
@@ -96,7 +99,8 @@ TEST_P(Analytic, CompositeOfPureRgbChannelsSeparatesIntoSingleChannelRenders) {
   ASSERT_GT(*std::max_element(all.rgba.begin(), all.rgba.end() - 1), 100);
   for (int i = 0; i < 3; ++i) {
     FrameRequest one = r;
-    for (int j = 0; j < 3; ++j) one.channels[j].settings.visible = (i == j);
+    for (int j = 0; j < 3; ++j)
+      one.channels[j].settings.visible = (i == j);
     const Image single = render(one);
     int worst = 0;
     for (std::size_t p = 0; p < 48 * 48; ++p) {
@@ -110,8 +114,10 @@ TEST_P(Analytic, LayeredOrderDecidesWhichChannelShows) {
   // Two opaque overlapping slabs filling the view: red and green.
   Volume red = Volume::zeros(VoxelType::UInt8, {16, 16, 16});
   Volume green = Volume::zeros(VoxelType::UInt8, {16, 16, 16});
-  for (auto& x : red.voxels<std::uint8_t>()) x = 255;
-  for (auto& x : green.voxels<std::uint8_t>()) x = 255;
+  for (auto& x : red.voxels<std::uint8_t>())
+    x = 255;
+  for (auto& x : green.voxels<std::uint8_t>())
+    x = 255;
   FrameRequest r = axisAligned(red);
   r.view.mode = RenderMode::Layered;
   ChannelSettings s = identity();
@@ -143,7 +149,8 @@ TEST_P(Analytic, VoxelsOutsideLowHighNeverContribute) {
         const bool bright = x < 11;
         const std::uint8_t value = bright ? 250 : (x > 12 ? 60 : 0);
         both.voxels<std::uint8_t>()[both.index(x, y, z)] = value;
-        if (bright) brightOnly.voxels<std::uint8_t>()[both.index(x, y, z)] = value;
+        if (bright)
+          brightOnly.voxels<std::uint8_t>()[both.index(x, y, z)] = value;
       }
     }
   }
@@ -166,7 +173,8 @@ TEST_P(Analytic, VoxelsOutsideLowHighNeverContribute) {
   // Above high: nothing at all shows, MIP included. (A uniform volume, since
   // interpolation across an edge passes through every value in between.)
   Volume uniform = Volume::zeros(VoxelType::UInt8, {24, 24, 24});
-  for (auto& x : uniform.voxels<std::uint8_t>()) x = 250;
+  for (auto& x : uniform.voxels<std::uint8_t>())
+    x = 250;
   s.high = 0.9f;  // 250/255 = 0.98 is above
   for (bool mip : {false, true}) {
     s.mip = mip;
@@ -174,7 +182,8 @@ TEST_P(Analytic, VoxelsOutsideLowHighNeverContribute) {
     const Image image = render(r);
     EXPECT_EQ(*std::max_element(image.rgba.begin(), image.rgba.end()), 255);  // alpha only
     std::size_t lit = 0;
-    for (std::size_t p = 0; p < 40 * 40; ++p) lit += image.rgba[p * 4] + image.rgba[p * 4 + 1];
+    for (std::size_t p = 0; p < 40 * 40; ++p)
+      lit += image.rgba[p * 4] + image.rgba[p * 4 + 1];
     EXPECT_EQ(lit, 0u) << (mip ? "mip" : "composited");
   }
 }

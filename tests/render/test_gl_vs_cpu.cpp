@@ -47,7 +47,9 @@ struct Variant {
   std::function<void(FrameRequest&)> change;
 };
 
-void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
+void PrintTo(const Variant& v, std::ostream* os) {
+  *os << v.name;
+}
 
 class GlMatchesCpu : public ::testing::TestWithParam<Variant> {};
 
@@ -59,7 +61,9 @@ TEST_P(GlMatchesCpu, WithinTolerance) {
   const test::ImageDiff d = test::compareImages(cpu, gl);
   const bool ok = test::withinRenderTolerance(d);
   EXPECT_TRUE(ok) << "mean " << d.mean << ", p99 " << d.p99 << ", max " << d.max << "; images in "
-                  << (ok ? "" : test::writeFailureImages(std::string("gl-vs-cpu-") + GetParam().name, cpu, gl));
+                  << (ok ? ""
+                         : test::writeFailureImages(std::string("gl-vs-cpu-") + GetParam().name,
+                                                    cpu, gl));
 
   // The variant must change the picture, or it tests nothing.
   if (std::string(GetParam().name) != "base") {
@@ -71,14 +75,16 @@ TEST_P(GlMatchesCpu, WithinTolerance) {
   // And the picture must not be empty.
   int brightest = 0;
   for (std::size_t i = 0; i < cpu.rgba.size(); ++i) {
-    if (i % 4 != 3) brightest = std::max(brightest, int(cpu.rgba[i]));
+    if (i % 4 != 3)
+      brightest = std::max(brightest, int(cpu.rgba[i]));
   }
   EXPECT_GT(brightest, 40);
 }
 
 auto allChannels(std::function<void(ChannelSettings&)> f) {
   return [f](FrameRequest& r) {
-    for (auto& c : r.channels) f(c.settings);
+    for (auto& c : r.channels)
+      f(c.settings);
   };
 }
 
@@ -170,7 +176,8 @@ TEST(GlRenderer, EmptySpaceSkippingDoesNotChangeThePicture) {
   for (RenderMode mode : {RenderMode::DepthSorted, RenderMode::Layered}) {
     FrameRequest r = baseRequest();
     r.view.mode = mode;
-    for (auto& c : r.channels) c.settings.low = 0.3f;
+    for (auto& c : r.channels)
+      c.settings.low = 0.3f;
     GlRendererOptions options;
     options.emptySpaceSkipping = false;
     GlRenderer plain(options);

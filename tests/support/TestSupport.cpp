@@ -1,17 +1,25 @@
 #include "support/TestSupport.h"
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <array>
 #include <cstdio>
 #include <fstream>
-#include <unistd.h>
-#include <sys/wait.h>
 
 namespace fluxel::test {
 
-std::filesystem::path sharedData() { return FLUXEL_SHARED_DATA; }
-std::filesystem::path sourceDir() { return FLUXEL_SOURCE_DIR; }
-std::filesystem::path fluxelBinary() { return FLUXEL_BINARY; }
-std::string python() { return "/usr/bin/python3"; }
+std::filesystem::path sharedData() {
+  return FLUXEL_SHARED_DATA;
+}
+std::filesystem::path sourceDir() {
+  return FLUXEL_SOURCE_DIR;
+}
+std::filesystem::path fluxelBinary() {
+  return FLUXEL_BINARY;
+}
+std::string python() {
+  return "/usr/bin/python3";
+}
 
 std::filesystem::path scratchDir(const std::string& name) {
   const std::filesystem::path dir = std::filesystem::path(FLUXEL_TEST_OUTPUT) / name;
@@ -25,12 +33,14 @@ std::string sourceText(const std::string& relativePath) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
-std::filesystem::path sharedFixture(const std::string& name, const std::string& key,
-                                    const std::function<bool(const std::filesystem::path&)>& generate) {
+std::filesystem::path sharedFixture(
+    const std::string& name, const std::string& key,
+    const std::function<bool(const std::filesystem::path&)>& generate) {
   namespace fs = std::filesystem;
   const fs::path root = fs::path(FLUXEL_TEST_OUTPUT) / "fixtures";
   const fs::path dir = root / (name + "-" + std::to_string(std::hash<std::string>{}(key)));
-  if (fs::exists(dir)) return dir;
+  if (fs::exists(dir))
+    return dir;
   fs::create_directories(root);
   const fs::path temp = root / (name + ".tmp-" + std::to_string(static_cast<long>(::getpid())));
   fs::remove_all(temp);
@@ -41,19 +51,23 @@ std::filesystem::path sharedFixture(const std::string& name, const std::string& 
   }
   std::error_code ec;
   fs::rename(temp, dir, ec);
-  if (ec) fs::remove_all(temp);  // another process made it first
+  if (ec)
+    fs::remove_all(temp);  // another process made it first
   return dir;
 }
 
 int runCommand(const std::string& command, std::string* output) {
   FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return -1;
+  if (!pipe)
+    return -1;
   std::array<char, 4096> buffer{};
   std::string text;
   std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) text.append(buffer.data(), n);
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    text.append(buffer.data(), n);
   const int status = pclose(pipe);
-  if (output) *output = std::move(text);
+  if (output)
+    *output = std::move(text);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 

@@ -17,8 +17,9 @@ std::filesystem::path scratchDir(const std::string& name);
 // place; a process that loses the race uses the winner's. `key` names the
 // content (e.g. the generating script's text), so a changed generator makes a
 // new folder. Returns the folder; failures are reported through gtest.
-std::filesystem::path sharedFixture(const std::string& name, const std::string& key,
-                                    const std::function<bool(const std::filesystem::path&)>& generate);
+std::filesystem::path sharedFixture(
+    const std::string& name, const std::string& key,
+    const std::function<bool(const std::filesystem::path&)>& generate);
 // The text of a file of the source tree (for fixture keys).
 std::string sourceText(const std::string& relativePath);
 

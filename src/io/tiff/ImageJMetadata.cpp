@@ -2,9 +2,9 @@
 // the channel/slice/frame counts and the z spacing and unit; XResolution gives
 // the xy spacing; the private IJMetadata tag holds the channel LUTs.
 #include <charconv>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
-#include <cstdint>
 #include <map>
 #include <string>
 
@@ -20,12 +20,14 @@ std::map<std::string, std::string> parseDescription(const std::string& text) {
   std::size_t start = 0;
   while (start < text.size()) {
     std::size_t end = text.find('\n', start);
-    if (end == std::string::npos) end = text.size();
+    if (end == std::string::npos)
+      end = text.size();
     const std::string line = text.substr(start, end - start);
     const std::size_t eq = line.find('=');
     if (eq != std::string::npos) {
       std::string value = line.substr(eq + 1);
-      while (!value.empty() && (value.back() == '\r' || value.back() == ' ')) value.pop_back();
+      while (!value.empty() && (value.back() == '\r' || value.back() == ' '))
+        value.pop_back();
       values[line.substr(0, eq)] = value;
     }
     start = end + 1;
@@ -36,9 +38,11 @@ std::map<std::string, std::string> parseDescription(const std::string& text) {
 std::size_t countValue(const TiffFile& file, const std::map<std::string, std::string>& values,
                        const char* key) {
   const auto it = values.find(key);
-  if (it == values.end()) return 1;
+  if (it == values.end())
+    return 1;
   std::size_t n = 0;
-  const auto [ptr, ec] = std::from_chars(it->second.data(), it->second.data() + it->second.size(), n);
+  const auto [ptr, ec] =
+      std::from_chars(it->second.data(), it->second.data() + it->second.size(), n);
   if (ec != std::errc() || n == 0) {
     file.fail(ErrorCode::Inconsistent,
               std::string("ImageJ metadata has an invalid ") + key + " value '" + it->second + "'");
@@ -60,23 +64,27 @@ void readLutColours(TiffFile& file, std::vector<ChannelInfo>& channels) {
   TIFF* tif = file.get();
   const std::vector<std::uint8_t> countBytes = readByteTag(tif, kTagIJMetadataByteCounts);
   const std::vector<std::uint8_t> data = readByteTag(tif, kTagIJMetadata);
-  if (countBytes.size() < 8 || countBytes.size() % 4 != 0 || data.size() < 4) return;
+  if (countBytes.size() < 8 || countBytes.size() % 4 != 0 || data.size() < 4)
+    return;
   std::vector<std::uint32_t> counts(countBytes.size() / 4);
   std::memcpy(counts.data(), countBytes.data(), countBytes.size());  // host order from libtiff
   const bool bigEndian = data[0] == 'I' && data[1] == 'J';
-  if (!bigEndian && !(data[0] == 'J' && data[1] == 'I')) return;
+  if (!bigEndian && !(data[0] == 'J' && data[1] == 'I'))
+    return;
   const std::size_t headerSize = counts[0];
-  if (headerSize > data.size() || headerSize < 4 || (headerSize - 4) % 8 != 0) return;
+  if (headerSize > data.size() || headerSize < 4 || (headerSize - 4) % 8 != 0)
+    return;
 
-  std::size_t block = 1;                  // index into counts of the next data block
-  std::size_t offset = headerSize;        // byte offset of the next data block
+  std::size_t block = 1;            // index into counts of the next data block
+  std::size_t offset = headerSize;  // byte offset of the next data block
   std::size_t channel = 0;
   for (std::size_t h = 4; h + 8 <= headerSize; h += 8) {
     const std::uint32_t type = readU32(&data[h], bigEndian);
     const std::uint32_t n = readU32(&data[h + 4], bigEndian);
     for (std::uint32_t k = 0; k < n && block < counts.size(); ++k, ++block) {
       const std::size_t size = counts[block];
-      if (offset + size > data.size()) return;
+      if (offset + size > data.size())
+        return;
       constexpr std::uint32_t kLuts = 0x6c757473;  // "luts"
       if (type == kLuts && size == 768 && channel < channels.size()) {
         const std::uint8_t* lut = &data[offset];
@@ -90,7 +98,9 @@ void readLutColours(TiffFile& file, std::vector<ChannelInfo>& channels) {
 
 }  // namespace
 
-bool isImageJ(const PageInfo& first) { return first.description.rfind("ImageJ=", 0) == 0; }
+bool isImageJ(const PageInfo& first) {
+  return first.description.rfind("ImageJ=", 0) == 0;
+}
 
 TiffLayout imageJLayout(TiffFile& file, const PageInfo& first) {
   const auto values = parseDescription(first.description);
@@ -104,28 +114,31 @@ TiffLayout imageJLayout(TiffFile& file, const PageInfo& first) {
                                                     : layout.channels * slices * layout.frames;
   std::size_t z = slices;
   // A plain ImageJ stack (not a hyperstack) gives only images=N: they are z.
-  if (!values.count("slices") && !values.count("frames") && layout.channels == 1) z = images;
+  if (!values.count("slices") && !values.count("frames") && layout.channels == 1)
+    z = images;
   if (layout.channels * z * layout.frames != images) {
-    file.fail(ErrorCode::Inconsistent,
-              "ImageJ metadata declares " + std::to_string(images) + " images but " +
-                  std::to_string(layout.channels) + " channels × " + std::to_string(z) +
-                  " slices × " + std::to_string(layout.frames) + " frames");
+    file.fail(ErrorCode::Inconsistent, "ImageJ metadata declares " + std::to_string(images) +
+                                           " images but " + std::to_string(layout.channels) +
+                                           " channels × " + std::to_string(z) + " slices × " +
+                                           std::to_string(layout.frames) + " frames");
   }
   if (first.samplesPerPixel != 1) {
     file.fail(ErrorCode::Unsupported, "ImageJ RGB stacks are not supported");
   }
   layout.extent = {first.width, first.height, z};
 
-  if (auto res = spacingFromResolution(first.xResolution, first.yResolution,
-                                       first.resolutionUnit)) {
+  if (auto res =
+          spacingFromResolution(first.xResolution, first.yResolution, first.resolutionUnit)) {
     layout.spacing.x = res->x;
     layout.spacing.y = res->y;
   }
   if (auto it = values.find("spacing"); it != values.end()) {
     const double dz = std::strtod(it->second.c_str(), nullptr);
-    if (dz > 0) layout.spacing.z = dz;
+    if (dz > 0)
+      layout.spacing.z = dz;
   }
-  if (auto it = values.find("unit"); it != values.end()) layout.unit = normalizeUnit(it->second);
+  if (auto it = values.find("unit"); it != values.end())
+    layout.unit = normalizeUnit(it->second);
   layout.channelInfo.resize(layout.channels);
   readLutColours(file, layout.channelInfo);
 
@@ -147,8 +160,8 @@ TiffLayout imageJLayout(TiffFile& file, const PageInfo& first) {
                      ReadOptions{});
     requireFileSize(file.path(), offsets[0] + first.planeBytes(layout.type) * images);
     for (std::size_t i = 0; i < images; ++i) {
-      layout.planes.push_back({0, 0, i % layout.channels, (i / layout.channels) % z,
-                               i / (layout.channels * z)});
+      layout.planes.push_back(
+          {0, 0, i % layout.channels, (i / layout.channels) % z, i / (layout.channels * z)});
     }
   } else {
     file.fail(ErrorCode::Truncated, "ImageJ metadata declares " + std::to_string(images) +

@@ -1,10 +1,10 @@
 #include "io/ImageJWriter.h"
 
+#include <unistd.h>
 #include <cstdint>
 #include <cstdio>
 #include <string>
 #include <system_error>
-#include <unistd.h>
 #include <vector>
 
 #include "io/tiff/TiffFile.h"
@@ -16,20 +16,25 @@ namespace {
 void putU32(std::vector<std::uint8_t>& out, std::uint32_t v) {
   // Native (little-endian) order, like the rest of the file libtiff writes;
   // readers tell the order from the "JIJI" magic.
-  for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+  for (int i = 0; i < 4; ++i)
+    out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
 }
 
 std::string description(const Dataset& d) {
   const Extent e = d.extent();
   std::string text = "ImageJ=1.11a\n";
   text += "images=" + std::to_string(d.channelCount() * e.z * d.frameCount()) + "\n";
-  if (d.channelCount() > 1) text += "channels=" + std::to_string(d.channelCount()) + "\n";
+  if (d.channelCount() > 1)
+    text += "channels=" + std::to_string(d.channelCount()) + "\n";
   text += "slices=" + std::to_string(e.z) + "\n";
-  if (d.frameCount() > 1) text += "frames=" + std::to_string(d.frameCount()) + "\n";
+  if (d.frameCount() > 1)
+    text += "frames=" + std::to_string(d.frameCount()) + "\n";
   text += "hyperstack=true\n";
-  if (d.channelCount() > 1) text += "mode=composite\n";
+  if (d.channelCount() > 1)
+    text += "mode=composite\n";
   const std::string unit = d.unit() == "µm" ? "micron" : d.unit();
-  if (!unit.empty()) text += "unit=" + unit + "\n";
+  if (!unit.empty())
+    text += "unit=" + unit + "\n";
   // ImageJ writes the z spacing as a decimal number ("2.0", never "2").
   char spacing[64];
   std::snprintf(spacing, sizeof spacing, "%.9g", d.spacing().z);
@@ -71,10 +76,11 @@ void writePages(tiff::TiffFile& file, const Dataset& d) {
       for (std::size_t c = 0; c < d.channelCount(); ++c) {
         TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, static_cast<std::uint32_t>(e.x));
         TIFFSetField(tif, TIFFTAG_IMAGELENGTH, static_cast<std::uint32_t>(e.y));
-        TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, static_cast<std::uint16_t>(8 * bytesPerVoxel(type)));
-        TIFFSetField(tif, TIFFTAG_SAMPLEFORMAT, static_cast<std::uint16_t>(
-                                                    type == VoxelType::Float32 ? SAMPLEFORMAT_IEEEFP
-                                                                               : SAMPLEFORMAT_UINT));
+        TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE,
+                     static_cast<std::uint16_t>(8 * bytesPerVoxel(type)));
+        TIFFSetField(tif, TIFFTAG_SAMPLEFORMAT,
+                     static_cast<std::uint16_t>(type == VoxelType::Float32 ? SAMPLEFORMAT_IEEEFP
+                                                                           : SAMPLEFORMAT_UINT));
         TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, std::uint16_t{1});
         TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, std::uint16_t{PHOTOMETRIC_MINISBLACK});
         TIFFSetField(tif, TIFFTAG_PLANARCONFIG, std::uint16_t{PLANARCONFIG_CONTIG});

@@ -32,45 +32,57 @@ T readLe(const std::vector<std::uint8_t>& bytes, std::size_t offset) {
 // odd there is ignored: it only decorates the data.
 void readChannelColours(const TiffFile& file, std::uint32_t offset,
                         std::vector<ChannelInfo>& channels) {
-  if (offset == 0) return;
+  if (offset == 0)
+    return;
   std::ifstream in(file.path(), std::ios::binary);
   in.seekg(offset);
   std::int32_t header[6] = {};  // block size, colours, names, colours offset, names offset, mono
-  if (!in.read(reinterpret_cast<char*>(header), sizeof header)) return;
+  if (!in.read(reinterpret_cast<char*>(header), sizeof header))
+    return;
   const std::int32_t blockSize = header[0];
-  if (blockSize < 24 || blockSize > (1 << 20)) return;
+  if (blockSize < 24 || blockSize > (1 << 20))
+    return;
   std::vector<std::uint8_t> block(static_cast<std::size_t>(blockSize));
   in.seekg(offset);
-  if (!in.read(reinterpret_cast<char*>(block.data()), blockSize)) return;
+  if (!in.read(reinterpret_cast<char*>(block.data()), blockSize))
+    return;
   const auto colours = static_cast<std::size_t>(std::max(0, header[1]));
   const auto coloursAt = static_cast<std::size_t>(std::max(0, header[3]));
   for (std::size_t c = 0; c < colours && c < channels.size(); ++c) {
     const std::size_t at = coloursAt + 4 * c;
-    if (at + 4 > block.size()) break;
-    channels[c].color = glm::vec3(block[at] / 255.0f, block[at + 1] / 255.0f, block[at + 2] / 255.0f);
+    if (at + 4 > block.size())
+      break;
+    channels[c].color =
+        glm::vec3(block[at] / 255.0f, block[at + 1] / 255.0f, block[at + 2] / 255.0f);
   }
   std::size_t at = static_cast<std::size_t>(std::max(0, header[4]));
   for (std::size_t c = 0; c < channels.size() && at < block.size();) {
     std::string name;
-    while (at < block.size() && block[at] != 0) name += static_cast<char>(block[at++]);
-    while (at < block.size() && block[at] == 0) ++at;
-    if (!name.empty()) channels[c++].name = name;
+    while (at < block.size() && block[at] != 0)
+      name += static_cast<char>(block[at++]);
+    while (at < block.size() && block[at] == 0)
+      ++at;
+    if (!name.empty())
+      channels[c++].name = name;
   }
 }
 
 }  // namespace
 
-bool isLsm(TiffFile& file) { return TIFFFieldWithTag(file.get(), kTagLsmInfo) != nullptr &&
-                                    !readByteTag(file.get(), kTagLsmInfo).empty(); }
+bool isLsm(TiffFile& file) {
+  return TIFFFieldWithTag(file.get(), kTagLsmInfo) != nullptr &&
+         !readByteTag(file.get(), kTagLsmInfo).empty();
+}
 
 TiffLayout lsmLayout(TiffFile& file, const PageInfo& first) {
   const std::vector<std::uint8_t> info = readByteTag(file.get(), kTagLsmInfo);
-  if (info.size() < kMinimumSize) file.fail(ErrorCode::Corrupt, "the LSM info block is too short");
+  if (info.size() < kMinimumSize)
+    file.fail(ErrorCode::Corrupt, "the LSM info block is too short");
   const auto dim = [&](std::size_t offset, const char* what) {
     const std::int32_t v = readLe<std::int32_t>(info, offset);
     if (v <= 0 || v > (1 << 24)) {
-      file.fail(ErrorCode::Inconsistent, std::string("LSM ") + what + " is invalid (" +
-                                             std::to_string(v) + ")");
+      file.fail(ErrorCode::Inconsistent,
+                std::string("LSM ") + what + " is invalid (" + std::to_string(v) + ")");
     }
     return static_cast<std::size_t>(v);
   };
@@ -93,7 +105,8 @@ TiffLayout lsmLayout(TiffFile& file, const PageInfo& first) {
   const double sizes[3] = {readLe<double>(info, kVoxelSizeX), readLe<double>(info, kVoxelSizeY),
                            readLe<double>(info, kVoxelSizeZ)};
   for (int a = 0; a < 3; ++a) {
-    if (sizes[a] > 0) layout.spacing[a] = sizes[a] * metresToMicron;
+    if (sizes[a] > 0)
+      layout.spacing[a] = sizes[a] * metresToMicron;
   }
   layout.unit = "µm";
   layout.channelInfo.resize(layout.channels);
@@ -107,7 +120,8 @@ TiffLayout lsmLayout(TiffFile& file, const PageInfo& first) {
     file.setDirectory(p);
     std::uint32_t subfile = 0;
     TIFFGetFieldDefaulted(file.get(), TIFFTAG_SUBFILETYPE, &subfile);
-    if (subfile & FILETYPE_REDUCEDIMAGE) continue;
+    if (subfile & FILETYPE_REDUCEDIMAGE)
+      continue;
     for (std::size_t c = 0; c < layout.channels; ++c) {
       layout.planes.push_back(
           {p, static_cast<std::uint16_t>(c), c, image % layout.extent.z, image / layout.extent.z});

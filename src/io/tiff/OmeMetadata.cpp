@@ -25,7 +25,8 @@ bool hasLocalName(const pugi::xml_node& node, const char* name) {
 
 pugi::xml_node child(const pugi::xml_node& parent, const char* name) {
   for (pugi::xml_node n : parent.children()) {
-    if (hasLocalName(n, name)) return n;
+    if (hasLocalName(n, name))
+      return n;
   }
   return {};
 }
@@ -42,12 +43,18 @@ std::size_t sizeAttribute(const TiffFile& file, const pugi::xml_node& pixels, co
 // they are, with the unit name.
 double toMicron(const std::string& unit, bool& known) {
   known = true;
-  if (unit.empty() || unit == "µm" || unit == "um") return 1.0;
-  if (unit == "nm") return 1e-3;
-  if (unit == "mm") return 1e3;
-  if (unit == "cm") return 1e4;
-  if (unit == "m") return 1e6;
-  if (unit == "Å") return 1e-4;
+  if (unit.empty() || unit == "µm" || unit == "um")
+    return 1.0;
+  if (unit == "nm")
+    return 1e-3;
+  if (unit == "mm")
+    return 1e3;
+  if (unit == "cm")
+    return 1e4;
+  if (unit == "m")
+    return 1e6;
+  if (unit == "Å")
+    return 1e-4;
   known = false;
   return 1.0;
 }
@@ -69,14 +76,17 @@ TiffLayout omeLayout(TiffFile& file, const PageInfo& first) {
   pugi::xml_document doc;
   const pugi::xml_parse_result parsed = doc.load_string(first.description.c_str());
   if (!parsed) {
-    file.fail(ErrorCode::Corrupt, std::string("OME-XML is not well-formed: ") + parsed.description());
+    file.fail(ErrorCode::Corrupt,
+              std::string("OME-XML is not well-formed: ") + parsed.description());
   }
   pugi::xml_node ome;
   for (pugi::xml_node n : doc.children()) {
-    if (hasLocalName(n, "OME")) ome = n;
+    if (hasLocalName(n, "OME"))
+      ome = n;
   }
   const pugi::xml_node pixels = child(child(ome, "Image"), "Pixels");
-  if (!pixels) file.fail(ErrorCode::Inconsistent, "OME-XML has no Image/Pixels element");
+  if (!pixels)
+    file.fail(ErrorCode::Inconsistent, "OME-XML has no Image/Pixels element");
 
   TiffLayout layout;
   layout.flavour = "ome-tiff";
@@ -104,22 +114,27 @@ TiffLayout omeLayout(TiffFile& file, const PageInfo& first) {
   const char* names[] = {"PhysicalSizeX", "PhysicalSizeY", "PhysicalSizeZ"};
   for (int a = 0; a < 3; ++a) {
     const pugi::xml_attribute size = pixels.attribute(names[a]);
-    if (!size) continue;
-    const std::string unitName = pixels.attribute((std::string(names[a]) + "Unit").c_str())
-                                     .as_string("µm");
+    if (!size)
+      continue;
+    const std::string unitName =
+        pixels.attribute((std::string(names[a]) + "Unit").c_str()).as_string("µm");
     bool known = false;
     const double factor = toMicron(unitName, known);
-    if (!known) unit = unitName;
+    if (!known)
+      unit = unitName;
     const double value = size.as_double(0.0) * factor;
-    if (value > 0) layout.spacing[a] = value;
+    if (value > 0)
+      layout.spacing[a] = value;
   }
   layout.unit = unit;
 
   for (pugi::xml_node n : pixels.children()) {
-    if (!hasLocalName(n, "Channel")) continue;
+    if (!hasLocalName(n, "Channel"))
+      continue;
     ChannelInfo info;
     info.name = n.attribute("Name").as_string("");
-    if (pugi::xml_attribute colour = n.attribute("Color")) info.color = omeColour(colour.as_llong());
+    if (pugi::xml_attribute colour = n.attribute("Color"))
+      info.color = omeColour(colour.as_llong());
     const std::size_t perChannel = n.attribute("SamplesPerPixel").as_uint(1);
     for (std::size_t s = 0; s < perChannel && layout.channelInfo.size() < sizeC; ++s) {
       layout.channelInfo.push_back(info);
@@ -157,8 +172,8 @@ TiffLayout omeLayout(TiffFile& file, const PageInfo& first) {
       zct[d == 'Z' ? 0 : d == 'C' ? 1 : 2] = v;
     }
     for (std::size_t s = 0; s < samples; ++s) {
-      layout.planes.push_back({page, static_cast<std::uint16_t>(s), zct[1] * samples + s, zct[0],
-                               zct[2]});
+      layout.planes.push_back(
+          {page, static_cast<std::uint16_t>(s), zct[1] * samples + s, zct[0], zct[2]});
     }
   };
   auto linearIndex = [&](std::size_t z, std::size_t c, std::size_t t) {
@@ -173,7 +188,8 @@ TiffLayout omeLayout(TiffFile& file, const PageInfo& first) {
 
   bool anyTiffData = false;
   for (pugi::xml_node td : pixels.children()) {
-    if (!hasLocalName(td, "TiffData")) continue;
+    if (!hasLocalName(td, "TiffData"))
+      continue;
     anyTiffData = true;
     if (pugi::xml_node uuid = child(td, "UUID"); uuid && uuid.attribute("FileName")) {
       const std::string name = uuid.attribute("FileName").as_string();
@@ -183,21 +199,24 @@ TiffLayout omeLayout(TiffFile& file, const PageInfo& first) {
       }
     }
     const std::size_t ifd = td.attribute("IFD").as_uint(0);
-    const std::size_t start = linearIndex(td.attribute("FirstZ").as_uint(0),
-                                          td.attribute("FirstC").as_uint(0),
-                                          td.attribute("FirstT").as_uint(0));
+    const std::size_t start =
+        linearIndex(td.attribute("FirstZ").as_uint(0), td.attribute("FirstC").as_uint(0),
+                    td.attribute("FirstT").as_uint(0));
     const bool hasAttributes = td.attribute("IFD") || td.attribute("PlaneCount");
     const std::size_t n = hasAttributes ? td.attribute("PlaneCount").as_uint(1) : planeCount;
     if (start + n > planeCount) {
-      file.fail(ErrorCode::Inconsistent, "OME-XML TiffData maps more planes than SizeZ×SizeC×SizeT");
+      file.fail(ErrorCode::Inconsistent,
+                "OME-XML TiffData maps more planes than SizeZ×SizeC×SizeT");
     }
-    for (std::size_t k = 0; k < n; ++k) addPlane(start + k, static_cast<tdir_t>(ifd + k));
+    for (std::size_t k = 0; k < n; ++k)
+      addPlane(start + k, static_cast<tdir_t>(ifd + k));
   }
   if (!anyTiffData) {
-    for (std::size_t k = 0; k < planeCount; ++k) addPlane(k, static_cast<tdir_t>(k));
+    for (std::size_t k = 0; k < planeCount; ++k)
+      addPlane(k, static_cast<tdir_t>(k));
   }
   std::stable_sort(layout.planes.begin(), layout.planes.end(),
-            [](const PlaneRef& a, const PlaneRef& b) { return a.page < b.page; });
+                   [](const PlaneRef& a, const PlaneRef& b) { return a.page < b.page; });
   if (!layout.planes.empty() && layout.planes.back().page >= pages) {
     file.fail(ErrorCode::Truncated, "OME-XML refers to page " +
                                         std::to_string(layout.planes.back().page + 1) +

@@ -1,9 +1,9 @@
 // A stack stored as one single-plane TIFF per z position, as microscopes and
 // pipelines often write: a folder of planes, a folder with one subfolder of
 // planes per channel, or a file pattern such as "stack/z*.tif".
+#include <fnmatch.h>
 #include <algorithm>
 #include <cctype>
-#include <fnmatch.h>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,7 +22,8 @@ namespace fs = std::filesystem;
 
 bool isTiffName(const fs::path& p) {
   std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return ext == ".tif" || ext == ".tiff";
 }
 
@@ -30,19 +31,25 @@ bool isTiffName(const fs::path& p) {
 bool naturalLess(const std::string& a, const std::string& b) {
   std::size_t i = 0, j = 0;
   while (i < a.size() && j < b.size()) {
-    if (std::isdigit(static_cast<unsigned char>(a[i])) && std::isdigit(static_cast<unsigned char>(b[j]))) {
+    if (std::isdigit(static_cast<unsigned char>(a[i])) &&
+        std::isdigit(static_cast<unsigned char>(b[j]))) {
       std::size_t ie = i, je = j;
-      while (ie < a.size() && std::isdigit(static_cast<unsigned char>(a[ie]))) ++ie;
-      while (je < b.size() && std::isdigit(static_cast<unsigned char>(b[je]))) ++je;
+      while (ie < a.size() && std::isdigit(static_cast<unsigned char>(a[ie])))
+        ++ie;
+      while (je < b.size() && std::isdigit(static_cast<unsigned char>(b[je])))
+        ++je;
       const std::string na = a.substr(i, ie - i), nb = b.substr(j, je - j);
       const std::string ta = na.substr(std::min(na.find_first_not_of('0'), na.size()));
       const std::string tb = nb.substr(std::min(nb.find_first_not_of('0'), nb.size()));
-      if (ta.size() != tb.size()) return ta.size() < tb.size();
-      if (ta != tb) return ta < tb;
+      if (ta.size() != tb.size())
+        return ta.size() < tb.size();
+      if (ta != tb)
+        return ta < tb;
       i = ie;
       j = je;
     } else {
-      if (a[i] != b[j]) return a[i] < b[j];
+      if (a[i] != b[j])
+        return a[i] < b[j];
       ++i;
       ++j;
     }
@@ -54,14 +61,18 @@ std::vector<fs::path> sortedPlanes(const fs::path& folder, const std::string& pa
   std::vector<fs::path> files;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(folder, ec)) {
-    if (!entry.is_regular_file()) continue;
+    if (!entry.is_regular_file())
+      continue;
     const std::string name = entry.path().filename().string();
-    if (name.empty() || name[0] == '.') continue;
-    const bool match = pattern.empty() ? isTiffName(entry.path())
-                                       : fnmatch(pattern.c_str(), name.c_str(), 0) == 0;
-    if (match) files.push_back(entry.path());
+    if (name.empty() || name[0] == '.')
+      continue;
+    const bool match =
+        pattern.empty() ? isTiffName(entry.path()) : fnmatch(pattern.c_str(), name.c_str(), 0) == 0;
+    if (match)
+      files.push_back(entry.path());
   }
-  if (ec) throw Error(ErrorCode::Unreadable, folder, "cannot list the folder: " + ec.message());
+  if (ec)
+    throw Error(ErrorCode::Unreadable, folder, "cannot list the folder: " + ec.message());
   std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
     return naturalLess(a.filename().string(), b.filename().string());
   });
@@ -72,7 +83,8 @@ std::vector<fs::path> channelFolders(const fs::path& folder) {
   std::vector<fs::path> dirs;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(folder, ec)) {
-    if (entry.is_directory() && !sortedPlanes(entry.path(), {}).empty()) dirs.push_back(entry.path());
+    if (entry.is_directory() && !sortedPlanes(entry.path(), {}).empty())
+      dirs.push_back(entry.path());
   }
   std::sort(dirs.begin(), dirs.end(), [](const fs::path& a, const fs::path& b) {
     return naturalLess(a.filename().string(), b.filename().string());
@@ -89,10 +101,12 @@ Sequence findSequence(const fs::path& path) {
   Sequence seq;
   if (isFilePattern(path)) {
     const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
-    if (!fs::is_directory(folder)) throw Error(ErrorCode::NotFound, folder, "no such folder");
+    if (!fs::is_directory(folder))
+      throw Error(ErrorCode::NotFound, folder, "no such folder");
     seq.channels.push_back(sortedPlanes(folder, path.filename().string()));
     seq.names.push_back(folder.filename().string());
-    if (seq.channels[0].empty()) throw Error(ErrorCode::NotFound, path, "no file matches the pattern");
+    if (seq.channels[0].empty())
+      throw Error(ErrorCode::NotFound, path, "no file matches the pattern");
     return seq;
   }
   std::vector<fs::path> planes = sortedPlanes(path, {});
@@ -146,7 +160,8 @@ class PlaneSequenceReader final : public Reader {
     }
 
     std::vector<ChannelInfo> infos;
-    for (const std::string& n : seq.names) infos.push_back({n, std::nullopt});
+    for (const std::string& n : seq.names)
+      infos.push_back({n, std::nullopt});
     Dataset dataset(std::move(infos), 1);
     const std::size_t planeBytes = first.planeBytes(type);
     for (std::size_t c = 0; c < seq.channels.size(); ++c) {
@@ -158,8 +173,8 @@ class PlaneSequenceReader final : public Reader {
         const tiff::PageInfo page = tiff::readPageInfo(file);
         if (page.width != first.width || page.height != first.height ||
             tiff::pageVoxelType(file, page) != type) {
-          file.fail(ErrorCode::Inconsistent, "plane differs in size or type from " +
-                                                 seq.channels[0][0].filename().string());
+          file.fail(ErrorCode::Inconsistent,
+                    "plane differs in size or type from " + seq.channels[0][0].filename().string());
         }
         std::vector<std::byte*> destinations(page.samplesPerPixel, nullptr);
         destinations[0] = v.bytes().data() + z * planeBytes;
@@ -174,6 +189,8 @@ class PlaneSequenceReader final : public Reader {
 
 }  // namespace
 
-std::unique_ptr<Reader> makePlaneSequenceReader() { return std::make_unique<PlaneSequenceReader>(); }
+std::unique_ptr<Reader> makePlaneSequenceReader() {
+  return std::make_unique<PlaneSequenceReader>();
+}
 
 }  // namespace fluxel

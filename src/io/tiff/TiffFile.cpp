@@ -13,7 +13,8 @@ std::string format(const char* module, const char* fmt, va_list args) {
   char text[1024];
   std::vsnprintf(text, sizeof text, fmt, args);
   std::string message = text;
-  if (module && *module) message = std::string(module) + ": " + message;
+  if (module && *module)
+    message = std::string(module) + ": " + message;
   return message;
 }
 
@@ -27,7 +28,8 @@ void extendWithImageJTags(TIFF* tif) {
        const_cast<char*>("IJMetadata")},
   };
   TIFFMergeFieldInfo(tif, fields, sizeof fields / sizeof fields[0]);
-  if (previousExtender) previousExtender(tif);
+  if (previousExtender)
+    previousExtender(tif);
 }
 
 }  // namespace
@@ -52,7 +54,8 @@ TiffFile::TiffFile(const std::filesystem::path& path, const char* mode) : path_(
 }
 
 TiffFile::~TiffFile() {
-  if (tif_) TIFFClose(tif_);
+  if (tif_)
+    TIFFClose(tif_);
 }
 
 int TiffFile::onError(TIFF*, void* self, const char* module, const char* fmt, va_list args) {
@@ -68,17 +71,20 @@ int TiffFile::onWarning(TIFF*, void*, const char*, const char*, va_list) {
 
 void TiffFile::fail(ErrorCode code, const std::string& what) const {
   std::string reason = what;
-  if (!lastMessage_.empty()) reason += " (libtiff: " + lastMessage_ + ")";
+  if (!lastMessage_.empty())
+    reason += " (libtiff: " + lastMessage_ + ")";
   throw Error(code, path_, reason);
 }
 
 void TiffFile::setDirectory(tdir_t index) {
   const tdir_t current = TIFFCurrentDirectory(tif_);
-  if (index == current) return;
+  if (index == current)
+    return;
   // Reading forward avoids walking the chain of directories from the start.
-  const bool ok = (index == current + 1) ? TIFFReadDirectory(tif_) == 1
-                                         : TIFFSetDirectory(tif_, index) == 1;
-  if (!ok) fail(ErrorCode::Truncated, "cannot read page " + std::to_string(index + 1));
+  const bool ok =
+      (index == current + 1) ? TIFFReadDirectory(tif_) == 1 : TIFFSetDirectory(tif_, index) == 1;
+  if (!ok)
+    fail(ErrorCode::Truncated, "cannot read page " + std::to_string(index + 1));
 }
 
 tdir_t TiffFile::directoryCount() {
@@ -92,12 +98,15 @@ tdir_t TiffFile::directoryCount() {
 
 std::vector<std::uint8_t> readByteTag(TIFF* tif, ttag_t tag) {
   const TIFFField* field = TIFFFieldWithTag(tif, tag);
-  if (!field) return {};
+  if (!field)
+    return {};
   std::uint32_t count = 0;
   void* data = nullptr;
-  if (TIFFGetField(tif, tag, &count, &data) != 1 || !data) return {};
+  if (TIFFGetField(tif, tag, &count, &data) != 1 || !data)
+    return {};
   const int width = TIFFFieldSetGetSize(field);
-  if (width <= 0) return {};
+  if (width <= 0)
+    return {};
   const std::size_t bytes = static_cast<std::size_t>(count) * static_cast<std::size_t>(width);
   std::vector<std::uint8_t> out(bytes);
   std::memcpy(out.data(), data, bytes);

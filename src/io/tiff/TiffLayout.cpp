@@ -22,18 +22,19 @@ std::string planeName(const PlaneRef& p) {
 void checkCoverage(const TiffFile& file, const TiffLayout& layout) {
   const std::size_t expected = layout.channels * layout.extent.z * layout.frames;
   if (layout.planes.size() != expected) {
-    file.fail(ErrorCode::Inconsistent,
-              "metadata declares " + std::to_string(expected) + " planes but " +
-                  std::to_string(layout.planes.size()) + " were found");
+    file.fail(ErrorCode::Inconsistent, "metadata declares " + std::to_string(expected) +
+                                           " planes but " + std::to_string(layout.planes.size()) +
+                                           " were found");
   }
   std::vector<bool> seen(expected, false);
   for (const PlaneRef& p : layout.planes) {
     if (p.channel >= layout.channels || p.z >= layout.extent.z || p.frame >= layout.frames) {
-      file.fail(ErrorCode::Inconsistent, "a page maps outside the declared size (" +
-                                             planeName(p) + ")");
+      file.fail(ErrorCode::Inconsistent,
+                "a page maps outside the declared size (" + planeName(p) + ")");
     }
     const std::size_t i = (p.frame * layout.extent.z + p.z) * layout.channels + p.channel;
-    if (seen[i]) file.fail(ErrorCode::Inconsistent, "two pages hold " + planeName(p));
+    if (seen[i])
+      file.fail(ErrorCode::Inconsistent, "two pages hold " + planeName(p));
     seen[i] = true;
   }
 }
@@ -51,7 +52,8 @@ void readContiguous(TiffFile& file, const TiffLayout& layout, Dataset& dataset) 
     Volume& v = dataset.volume(p.channel, p.frame);
     std::byte* dst = v.bytes().data() + p.z * planeBytes;
     in.read(reinterpret_cast<char*>(dst), static_cast<std::streamsize>(planeBytes));
-    if (!in) file.fail(ErrorCode::Truncated, "the file ends inside " + planeName(p));
+    if (!in)
+      file.fail(ErrorCode::Truncated, "the file ends inside " + planeName(p));
     if (swap && layout.type == VoxelType::UInt16) {
       TIFFSwabArrayOfShort(reinterpret_cast<uint16_t*>(dst), planeBytes / 2);
     } else if (swap && layout.type == VoxelType::Float32) {
@@ -68,8 +70,11 @@ void readPages(TiffFile& file, const TiffLayout& layout, Dataset& dataset, std::
   const Extent e = layout.extent;
   const std::size_t planeBytes = e.x * e.y * bytesPerVoxel(layout.type);
   // Start at a page boundary: skip planes that share the page of the one before.
-  while (begin > 0 && begin < end && layout.planes[begin].page == layout.planes[begin - 1].page) ++begin;
-  while (end < layout.planes.size() && end > 0 && layout.planes[end].page == layout.planes[end - 1].page) ++end;
+  while (begin > 0 && begin < end && layout.planes[begin].page == layout.planes[begin - 1].page)
+    ++begin;
+  while (end < layout.planes.size() && end > 0 &&
+         layout.planes[end].page == layout.planes[end - 1].page)
+    ++end;
   std::vector<std::byte*> destinations;
   for (std::size_t i = begin; i < end;) {
     const tdir_t pageIndex = layout.planes[i].page;
@@ -108,7 +113,8 @@ Dataset readLayout(TiffFile& file, const TiffLayout& layout, const ReadOptions& 
   std::vector<ChannelInfo> infos = layout.channelInfo;
   infos.resize(layout.channels);
   for (std::size_t c = 0; c < infos.size(); ++c) {
-    if (infos[c].name.empty()) infos[c].name = "Channel " + std::to_string(c + 1);
+    if (infos[c].name.empty())
+      infos[c].name = "Channel " + std::to_string(c + 1);
   }
   Dataset dataset(std::move(infos), layout.frames);
   for (std::size_t t = 0; t < layout.frames; ++t) {
@@ -145,8 +151,9 @@ Dataset readLayout(TiffFile& file, const TiffLayout& layout, const ReadOptions& 
 }
 
 std::optional<ResolutionSpacing> spacingFromResolution(float xRes, float yRes,
-                                                        std::uint16_t resolutionUnit) {
-  if (!(xRes > 0.0f) || !(yRes > 0.0f)) return std::nullopt;
+                                                       std::uint16_t resolutionUnit) {
+  if (!(xRes > 0.0f) || !(yRes > 0.0f))
+    return std::nullopt;
   ResolutionSpacing s;
   double toMicron = 1.0;
   if (resolutionUnit == RESUNIT_INCH) {
@@ -162,10 +169,11 @@ std::optional<ResolutionSpacing> spacingFromResolution(float xRes, float yRes,
 
 std::string normalizeUnit(std::string unit) {
   const std::string trimmed = unit;
-  static const char* const micron[] = {"micron", "microns", "um", "\\u00B5m", "\\u00b5m",
-                                       "µm", "\xB5m", "\xC2\xB5m", "μm"};
+  static const char* const micron[] = {"micron", "microns", "um",        "\\u00B5m", "\\u00b5m",
+                                       "µm",     "\xB5m",   "\xC2\xB5m", "μm"};
   for (const char* m : micron) {
-    if (trimmed == m) return "µm";
+    if (trimmed == m)
+      return "µm";
   }
   return unit;
 }

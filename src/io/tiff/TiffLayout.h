@@ -50,7 +50,7 @@ struct ResolutionSpacing {
   std::string unit;
 };
 std::optional<ResolutionSpacing> spacingFromResolution(float xRes, float yRes,
-                                                        std::uint16_t resolutionUnit);
+                                                       std::uint16_t resolutionUnit);
 
 // "micron", "microns", "um", "\u00B5m" (as literal text), "µm" (UTF-8 or
 // Latin-1) all become "µm"; other units are kept as written.

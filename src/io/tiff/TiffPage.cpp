@@ -28,17 +28,21 @@ PageInfo readPageInfo(TiffFile& file) {
   TIFFGetField(tif, TIFFTAG_YRESOLUTION, &page.yResolution);
   TIFFGetFieldDefaulted(tif, TIFFTAG_RESOLUTIONUNIT, &page.resolutionUnit);
   if (page.width == 0 || page.height == 0) {
-    file.fail(ErrorCode::Corrupt, "page " + std::to_string(file.currentDirectory() + 1) +
-                                      " has no width or height");
+    file.fail(ErrorCode::Corrupt,
+              "page " + std::to_string(file.currentDirectory() + 1) + " has no width or height");
   }
-  if (page.samplesPerPixel == 0) file.fail(ErrorCode::Corrupt, "samples per pixel is zero");
+  if (page.samplesPerPixel == 0)
+    file.fail(ErrorCode::Corrupt, "samples per pixel is zero");
   return page;
 }
 
 VoxelType pageVoxelType(const TiffFile& file, const PageInfo& page) {
-  const bool isInt = page.sampleFormat == SAMPLEFORMAT_UINT || page.sampleFormat == SAMPLEFORMAT_VOID;
-  if (isInt && page.bitsPerSample == 8) return VoxelType::UInt8;
-  if (isInt && page.bitsPerSample == 16) return VoxelType::UInt16;
+  const bool isInt =
+      page.sampleFormat == SAMPLEFORMAT_UINT || page.sampleFormat == SAMPLEFORMAT_VOID;
+  if (isInt && page.bitsPerSample == 8)
+    return VoxelType::UInt8;
+  if (isInt && page.bitsPerSample == 16)
+    return VoxelType::UInt16;
   if (page.sampleFormat == SAMPLEFORMAT_IEEEFP && page.bitsPerSample == 32) {
     return VoxelType::Float32;
   }
@@ -73,7 +77,8 @@ struct BlockPlacer {
     const std::size_t rowStride = blockW * samplesInBlock * bytes;
     for (std::size_t s = 0; s < samplesInBlock; ++s) {
       std::byte* plane = destinations[firstSample + s];
-      if (!plane) continue;
+      if (!plane)
+        continue;
       for (std::size_t r = 0; r < rows; ++r) {
         std::byte* dst = plane + ((y0 + r) * page.width + x0) * bytes;
         const std::byte* src = block + r * rowStride;
@@ -101,9 +106,11 @@ void readStrips(TiffFile& file, const PageInfo& page, std::size_t bytes,
   // One sample straight into its plane needs no staging buffer: libtiff
   // decodes into our memory directly.
   std::vector<std::byte> staging;
-  if (!planar && page.samplesPerPixel == 1 && !destinations[0]) return;
+  if (!planar && page.samplesPerPixel == 1 && !destinations[0])
+    return;
   for (std::size_t s = 0; s < (planar ? page.samplesPerPixel : 1); ++s) {
-    if (planar && !destinations[s]) continue;
+    if (planar && !destinations[s])
+      continue;
     for (std::size_t i = 0; i < stripsPerSample; ++i) {
       const std::size_t y0 = i * rowsPerStrip;
       const std::size_t rows = std::min<std::size_t>(rowsPerStrip, page.height - y0);
@@ -122,7 +129,8 @@ void readStrips(TiffFile& file, const PageInfo& page, std::size_t bytes,
                   "cannot decode strip " + std::to_string(strip) + " of page " +
                       std::to_string(file.currentDirectory() + 1));
       }
-      if (samplesInStrip > 1) placer.place(target, page.width, 0, y0, rows, page.width, samplesInStrip, 0);
+      if (samplesInStrip > 1)
+        placer.place(target, page.width, 0, y0, rows, page.width, samplesInStrip, 0);
     }
   }
 }
@@ -133,15 +141,18 @@ void readTiles(TiffFile& file, const PageInfo& page, std::size_t bytes,
   std::uint32_t tileW = 0, tileH = 0;
   TIFFGetField(tif, TIFFTAG_TILEWIDTH, &tileW);
   TIFFGetField(tif, TIFFTAG_TILELENGTH, &tileH);
-  if (tileW == 0 || tileH == 0) file.fail(ErrorCode::Corrupt, "tile size is zero");
+  if (tileW == 0 || tileH == 0)
+    file.fail(ErrorCode::Corrupt, "tile size is zero");
   const bool planar = page.planarConfig == PLANARCONFIG_SEPARATE;
   const std::size_t samplesInTile = planar ? 1 : page.samplesPerPixel;
   const tmsize_t tileBytes = TIFFTileSize(tif);
-  if (tileBytes <= 0) file.fail(ErrorCode::Corrupt, "invalid tile size");
+  if (tileBytes <= 0)
+    file.fail(ErrorCode::Corrupt, "invalid tile size");
   std::vector<std::byte> tile(static_cast<std::size_t>(tileBytes));
   const BlockPlacer placer{page, bytes, destinations};
   for (std::uint16_t s = 0; s < (planar ? page.samplesPerPixel : 1); ++s) {
-    if (planar && !destinations[s]) continue;
+    if (planar && !destinations[s])
+      continue;
     for (std::uint32_t y = 0; y < page.height; y += tileH) {
       for (std::uint32_t x = 0; x < page.width; x += tileW) {
         const uint32_t index = TIFFComputeTile(tif, x, y, 0, s);

@@ -20,7 +20,8 @@ TiffLayout plainLayout(TiffFile& file, const PageInfo& first) {
     file.setDirectory(p);
     std::uint32_t subfile = 0;
     TIFFGetFieldDefaulted(file.get(), TIFFTAG_SUBFILETYPE, &subfile);
-    if (subfile & FILETYPE_REDUCEDIMAGE) continue;  // previews and pyramid levels
+    if (subfile & FILETYPE_REDUCEDIMAGE)
+      continue;  // previews and pyramid levels
     for (std::uint16_t s = 0; s < first.samplesPerPixel; ++s) {
       layout.planes.push_back({p, s, s, z, 0});
     }
@@ -28,8 +29,8 @@ TiffLayout plainLayout(TiffFile& file, const PageInfo& first) {
   }
   file.setDirectory(0);
   layout.extent = {first.width, first.height, z};
-  if (auto res = spacingFromResolution(first.xResolution, first.yResolution,
-                                       first.resolutionUnit)) {
+  if (auto res =
+          spacingFromResolution(first.xResolution, first.yResolution, first.resolutionUnit)) {
     layout.spacing = {res->x, res->y, 1.0};
     layout.unit = res->unit;
   }
@@ -41,7 +42,8 @@ TiffLayout plainLayout(TiffFile& file, const PageInfo& first) {
 namespace {
 
 bool hasTiffMagic(std::span<const std::byte> head) {
-  if (head.size() < 4) return false;
+  if (head.size() < 4)
+    return false;
   const auto* b = reinterpret_cast<const unsigned char*>(head.data());
   const bool little = b[0] == 'I' && b[1] == 'I' && (b[2] == 42 || b[2] == 43) && b[3] == 0;
   const bool big = b[0] == 'M' && b[1] == 'M' && b[2] == 0 && (b[3] == 42 || b[3] == 43);
@@ -75,6 +77,8 @@ class TiffReader final : public Reader {
 
 }  // namespace
 
-std::unique_ptr<Reader> makeTiffReader() { return std::make_unique<TiffReader>(); }
+std::unique_ptr<Reader> makeTiffReader() {
+  return std::make_unique<TiffReader>();
+}
 
 }  // namespace fluxel

@@ -20,10 +20,11 @@ namespace {
 EGLDisplay openDisplay(std::string& tried) {
   // Surfaceless Mesa: software (llvmpipe) or any Mesa GPU driver, no window system.
   if (epoxy_has_egl_extension(EGL_NO_DISPLAY, "EGL_MESA_platform_surfaceless")) {
-    EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY,
-                                            nullptr);
+    EGLDisplay d =
+        eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     EGLint major = 0, minor = 0;
-    if (d != EGL_NO_DISPLAY && eglInitialize(d, &major, &minor)) return d;
+    if (d != EGL_NO_DISPLAY && eglInitialize(d, &major, &minor))
+      return d;
     tried += "surfaceless platform failed; ";
   }
   // EGL devices: the path for NVIDIA's driver on headless servers.
@@ -35,7 +36,8 @@ EGLDisplay openDisplay(std::string& tried) {
       for (EGLDeviceEXT device : devices) {
         EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, device, nullptr);
         EGLint major = 0, minor = 0;
-        if (d != EGL_NO_DISPLAY && eglInitialize(d, &major, &minor)) return d;
+        if (d != EGL_NO_DISPLAY && eglInitialize(d, &major, &minor))
+          return d;
       }
     }
     tried += "no EGL device could be initialized; ";

@@ -38,11 +38,14 @@ GlProgram::GlProgram(const char* body, const std::string& defines) {
   }
 }
 
-GlProgram::~GlProgram() { glDeleteProgram(id_); }
+GlProgram::~GlProgram() {
+  glDeleteProgram(id_);
+}
 
 GLint GlProgram::location(const std::string& name) {
   auto it = locations_.find(name);
-  if (it == locations_.end()) it = locations_.emplace(name, glGetUniformLocation(id_, name.c_str())).first;
+  if (it == locations_.end())
+    it = locations_.emplace(name, glGetUniformLocation(id_, name.c_str())).first;
   return it->second;
 }
 

@@ -26,7 +26,9 @@ class GlProgram {
   void set(const std::string& name, int v) { glProgramUniform1i(id_, location(name), v); }
   void set(const std::string& name, unsigned v) { glProgramUniform1ui(id_, location(name), v); }
   void set(const std::string& name, float v) { glProgramUniform1f(id_, location(name), v); }
-  void set(const std::string& name, glm::vec2 v) { glProgramUniform2f(id_, location(name), v.x, v.y); }
+  void set(const std::string& name, glm::vec2 v) {
+    glProgramUniform2f(id_, location(name), v.x, v.y);
+  }
   void set(const std::string& name, glm::vec3 v) {
     glProgramUniform3f(id_, location(name), v.x, v.y, v.z);
   }

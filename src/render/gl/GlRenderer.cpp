@@ -29,15 +29,18 @@ struct ImageTexture {
   GLuint id = 0;
   std::size_t width = 0, height = 0;
   void ensure(std::size_t w, std::size_t h) {
-    if (id && w == width && h == height) return;
-    if (id) glDeleteTextures(1, &id);
+    if (id && w == width && h == height)
+      return;
+    if (id)
+      glDeleteTextures(1, &id);
     glCreateTextures(GL_TEXTURE_2D, 1, &id);
     glTextureStorage2D(id, 1, GL_RGBA32F, static_cast<GLsizei>(w), static_cast<GLsizei>(h));
     width = w;
     height = h;
   }
   ~ImageTexture() {
-    if (id) glDeleteTextures(1, &id);
+    if (id)
+      glDeleteTextures(1, &id);
   }
 };
 
@@ -71,7 +74,8 @@ struct GlRenderer::Impl {
   VolumeBricks& bricksFor(const Volume& v, std::size_t totalBytes) {
     CacheEntry& entry = cache[v.id()];
     if (!entry.bricks || entry.version != v.version() || &entry.bricks->volume() != &v) {
-      entry.bricks = std::make_unique<VolumeBricks>(v, maxEdge, totalBytes <= options.gpuBudgetBytes);
+      entry.bricks =
+          std::make_unique<VolumeBricks>(v, maxEdge, totalBytes <= options.gpuBudgetBytes);
       entry.version = v.version();
     }
     entry.lastFrame = frame;
@@ -104,7 +108,8 @@ struct GlRenderer::Impl {
         }
       }
     }
-    if (occupancy) glDeleteTextures(1, &occupancy);
+    if (occupancy)
+      glDeleteTextures(1, &occupancy);
     glCreateTextures(GL_TEXTURE_3D, 1, &occupancy);
     glTextureStorage3D(occupancy, 1, GL_R8UI, static_cast<GLsizei>(grid[0]),
                        static_cast<GLsizei>(grid[1]), static_cast<GLsizei>(grid[2]));
@@ -124,14 +129,18 @@ GlRenderer::GlRenderer(GlRendererOptions options) : impl_(std::make_unique<Impl>
   GLint max3d = 0;
   glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
   impl_->maxEdge = static_cast<std::size_t>(max3d);
-  if (options.maxBrickEdge) impl_->maxEdge = std::min(impl_->maxEdge, options.maxBrickEdge);
+  if (options.maxBrickEdge)
+    impl_->maxEdge = std::min(impl_->maxEdge, options.maxBrickEdge);
 }
 
 GlRenderer::~GlRenderer() {
-  if (impl_->occupancy) glDeleteTextures(1, &impl_->occupancy);
+  if (impl_->occupancy)
+    glDeleteTextures(1, &impl_->occupancy);
 }
 
-void GlRenderer::clearCache() { impl_->cache.clear(); }
+void GlRenderer::clearCache() {
+  impl_->cache.clear();
+}
 
 Image GlRenderer::render(const FrameRequest& request) {
   checkRequest(request);
@@ -141,13 +150,15 @@ Image GlRenderer::render(const FrameRequest& request) {
   ++m.frame;
   m.evictUnused();
   const std::size_t W = request.width, H = request.height;
-  if (passes.empty()) return finishFrame(std::vector<glm::vec4>(W * H, glm::vec4(0.0f)), W, H,
-                                         request.view.background);
+  if (passes.empty())
+    return finishFrame(std::vector<glm::vec4>(W * H, glm::vec4(0.0f)), W, H,
+                       request.view.background);
   m.passImage.ensure(W, H);
   m.accum.ensure(W, H);
 
   std::size_t totalBytes = 0;
-  for (const RenderChannel& c : request.channels) totalBytes += c.volume->byteSize();
+  for (const RenderChannel& c : request.channels)
+    totalBytes += c.volume->byteSize();
 
   auto setFrameUniforms = [&](GlProgram& rc, std::size_t count) {
     rc.set("inverseViewProjection", geo.inverseViewProjection);
@@ -171,7 +182,8 @@ Image GlRenderer::render(const FrameRequest& request) {
       rc.set("volumes[" + std::to_string(i) + "]", static_cast<int>(i));
     }
   };
-  const GLuint groupsX = static_cast<GLuint>((W + 7) / 8), groupsY = static_cast<GLuint>((H + 7) / 8);
+  const GLuint groupsX = static_cast<GLuint>((W + 7) / 8),
+               groupsY = static_cast<GLuint>((H + 7) / 8);
 
   bool firstPass = true;
   for (const RenderPass& pass : passes) {
@@ -190,10 +202,11 @@ Image GlRenderer::render(const FrameRequest& request) {
         rc.set("tfs[" + std::to_string(i) + "]", channelTf(ch.settings));
         rc.set("valueMaps[" + std::to_string(i) + "]", glm::vec2(map.scale, map.bias));
       }
-      m.uploadOccupancy(vols, request, RenderPass{std::vector<std::size_t>(
-                                          pass.channels.begin() + static_cast<long>(first),
-                                          pass.channels.begin() + static_cast<long>(first + count)),
-                                          pass.mip, pass.sampleRate, pass.blend});
+      m.uploadOccupancy(vols, request,
+                        RenderPass{std::vector<std::size_t>(
+                                       pass.channels.begin() + static_cast<long>(first),
+                                       pass.channels.begin() + static_cast<long>(first + count)),
+                                   pass.mip, pass.sampleRate, pass.blend});
       glBindTextureUnit(kMaxChannels, m.occupancy);
       const auto grid = vols[0]->blockGrid();
       rc.set("blockSize", glm::vec3(VolumeBricks::kBlock) / geo.extent);
@@ -210,7 +223,8 @@ Image GlRenderer::render(const FrameRequest& request) {
         order[b] = b;
         glm::vec3 centre;
         for (int a = 0; a < 3; ++a) {
-          centre[a] = 0.5f * static_cast<float>(bricks[b].begin[a] + bricks[b].end[a]) / geo.extent[a];
+          centre[a] =
+              0.5f * static_cast<float>(bricks[b].begin[a] + bricks[b].end[a]) / geo.extent[a];
         }
         const glm::vec3 world(centre.x * 2.0f * geo.halfSize.x - geo.halfSize.x,
                               geo.halfSize.y - centre.y * 2.0f * geo.halfSize.y,
@@ -234,8 +248,9 @@ Image GlRenderer::render(const FrameRequest& request) {
           const float n = geo.extent[a];
           lo[a] = static_cast<float>(brick.begin[a]) / n;
           // The far face of the volume belongs to the last brick.
-          hi[a] = brick.end[a] == static_cast<std::size_t>(n) ? 1.0f + 1e-4f
-                                                              : static_cast<float>(brick.end[a]) / n;
+          hi[a] = brick.end[a] == static_cast<std::size_t>(n)
+                      ? 1.0f + 1e-4f
+                      : static_cast<float>(brick.end[a]) / n;
           const float r0 = static_cast<float>(brick.regionBegin[a]);
           const float r1 = static_cast<float>(brick.regionEnd[a]);
           scale[a] = n / (r1 - r0);
@@ -245,10 +260,12 @@ Image GlRenderer::render(const FrameRequest& request) {
         rc.set("brickMax", hi);
         rc.set("brickScale", scale);
         rc.set("brickOffset", offset);
-        for (std::size_t i = 0; i < count; ++i) glBindTextureUnit(static_cast<GLuint>(i), vols[i]->bind(b));
+        for (std::size_t i = 0; i < count; ++i)
+          glBindTextureUnit(static_cast<GLuint>(i), vols[i]->bind(b));
         glDispatchCompute(groupsX, groupsY, 1);
         glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-        for (std::size_t i = 0; i < count; ++i) vols[i]->unbind(b);
+        for (std::size_t i = 0; i < count; ++i)
+          vols[i]->unbind(b);
       }
 
       GlProgram& bl = *m.blend;
@@ -267,10 +284,11 @@ Image GlRenderer::render(const FrameRequest& request) {
   }
 
   std::vector<glm::vec4> pixels(W * H);
-  glGetTextureImage(m.accum.id, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(pixels.size() * sizeof(glm::vec4)),
-                    pixels.data());
+  glGetTextureImage(m.accum.id, 0, GL_RGBA, GL_FLOAT,
+                    static_cast<GLsizei>(pixels.size() * sizeof(glm::vec4)), pixels.data());
   if (const GLenum error = glGetError(); error != GL_NO_ERROR) {
-    throw Error(ErrorCode::Unsupported, "OpenGL error " + std::to_string(error) + " while rendering");
+    throw Error(ErrorCode::Unsupported,
+                "OpenGL error " + std::to_string(error) + " while rendering");
   }
   return finishFrame(pixels, W, H, request.view.background);
 }

@@ -45,13 +45,15 @@ VolumeBricks::VolumeBricks(const Volume& volume, std::size_t maxEdge, bool resid
 
 VolumeBricks::~VolumeBricks() {
   for (Brick& b : bricks_) {
-    if (b.texture) glDeleteTextures(1, &b.texture);
+    if (b.texture)
+      glDeleteTextures(1, &b.texture);
   }
 }
 
 GLuint VolumeBricks::bind(std::size_t index) {
   Brick& b = bricks_.at(index);
-  if (!b.texture) upload(b);
+  if (!b.texture)
+    upload(b);
   return b.texture;
 }
 
