@@ -18,16 +18,7 @@ namespace fs = std::filesystem;
 class BadTiff : public ::testing::TestWithParam<std::tuple<const char*, ErrorCode>> {
  public:
   static void SetUpTestSuite() {
-    const std::string script = "tests/fixtures/make_bad_tiffs.py";
-    dir_ = test::sharedFixture("bad-tiffs", test::sourceText(script), [&](const fs::path& out) {
-      std::string output;
-      const int status = test::runCommand(
-          test::python() + " " + test::shellQuote((test::sourceDir() / script).string()) + " " +
-              test::shellQuote(out.string()),
-          &output);
-      EXPECT_EQ(status, 0) << output;
-      return status == 0;
-    });
+    dir_ = test::pythonFixture("bad-tiffs", "tests/fixtures/make_bad_tiffs.py");
   }
   static fs::path dir_;
 };

@@ -18,17 +18,7 @@ namespace {
 class HistogramVersusNumpy : public ::testing::TestWithParam<std::string> {
  public:
   static void SetUpTestSuite() {
-    const std::string script = "tests/fixtures/make_histogram_fixtures.py";
-    dir_ = test::sharedFixture(
-        "histogram", test::sourceText(script), [&](const std::filesystem::path& out) {
-          std::string output;
-          const int status = test::runCommand(
-              test::python() + " " + test::shellQuote((test::sourceDir() / script).string()) + " " +
-                  test::shellQuote(out.string()),
-              &output);
-          EXPECT_EQ(status, 0) << output;
-          return status == 0;
-        });
+    dir_ = test::pythonFixture("histogram", "tests/fixtures/make_histogram_fixtures.py");
     std::ifstream in(dir_ / "manifest.json");
     ASSERT_TRUE(in) << "no fixtures in " << dir_;
     manifest_ = nlohmann::json::parse(in);

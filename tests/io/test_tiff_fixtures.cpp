@@ -21,16 +21,7 @@ namespace fs = std::filesystem;
 class TiffFixtures : public ::testing::TestWithParam<std::string> {
  public:
   static void SetUpTestSuite() {
-    const std::string script = "tests/fixtures/make_tiff_fixtures.py";
-    dir_ = test::sharedFixture("tiff", test::sourceText(script), [&](const fs::path& out) {
-      std::string output;
-      const int status = test::runCommand(
-          test::python() + " " + test::shellQuote((test::sourceDir() / script).string()) + " " +
-              test::shellQuote(out.string()),
-          &output);
-      EXPECT_EQ(status, 0) << output;
-      return status == 0;
-    });
+    dir_ = test::pythonFixture("tiff", "tests/fixtures/make_tiff_fixtures.py");
     std::ifstream in(dir_ / "manifest.json");
     ASSERT_TRUE(in) << "no fixtures in " << dir_;
     manifest_ = nlohmann::json::parse(in);

@@ -1,5 +1,7 @@
 #include "support/TestSupport.h"
 
+#include <gtest/gtest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
 #include <array>
@@ -54,6 +56,17 @@ std::filesystem::path sharedFixture(
   if (ec)
     fs::remove_all(temp);  // another process made it first
   return dir;
+}
+
+std::filesystem::path pythonFixture(const std::string& name, const std::string& script) {
+  return sharedFixture(name, sourceText(script), [&](const std::filesystem::path& out) {
+    std::string output;
+    const int status = runCommand(python() + " " + shellQuote((sourceDir() / script).string()) +
+                                      " " + shellQuote(out.string()),
+                                  &output);
+    EXPECT_EQ(status, 0) << output;
+    return status == 0;
+  });
 }
 
 int runCommand(const std::string& command, std::string* output) {

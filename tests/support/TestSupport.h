@@ -20,6 +20,9 @@ std::filesystem::path scratchDir(const std::string& name);
 std::filesystem::path sharedFixture(
     const std::string& name, const std::string& key,
     const std::function<bool(const std::filesystem::path&)>& generate);
+// A shared fixture made by a Python script of the source tree, run with
+// Debian's python3 as `script OUTDIR`; remade when the script changes.
+std::filesystem::path pythonFixture(const std::string& name, const std::string& script);
 // The text of a file of the source tree (for fixture keys).
 std::string sourceText(const std::string& relativePath);
 
