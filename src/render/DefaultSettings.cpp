@@ -57,6 +57,9 @@ ChannelSettings defaultChannelSettings(const Dataset& dataset, std::size_t chann
   const double filled = foregroundFraction(dataset.volume(channel, frame), levels.low);
   const double t = std::clamp((std::log10(std::max(filled, 1e-6)) + 2.5) / 1.5, 0.0, 1.0);
   s.alpha = static_cast<float>(0.8 - 0.77 * t);  // ≤0.3 % filled: 0.8; ≥10 %: 0.03
+  // Thin structures are seen through few samples, each dimmed by the ramp
+  // in both colour and opacity: give sparse channels more light.
+  s.luminance = static_cast<float>(1.0 + 1.5 * (1.0 - t));
   return s;
 }
 
