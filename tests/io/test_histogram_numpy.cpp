@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/FixtureManifest.h"
 #include "io/ReaderRegistry.h"
 #include "process/Histogram.h"
 #include "support/TestSupport.h"
@@ -18,28 +19,19 @@ namespace {
 class HistogramVersusNumpy : public ::testing::TestWithParam<std::string> {
  public:
   static void SetUpTestSuite() {
-    dir_ = test::pythonFixture("histogram", "tests/fixtures/make_histogram_fixtures.py");
-    std::ifstream in(dir_ / "manifest.json");
-    ASSERT_TRUE(in) << "no fixtures in " << dir_;
-    manifest_ = nlohmann::json::parse(in);
+    fixtures_ =
+        test::FixtureManifest::load("histogram", "tests/fixtures/make_histogram_fixtures.py");
+    dir_ = fixtures_.dir;
   }
 
  protected:
-  static const nlohmann::json& find(const std::string& name) {
-    for (const auto& c : manifest_) {
-      if (c["name"] == name)
-        return c;
-    }
-    static const nlohmann::json none;
-    ADD_FAILURE() << "no fixture named " << name;
-    return none;
-  }
+  static const nlohmann::json& find(const std::string& name) { return fixtures_.find(name); }
+  static test::FixtureManifest fixtures_;
   static std::filesystem::path dir_;
-  static nlohmann::json manifest_;
 };
 
+test::FixtureManifest HistogramVersusNumpy::fixtures_;
 std::filesystem::path HistogramVersusNumpy::dir_;
-nlohmann::json HistogramVersusNumpy::manifest_;
 
 TEST_P(HistogramVersusNumpy, CountsMatchExactly) {
   const nlohmann::json& c = find(GetParam());

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/Error.h"
+#include "io/FixtureManifest.h"
 #include "io/ReaderRegistry.h"
 #include "support/TestSupport.h"
 
@@ -21,28 +22,18 @@ namespace fs = std::filesystem;
 class TiffFixtures : public ::testing::TestWithParam<std::string> {
  public:
   static void SetUpTestSuite() {
-    dir_ = test::pythonFixture("tiff", "tests/fixtures/make_tiff_fixtures.py");
-    std::ifstream in(dir_ / "manifest.json");
-    ASSERT_TRUE(in) << "no fixtures in " << dir_;
-    manifest_ = nlohmann::json::parse(in);
+    fixtures_ = test::FixtureManifest::load("tiff", "tests/fixtures/make_tiff_fixtures.py");
+    dir_ = fixtures_.dir;
   }
 
  protected:
-  static const nlohmann::json& find(const std::string& name) {
-    for (const auto& c : manifest_) {
-      if (c["name"] == name)
-        return c;
-    }
-    static const nlohmann::json none;
-    ADD_FAILURE() << "no fixture named " << name;
-    return none;
-  }
+  static const nlohmann::json& find(const std::string& name) { return fixtures_.find(name); }
+  static test::FixtureManifest fixtures_;
   static fs::path dir_;
-  static nlohmann::json manifest_;
 };
 
+test::FixtureManifest TiffFixtures::fixtures_;
 fs::path TiffFixtures::dir_;
-nlohmann::json TiffFixtures::manifest_;
 
 std::vector<char> readAll(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
