@@ -22,7 +22,8 @@ FixtureManifest FixtureManifest::load(const std::string& name, const std::string
 
 const nlohmann::json& FixtureManifest::find(const std::string& name) const {
   for (const auto& c : cases) {
-    if (c["name"] == name) return c;
+    if (c["name"] == name)
+      return c;
   }
   static const nlohmann::json none;
   ADD_FAILURE() << "no fixture named " << name;
