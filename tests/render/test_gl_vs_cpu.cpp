@@ -81,6 +81,34 @@ TEST_P(GlMatchesCpu, WithinTolerance) {
   EXPECT_GT(brightest, 40);
 }
 
+// Channels 3 and 4 repeat the sample's data with other looks: five
+// channels take two textures of four components.
+void addTwoChannels(FrameRequest& r) {
+  for (std::size_t c : {1, 2}) {
+    RenderChannel extra = r.channels[c];
+    extra.settings.color = c == 1 ? glm::vec3(1, 1, 0) : glm::vec3(1, 0.3f, 0.3f);
+    extra.settings.low = 0.2f;
+    extra.settings.alpha = 0.3f;
+    r.channels.push_back(extra);
+  }
+}
+
+// Channel 1 as 16 bits (value × 257) with its display range scaled to
+// match: the picture must not change, though the texture now holds floats.
+const Volume& channelAs16Bit() {
+  static const Volume wide = [] {
+    const Volume& narrow = sample().volume(1);
+    Volume v = Volume::allocate(VoxelType::UInt16, narrow.extent());
+    v.setSpacing(narrow.spacing());
+    const auto in = narrow.voxels<std::uint8_t>();
+    auto out = v.voxels<std::uint16_t>();
+    for (std::size_t i = 0; i < in.size(); ++i)
+      out[i] = static_cast<std::uint16_t>(in[i] * 257);
+    return v;
+  }();
+  return wide;
+}
+
 auto allChannels(std::function<void(ChannelSettings&)> f) {
   return [f](FrameRequest& r) {
     for (auto& c : r.channels)
@@ -129,6 +157,30 @@ INSTANTIATE_TEST_SUITE_P(
         Variant{"luminance", allChannels([](ChannelSettings& s) { s.luminance = 2.5f; })},
         Variant{"color", [](FrameRequest& r) { r.channels[0].settings.color = {1, 0.5f, 0}; }},
         Variant{"sample_rate", allChannels([](ChannelSettings& s) { s.sampleRate = 0.4f; })},
+        Variant{"layered_own_sample_rates",
+                [](FrameRequest& r) {
+                  r.view.mode = RenderMode::Layered;
+                  r.channels[0].settings.sampleRate = 0.4f;
+                  r.channels[2].settings.sampleRate = 2.0f;
+                }},
+        Variant{"mixed_voxel_types",
+                [](FrameRequest& r) {
+                  r.channels[1].volume = &channelAs16Bit();
+                  r.channels[1].settings.rangeMax *= 257.0f;
+                  r.channels[1].settings.low = 0.3f;
+                }},
+        Variant{"five_channels_layered",
+                [](FrameRequest& r) {
+                  addTwoChannels(r);
+                  r.view.mode = RenderMode::Layered;
+                  r.view.layerOrder = {4, 0, 3, 1, 2};
+                }},
+        Variant{"five_channels_composite",
+                [](FrameRequest& r) {
+                  addTwoChannels(r);
+                  r.view.mode = RenderMode::Composite;
+                  r.channels[3].settings.mip = true;
+                }},
         Variant{"invisible", [](FrameRequest& r) { r.channels[0].settings.visible = false; }},
         Variant{"range", allChannels([](ChannelSettings& s) { s.rangeMax = 80.0f; })},
         Variant{"ortho",

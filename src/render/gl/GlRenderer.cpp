@@ -22,21 +22,24 @@ extern const char* const blend_comp;
 
 namespace {
 
-constexpr int kMaxChannels = 4;
+constexpr std::size_t kMaxChannels = 4;  // per texture and per march
 
-// A float RGBA image texture of the frame's size.
+// A float RGBA image of the frame's size with `layers` layers (one layer is
+// still an array texture, so one image type serves every use).
 struct ImageTexture {
   GLuint id = 0;
-  std::size_t width = 0, height = 0;
-  void ensure(std::size_t w, std::size_t h) {
-    if (id && w == width && h == height)
+  std::size_t width = 0, height = 0, layers = 0;
+  void ensure(std::size_t w, std::size_t h, std::size_t l = 1) {
+    if (id && w == width && h == height && l <= layers)
       return;
     if (id)
       glDeleteTextures(1, &id);
-    glCreateTextures(GL_TEXTURE_2D, 1, &id);
-    glTextureStorage2D(id, 1, GL_RGBA32F, static_cast<GLsizei>(w), static_cast<GLsizei>(h));
+    glCreateTextures(GL_TEXTURE_2D_ARRAY, 1, &id);
+    glTextureStorage3D(id, 1, GL_RGBA32F, static_cast<GLsizei>(w), static_cast<GLsizei>(h),
+                       static_cast<GLsizei>(l));
     width = w;
     height = h;
+    layers = l;
   }
   ~ImageTexture() {
     if (id)
@@ -44,39 +47,132 @@ struct ImageTexture {
   }
 };
 
+// One march of up to four channels that share a texture and a sample rate,
+// writing `slots` layers of the slot image from `slotBase`.
+struct March {
+  std::size_t texture = 0;  // channel index / 4
+  float sampleRate = 1.0f;
+  std::vector<std::size_t> channels;  // request channel indices
+  std::vector<int> slotOf;            // per channel
+  int slots = 0;
+  int mixedSlot = -1;
+  std::size_t slotBase = 0;
+};
+
+// A slot's place in the plan: how it combines into the frame.
+struct SlotBlend {
+  std::size_t march = 0;
+  int slot = 0;
+  std::size_t channel = 0;  // its (first) channel: the MIP transfer function
+  bool mip = false;
+  bool add = false;
+};
+
+// The marches that draw a plan, and the order their slots blend in. Each
+// pass of the plan becomes one slot; a mixed pass spanning several textures
+// becomes one slot per texture, added together.
+void planMarches(const FrameRequest& request, const std::vector<RenderPass>& passes,
+                 std::vector<March>& marches, std::vector<SlotBlend>& blends) {
+  auto marchFor = [&](std::size_t channel, float rate) -> std::size_t {
+    const std::size_t texture = channel / kMaxChannels;
+    for (std::size_t i = 0; i < marches.size(); ++i) {
+      if (marches[i].texture == texture && marches[i].sampleRate == rate)
+        return i;
+    }
+    marches.push_back(March{texture, rate, {}, {}, 0, -1, 0});
+    return marches.size() - 1;
+  };
+  for (const RenderPass& pass : passes) {
+    const bool mixed = !pass.mip && request.view.mode == RenderMode::DepthSorted;
+    std::vector<std::size_t> used;  // marches this pass has a slot in
+    for (std::size_t c : pass.channels) {
+      const std::size_t mi = marchFor(c, pass.sampleRate);
+      March& m = marches[mi];
+      int slot = -1;
+      if (mixed && m.mixedSlot >= 0) {
+        slot = m.mixedSlot;
+      } else {
+        slot = m.slots++;
+        if (mixed)
+          m.mixedSlot = slot;
+        blends.push_back(
+            SlotBlend{mi, slot, c, pass.mip, pass.blend == PassBlend::Add || !used.empty()});
+        used.push_back(mi);
+      }
+      m.channels.push_back(c);
+      m.slotOf.push_back(slot);
+    }
+  }
+  std::size_t base = 0;
+  for (March& m : marches) {
+    m.slotBase = base;
+    base += static_cast<std::size_t>(m.slots);
+  }
+}
+
 }  // namespace
 
 struct GlRenderer::Impl {
   GlRendererOptions options;
-  std::unique_ptr<GlProgram> raycast[kMaxChannels], blend;
+  std::unique_ptr<GlProgram> blend;
+  std::map<std::string, std::unique_ptr<GlProgram>> raycast;  // by defines
 
-  // The ray caster compiled for `count` channels, on first use.
-  GlProgram& raycaster(std::size_t count) {
-    auto& program = raycast[count - 1];
-    if (!program) {
-      program = std::make_unique<GlProgram>(shaders::raycast_comp,
-                                            "#define CHANNELS " + std::to_string(count) + "\n");
+  // The ray caster compiled for what a march draws, on first use (see the
+  // shader: masked SIMD execution makes unused code cost as if it ran).
+  GlProgram& raycaster(const FrameRequest& request, const March& march) {
+    unsigned shade = 0, boundary = 0, gamma = 0, mip = 0;
+    std::string slotTable, compTable;
+    for (std::size_t i = 0; i < march.channels.size(); ++i) {
+      const std::size_t c = march.channels[i];
+      const ChannelSettings& s = request.channels[c].settings;
+      const shader::ChannelTf tf = channelTf(s);
+      const bool isMip = march.slotOf[i] != march.mixedSlot && s.mip;
+      mip |= (isMip ? 1u : 0u) << i;
+      shade |= (tf.shading && !isMip ? 1u : 0u) << i;
+      boundary |= (tf.boundary > 0.0f && !isMip ? 1u : 0u) << i;
+      gamma |= (tf.gammaInv != 1.0f ? 1u : 0u) << i;
+      slotTable += (i ? "," : "") + std::to_string(march.slotOf[i]);
+      compTable += (i ? "," : "") + std::to_string(c % kMaxChannels);
     }
+    const std::string n = std::to_string(march.channels.size());
+    const std::string defines =
+        "#define CHANNELS " + n + "\n#define SLOTS " + std::to_string(march.slots) +
+        "\nconst int SLOT_TABLE[" + n + "] = int[](" + slotTable +
+        ");\n#define SLOT_OF(c) SLOT_TABLE[c]\nconst int COMP_TABLE[" + n + "] = int[](" +
+        compTable + ");\n#define COMP_OF(c) COMP_TABLE[c]\n#define MIXED_SLOT " +
+        std::to_string(march.mixedSlot) + "\n#define SHADE_MASK " + std::to_string(shade) +
+        "u\n#define BOUNDARY_MASK " + std::to_string(boundary) + "u\n#define GAMMA_MASK " +
+        std::to_string(gamma) + "u\n#define MIP_MASK " + std::to_string(mip) +
+        "u\n#define DEPTH_CUE " + std::to_string(request.view.depthCue ? 1 : 0) +
+        "\n#define SKIPPING " + std::to_string(options.emptySpaceSkipping ? 1 : 0) + "\n";
+    auto& program = raycast[defines];
+    if (!program)
+      program = std::make_unique<GlProgram>(shaders::raycast_comp, defines);
     return *program;
   }
-  ImageTexture passImage, accum;
+  ImageTexture slotImage, accum;
   GLuint occupancy = 0;
   std::size_t maxEdge = 0;
 
   struct CacheEntry {
     std::unique_ptr<VolumeBricks> bricks;
-    std::uint64_t version = 0;
+    std::vector<std::uint64_t> versions;
     std::uint64_t lastFrame = 0;
   };
-  std::map<std::uint64_t, CacheEntry> cache;  // by Volume::id()
+  std::map<std::vector<std::uint64_t>, CacheEntry> cache;  // by the volumes' ids
   std::uint64_t frame = 0;
 
-  VolumeBricks& bricksFor(const Volume& v, std::size_t totalBytes) {
-    CacheEntry& entry = cache[v.id()];
-    if (!entry.bricks || entry.version != v.version() || &entry.bricks->volume() != &v) {
+  VolumeBricks& bricksFor(const std::vector<const Volume*>& volumes, std::size_t totalBytes) {
+    std::vector<std::uint64_t> ids, versions;
+    for (const Volume* v : volumes) {
+      ids.push_back(v->id());
+      versions.push_back(v->version());
+    }
+    CacheEntry& entry = cache[ids];
+    if (!entry.bricks || entry.versions != versions || entry.bricks->volumes() != volumes) {
       entry.bricks =
-          std::make_unique<VolumeBricks>(v, maxEdge, totalBytes <= options.gpuBudgetBytes);
-      entry.version = v.version();
+          std::make_unique<VolumeBricks>(volumes, maxEdge, totalBytes <= options.gpuBudgetBytes);
+      entry.versions = versions;
     }
     entry.lastFrame = frame;
     return *entry.bricks;
@@ -90,17 +186,18 @@ struct GlRenderer::Impl {
     }
   }
 
-  void uploadOccupancy(const std::vector<VolumeBricks*>& vols, const FrameRequest& request,
-                       const RenderPass& pass) {
-    const auto grid = vols[0]->blockGrid();
+  // Bit i of a block: march channel i has a voxel in [low, high] there.
+  void uploadOccupancy(const VolumeBricks& vols, const FrameRequest& request, const March& march) {
+    const auto grid = vols.blockGrid();
     const std::size_t blocks = grid[0] * grid[1] * grid[2];
     std::vector<std::uint8_t> occupied(blocks, 0);
-    for (std::size_t i = 0; i < pass.channels.size(); ++i) {
-      const RenderChannel& rc = request.channels[pass.channels[i]];
+    for (std::size_t i = 0; i < march.channels.size(); ++i) {
+      const RenderChannel& rc = request.channels[march.channels[i]];
       const ValueMap map = valueMap(*rc.volume, rc.settings);
       const float margin = 1e-4f;
-      const auto& lo = vols[i]->blockMin();
-      const auto& hi = vols[i]->blockMax();
+      const std::size_t comp = march.channels[i] % kMaxChannels;
+      const auto& lo = vols.blockMin(comp);
+      const auto& hi = vols.blockMax(comp);
       for (std::size_t b = 0; b < blocks; ++b) {
         const float vmin = lo[b] * map.scale + map.bias, vmax = hi[b] * map.scale + map.bias;
         if (vmax >= rc.settings.low - margin && vmin <= rc.settings.high + margin) {
@@ -153,14 +250,30 @@ Image GlRenderer::render(const FrameRequest& request) {
   if (passes.empty())
     return finishFrame(std::vector<glm::vec4>(W * H, glm::vec4(0.0f)), W, H,
                        request.view.background);
-  m.passImage.ensure(W, H);
+  std::vector<March> marches;
+  std::vector<SlotBlend> blends;
+  planMarches(request, passes, marches, blends);
+  m.slotImage.ensure(W, H,
+                     marches.back().slotBase + static_cast<std::size_t>(marches.back().slots));
   m.accum.ensure(W, H);
 
+  // The request's channels, four to a texture, visible or not (so hiding a
+  // channel does not rebuild textures).
+  std::vector<std::vector<const Volume*>> textures((request.channels.size() + kMaxChannels - 1) /
+                                                   kMaxChannels);
+  for (std::size_t c = 0; c < request.channels.size(); ++c)
+    textures[c / kMaxChannels].push_back(request.channels[c].volume);
   std::size_t totalBytes = 0;
-  for (const RenderChannel& c : request.channels)
-    totalBytes += c.volume->byteSize();
+  for (const auto& t : textures)
+    totalBytes += VolumeBricks::textureBytes(t);
 
-  auto setFrameUniforms = [&](GlProgram& rc, std::size_t count) {
+  const GLuint groupsX = static_cast<GLuint>((W + 7) / 8),
+               groupsY = static_cast<GLuint>((H + 7) / 8);
+  const glm::mat4 inverseView = glm::inverse(geo.view);
+  const glm::vec3 eye = glm::vec3(inverseView[3]);
+
+  for (const March& march : marches) {
+    GlProgram& rc = m.raycaster(request, march);
     rc.set("inverseViewProjection", geo.inverseViewProjection);
     rc.set("viewDepthRow",
            glm::vec4(geo.view[0][2], geo.view[1][2], geo.view[2][2], geo.view[3][2]));
@@ -170,117 +283,93 @@ Image GlRenderer::render(const FrameRequest& request) {
     rc.set("minSpacing", geo.minSpacing);
     rc.set("depthFront", geo.depthFront);
     rc.set("depthBack", geo.depthBack);
-    rc.set("depthCueOn", request.view.depthCue ? 1 : 0);
     rc.set("depthCueScale", request.view.depthCueScale);
     rc.set("background", request.view.background);
     rc.set("jitterOn", request.jitter ? 1 : 0);
     rc.set("frameIndex", static_cast<unsigned>(request.frameIndex));
     rc.set("imageSize", glm::ivec2(W, H));
-    rc.set("occupancy", kMaxChannels);
-    rc.set("skipping", m.options.emptySpaceSkipping ? 1 : 0);
-    for (std::size_t i = 0; i < count; ++i) {
-      rc.set("volumes[" + std::to_string(i) + "]", static_cast<int>(i));
+    rc.set("volume", 0);
+    rc.set("occupancy", 1);
+    rc.set("slotBase", static_cast<int>(march.slotBase));
+    rc.set("sampleRate", march.sampleRate);
+    for (std::size_t i = 0; i < march.channels.size(); ++i) {
+      const RenderChannel& ch = request.channels[march.channels[i]];
+      const ValueMap map = valueMap(*ch.volume, ch.settings);
+      rc.set("tfs[" + std::to_string(i) + "]", channelTf(ch.settings));
+      rc.set("valueMaps[" + std::to_string(i) + "]", glm::vec2(map.scale, map.bias));
     }
-  };
-  const GLuint groupsX = static_cast<GLuint>((W + 7) / 8),
-               groupsY = static_cast<GLuint>((H + 7) / 8);
+    VolumeBricks& vols = m.bricksFor(textures[march.texture], totalBytes);
+    m.uploadOccupancy(vols, request, march);
+    glBindTextureUnit(1, m.occupancy);
+    rc.set("blockSize", glm::vec3(VolumeBricks::kBlock) / geo.extent);
+    rc.set("blockOrigin", glm::vec3(0.0f));
 
-  bool firstPass = true;
-  for (const RenderPass& pass : passes) {
-    for (std::size_t first = 0; first < pass.channels.size(); first += kMaxChannels) {
-      // More channels than texture slots mix in groups; rare (depth mode, >4).
-      const std::size_t count = std::min<std::size_t>(kMaxChannels, pass.channels.size() - first);
-      std::vector<VolumeBricks*> vols;
-      GlProgram& rc = m.raycaster(count);
-      setFrameUniforms(rc, count);
-      rc.set("mip", pass.mip ? 1 : 0);
-      rc.set("sampleRate", pass.sampleRate);
-      for (std::size_t i = 0; i < count; ++i) {
-        const RenderChannel& ch = request.channels[pass.channels[first + i]];
-        vols.push_back(&m.bricksFor(*ch.volume, totalBytes));
-        const ValueMap map = valueMap(*ch.volume, ch.settings);
-        rc.set("tfs[" + std::to_string(i) + "]", channelTf(ch.settings));
-        rc.set("valueMaps[" + std::to_string(i) + "]", glm::vec2(map.scale, map.bias));
+    // Bricks front to back: nearest centre first.
+    const auto& bricks = vols.bricks();
+    std::vector<std::size_t> order(bricks.size());
+    std::vector<float> distance(bricks.size());
+    for (std::size_t b = 0; b < bricks.size(); ++b) {
+      order[b] = b;
+      glm::vec3 centre;
+      for (int a = 0; a < 3; ++a) {
+        centre[a] =
+            0.5f * static_cast<float>(bricks[b].begin[a] + bricks[b].end[a]) / geo.extent[a];
       }
-      m.uploadOccupancy(vols, request,
-                        RenderPass{std::vector<std::size_t>(
-                                       pass.channels.begin() + static_cast<long>(first),
-                                       pass.channels.begin() + static_cast<long>(first + count)),
-                                   pass.mip, pass.sampleRate, pass.blend});
-      glBindTextureUnit(kMaxChannels, m.occupancy);
-      const auto grid = vols[0]->blockGrid();
-      rc.set("blockSize", glm::vec3(VolumeBricks::kBlock) / geo.extent);
-      rc.set("blockOrigin", glm::vec3(0.0f));
-      (void)grid;
+      const glm::vec3 world(centre.x * 2.0f * geo.halfSize.x - geo.halfSize.x,
+                            geo.halfSize.y - centre.y * 2.0f * geo.halfSize.y,
+                            geo.halfSize.z - centre.z * 2.0f * geo.halfSize.z);
+      distance[b] = request.view.camera.projection == Projection::Orthographic
+                        ? -(geo.view * glm::vec4(world, 1.0f)).z
+                        : glm::length(world - eye);
+    }
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return distance[a] < distance[b]; });
 
-      // Bricks front to back: nearest centre first.
-      const auto& bricks = vols[0]->bricks();
-      std::vector<std::size_t> order(bricks.size());
-      std::vector<float> distance(bricks.size());
-      const glm::mat4 inverseView = glm::inverse(geo.view);
-      const glm::vec3 eye = glm::vec3(inverseView[3]);
-      for (std::size_t b = 0; b < bricks.size(); ++b) {
-        order[b] = b;
-        glm::vec3 centre;
-        for (int a = 0; a < 3; ++a) {
-          centre[a] =
-              0.5f * static_cast<float>(bricks[b].begin[a] + bricks[b].end[a]) / geo.extent[a];
-        }
-        const glm::vec3 world(centre.x * 2.0f * geo.halfSize.x - geo.halfSize.x,
-                              geo.halfSize.y - centre.y * 2.0f * geo.halfSize.y,
-                              geo.halfSize.z - centre.z * 2.0f * geo.halfSize.z);
-        distance[b] = request.view.camera.projection == Projection::Orthographic
-                          ? -(geo.view * glm::vec4(world, 1.0f)).z
-                          : glm::length(world - eye);
+    rc.use();
+    glBindImageTexture(0, m.slotImage.id, 0, GL_TRUE, 0, GL_READ_WRITE, GL_RGBA32F);
+    bool firstBrick = true;
+    for (std::size_t b : order) {
+      const VolumeBricks::Brick& brick = bricks[b];
+      rc.set("firstBrick", firstBrick ? 1 : 0);
+      firstBrick = false;
+      glm::vec3 lo, hi, scale, offset;
+      for (int a = 0; a < 3; ++a) {
+        const float n = geo.extent[a];
+        lo[a] = static_cast<float>(brick.begin[a]) / n;
+        // The far face of the volume belongs to the last brick.
+        hi[a] = brick.end[a] == static_cast<std::size_t>(n) ? 1.0f + 1e-4f
+                                                            : static_cast<float>(brick.end[a]) / n;
+        const float r0 = static_cast<float>(brick.regionBegin[a]);
+        const float r1 = static_cast<float>(brick.regionEnd[a]);
+        scale[a] = n / (r1 - r0);
+        offset[a] = -r0 / (r1 - r0);
       }
-      std::sort(order.begin(), order.end(),
-                [&](std::size_t a, std::size_t b) { return distance[a] < distance[b]; });
-
-      rc.use();
-      glBindImageTexture(0, m.passImage.id, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
-      bool firstBrick = true;
-      for (std::size_t b : order) {
-        const VolumeBricks::Brick& brick = bricks[b];
-        rc.set("firstBrick", firstBrick ? 1 : 0);
-        firstBrick = false;
-        glm::vec3 lo, hi, scale, offset;
-        for (int a = 0; a < 3; ++a) {
-          const float n = geo.extent[a];
-          lo[a] = static_cast<float>(brick.begin[a]) / n;
-          // The far face of the volume belongs to the last brick.
-          hi[a] = brick.end[a] == static_cast<std::size_t>(n)
-                      ? 1.0f + 1e-4f
-                      : static_cast<float>(brick.end[a]) / n;
-          const float r0 = static_cast<float>(brick.regionBegin[a]);
-          const float r1 = static_cast<float>(brick.regionEnd[a]);
-          scale[a] = n / (r1 - r0);
-          offset[a] = -r0 / (r1 - r0);
-        }
-        rc.set("brickMin", lo);
-        rc.set("brickMax", hi);
-        rc.set("brickScale", scale);
-        rc.set("brickOffset", offset);
-        for (std::size_t i = 0; i < count; ++i)
-          glBindTextureUnit(static_cast<GLuint>(i), vols[i]->bind(b));
-        glDispatchCompute(groupsX, groupsY, 1);
-        glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-        for (std::size_t i = 0; i < count; ++i)
-          vols[i]->unbind(b);
-      }
-
-      GlProgram& bl = *m.blend;
-      bl.set("mip", pass.mip ? 1 : 0);
-      bl.set("blendAdd", (pass.blend == PassBlend::Add || first > 0) ? 1 : 0);
-      bl.set("tf", channelTf(request.channels[pass.channels[first]].settings));
-      bl.set("imageSize", glm::ivec2(W, H));
-      bl.set("firstPass", firstPass ? 1 : 0);
-      firstPass = false;
-      bl.use();
-      glBindImageTexture(0, m.passImage.id, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RGBA32F);
-      glBindImageTexture(1, m.accum.id, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
+      rc.set("brickMin", lo);
+      rc.set("brickMax", hi);
+      rc.set("brickScale", scale);
+      rc.set("brickOffset", offset);
+      glBindTextureUnit(0, vols.bind(b));
       glDispatchCompute(groupsX, groupsY, 1);
-      glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
+      glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+      vols.unbind(b);
     }
+  }
+
+  GlProgram& bl = *m.blend;
+  bl.set("imageSize", glm::ivec2(W, H));
+  bool firstPass = true;
+  for (const SlotBlend& sb : blends) {
+    bl.set("layer", static_cast<int>(marches[sb.march].slotBase) + sb.slot);
+    bl.set("mip", sb.mip ? 1 : 0);
+    bl.set("blendAdd", sb.add ? 1 : 0);
+    bl.set("tf", channelTf(request.channels[sb.channel].settings));
+    bl.set("firstPass", firstPass ? 1 : 0);
+    firstPass = false;
+    bl.use();
+    glBindImageTexture(0, m.slotImage.id, 0, GL_TRUE, 0, GL_READ_ONLY, GL_RGBA32F);
+    glBindImageTexture(1, m.accum.id, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
+    glDispatchCompute(groupsX, groupsY, 1);
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
   }
 
   std::vector<glm::vec4> pixels(W * H);

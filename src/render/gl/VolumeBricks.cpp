@@ -8,9 +8,43 @@
 
 namespace fluxel {
 
-VolumeBricks::VolumeBricks(const Volume& volume, std::size_t maxEdge, bool resident)
-    : volume_(volume), resident_(resident) {
-  const Extent e = volume.extent();
+namespace {
+
+VoxelType commonType(const std::vector<const Volume*>& volumes) {
+  for (const Volume* v : volumes) {
+    if (v->type() != volumes[0]->type())
+      return VoxelType::Float32;
+  }
+  return volumes[0]->type();
+}
+
+// Texture components for `n` channels: three are stored as four, since
+// drivers pad RGB texels anyway and RGBA is their fast path.
+std::size_t texelComponents(std::size_t n) {
+  return n == 3 ? 4 : n;
+}
+
+float normalization(VoxelType type) {
+  return type == VoxelType::UInt8    ? 1.0f / 255.0f
+         : type == VoxelType::UInt16 ? 1.0f / 65535.0f
+                                     : 1.0f;
+}
+
+}  // namespace
+
+std::size_t VolumeBricks::textureBytes(const std::vector<const Volume*>& volumes) {
+  if (volumes.empty())
+    return 0;
+  const Extent e = volumes[0]->extent();
+  return e.x * e.y * e.z * texelComponents(volumes.size()) * bytesPerVoxel(commonType(volumes));
+}
+
+VolumeBricks::VolumeBricks(std::vector<const Volume*> volumes, std::size_t maxEdge, bool resident)
+    : volumes_(std::move(volumes)), resident_(resident) {
+  if (volumes_.empty() || volumes_.size() > 4)
+    throw Error(ErrorCode::InvalidArgument, "a texture holds one to four channels");
+  type_ = commonType(volumes_);
+  const Extent e = volumes_[0]->extent();
   const std::size_t n[3] = {e.x, e.y, e.z};
   // Owned size per brick: a multiple of the block size that leaves room for
   // the apron inside the largest texture.
@@ -40,7 +74,10 @@ VolumeBricks::VolumeBricks(const Volume& volume, std::size_t maxEdge, bool resid
       }
     }
   }
-  computeBlockRanges();
+  blockMin_.resize(volumes_.size());
+  blockMax_.resize(volumes_.size());
+  for (std::size_t c = 0; c < volumes_.size(); ++c)
+    computeBlockRanges(c);
 }
 
 VolumeBricks::~VolumeBricks() {
@@ -66,13 +103,18 @@ void VolumeBricks::unbind(std::size_t index) {
 }
 
 void VolumeBricks::upload(Brick& b) {
-  const Extent e = volume_.extent();
-  GLenum internal = GL_R8, type = GL_UNSIGNED_BYTE;
-  if (volume_.type() == VoxelType::UInt16) {
-    internal = GL_R16;
+  const Extent e = volumes_[0]->extent();
+  const std::size_t n = volumes_.size(), texel = texelComponents(n);
+  static const GLenum formats[] = {GL_RED, GL_RG, GL_RGBA, GL_RGBA};
+  static const GLenum internal8[] = {GL_R8, GL_RG8, GL_RGBA8, GL_RGBA8};
+  static const GLenum internal16[] = {GL_R16, GL_RG16, GL_RGBA16, GL_RGBA16};
+  static const GLenum internal32[] = {GL_R32F, GL_RG32F, GL_RGBA32F, GL_RGBA32F};
+  GLenum internal = internal8[n - 1], type = GL_UNSIGNED_BYTE;
+  if (type_ == VoxelType::UInt16) {
+    internal = internal16[n - 1];
     type = GL_UNSIGNED_SHORT;
-  } else if (volume_.type() == VoxelType::Float32) {
-    internal = GL_R32F;
+  } else if (type_ == VoxelType::Float32) {
+    internal = internal32[n - 1];
     type = GL_FLOAT;
   }
   glCreateTextures(GL_TEXTURE_3D, 1, &b.texture);
@@ -80,19 +122,51 @@ void VolumeBricks::upload(Brick& b) {
   const auto h = static_cast<GLsizei>(b.regionEnd[1] - b.regionBegin[1]);
   const auto d = static_cast<GLsizei>(b.regionEnd[2] - b.regionBegin[2]);
   glTextureStorage3D(b.texture, 1, internal, w, h, d);
-  // The sub-box is read straight out of the volume: no staging copy.
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glPixelStorei(GL_UNPACK_ROW_LENGTH, static_cast<GLint>(e.x));
-  glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, static_cast<GLint>(e.y));
-  glPixelStorei(GL_UNPACK_SKIP_PIXELS, static_cast<GLint>(b.regionBegin[0]));
-  glPixelStorei(GL_UNPACK_SKIP_ROWS, static_cast<GLint>(b.regionBegin[1]));
-  glPixelStorei(GL_UNPACK_SKIP_IMAGES, static_cast<GLint>(b.regionBegin[2]));
-  glTextureSubImage3D(b.texture, 0, 0, 0, 0, w, h, d, GL_RED, type, volume_.bytes().data());
-  glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
-  glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, 0);
-  glPixelStorei(GL_UNPACK_SKIP_PIXELS, 0);
-  glPixelStorei(GL_UNPACK_SKIP_ROWS, 0);
-  glPixelStorei(GL_UNPACK_SKIP_IMAGES, 0);
+  if (n == 1 && volumes_[0]->type() == type_) {
+    // One channel: the sub-box is read straight out of the volume.
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, static_cast<GLint>(e.x));
+    glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, static_cast<GLint>(e.y));
+    glPixelStorei(GL_UNPACK_SKIP_PIXELS, static_cast<GLint>(b.regionBegin[0]));
+    glPixelStorei(GL_UNPACK_SKIP_ROWS, static_cast<GLint>(b.regionBegin[1]));
+    glPixelStorei(GL_UNPACK_SKIP_IMAGES, static_cast<GLint>(b.regionBegin[2]));
+    glTextureSubImage3D(b.texture, 0, 0, 0, 0, w, h, d, GL_RED, type, volumes_[0]->bytes().data());
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+    glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, 0);
+    glPixelStorei(GL_UNPACK_SKIP_PIXELS, 0);
+    glPixelStorei(GL_UNPACK_SKIP_ROWS, 0);
+    glPixelStorei(GL_UNPACK_SKIP_IMAGES, 0);
+  } else {
+    // Channels interleaved one slice at a time, so staging stays small.
+    visitVoxelType(type_, [&](auto tag) {
+      using T = decltype(tag);
+      const std::size_t sw = static_cast<std::size_t>(w), sh = static_cast<std::size_t>(h);
+      std::vector<T> slice(sw * sh * texel, T{});
+      for (std::size_t z = b.regionBegin[2]; z < b.regionEnd[2]; ++z) {
+        for (std::size_t c = 0; c < n; ++c) {
+          const Volume& v = *volumes_[c];
+          const bool promote = v.type() != type_;  // to normalized floats
+          const float norm = normalization(v.type());
+          for (std::size_t y = 0; y < sh; ++y) {
+            const std::size_t gy = b.regionBegin[1] + y;
+            T* out = slice.data() + y * sw * texel + c;
+            if (!promote) {
+              const T* line = v.voxels<T>().data() + (z * e.y + gy) * e.x + b.regionBegin[0];
+              for (std::size_t x = 0; x < sw; ++x)
+                out[x * texel] = line[x];
+            } else {
+              for (std::size_t x = 0; x < sw; ++x) {
+                out[x * texel] = static_cast<T>(
+                    static_cast<float>(v.valueAt(b.regionBegin[0] + x, gy, z)) * norm);
+              }
+            }
+          }
+        }
+        glTextureSubImage3D(b.texture, 0, 0, 0, static_cast<GLint>(z - b.regionBegin[2]), w, h, 1,
+                            formats[texel - 1], type, slice.data());
+      }
+    });
+  }
   glTextureParameteri(b.texture, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTextureParameteri(b.texture, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) {
@@ -106,15 +180,16 @@ void VolumeBricks::upload(Brick& b) {
   }
 }
 
-void VolumeBricks::computeBlockRanges() {
-  const Extent e = volume_.extent();
+void VolumeBricks::computeBlockRanges(std::size_t c) {
+  const Volume& volume = *volumes_[c];
+  const Extent e = volume.extent();
   grid_ = {(e.x + kBlock - 1) / kBlock, (e.y + kBlock - 1) / kBlock, (e.z + kBlock - 1) / kBlock};
   const std::size_t blocks = grid_[0] * grid_[1] * grid_[2];
-  blockMin_.assign(blocks, 0.0f);
-  blockMax_.assign(blocks, 0.0f);
-  const float norm = volume_.type() == VoxelType::UInt8    ? 1.0f / 255.0f
-                     : volume_.type() == VoxelType::UInt16 ? 1.0f / 65535.0f
-                                                           : 1.0f;
+  std::vector<float>& blockMin = blockMin_[c];
+  std::vector<float>& blockMax = blockMax_[c];
+  blockMin.assign(blocks, 0.0f);
+  blockMax.assign(blocks, 0.0f);
+  const float norm = normalization(volume.type());
   // A sample inside a block interpolates voxels up to one beyond it, so each
   // block's range covers its voxels and a one-voxel border: exact, and
   // tighter than widening by whole neighbouring blocks.
@@ -126,9 +201,9 @@ void VolumeBricks::computeBlockRanges() {
     const std::size_t bz = row / grid_[1], by = row % grid_[1];
     const auto [z0, z1] = span(bz, e.z);
     const auto [y0, y1] = span(by, e.y);
-    visitVoxelType(volume_.type(), [&](auto tag) {
+    visitVoxelType(volume.type(), [&](auto tag) {
       using T = decltype(tag);
-      const T* data = reinterpret_cast<const T*>(volume_.bytes().data());
+      const T* data = reinterpret_cast<const T*>(volume.bytes().data());
       for (std::size_t bx = 0; bx < grid_[0]; ++bx) {
         const auto [x0, x1] = span(bx, e.x);
         T mn = std::numeric_limits<T>::max(), mx = std::numeric_limits<T>::lowest();
@@ -142,8 +217,8 @@ void VolumeBricks::computeBlockRanges() {
           }
         }
         const std::size_t i = (bz * grid_[1] + by) * grid_[0] + bx;
-        blockMin_[i] = static_cast<float>(mn) * norm;
-        blockMax_[i] = static_cast<float>(mx) * norm;
+        blockMin[i] = static_cast<float>(mn) * norm;
+        blockMax[i] = static_cast<float>(mx) * norm;
       }
     });
   });

@@ -10,10 +10,13 @@
 
 namespace fluxel {
 
-// The GPU side of one volume, a cache of its voxels: 3D textures in the
-// native type, split into bricks when the volume exceeds the largest texture
-// the driver allows or the memory budget, and per-block value ranges for
-// empty-space skipping. Rebuilt from the volume, never the other way.
+// The GPU side of up to four channels of one size, a cache of their voxels:
+// 3D textures whose components are the channels (one texture fetch reads
+// every channel at a point), in the channels' common type (mixed types are
+// stored as floats normalized as the integer textures would read), split
+// into bricks when the volume exceeds the largest texture the driver allows
+// or the memory budget, and per-block value ranges for empty-space
+// skipping. Rebuilt from the volumes, never the other way.
 class VolumeBricks {
  public:
   static constexpr std::size_t kBlock = 8;  // voxels per skipping block edge
@@ -28,31 +31,35 @@ class VolumeBricks {
   // `maxEdge` is the longest brick edge in voxels (apron included);
   // `resident` keeps every brick's texture between frames, otherwise each is
   // uploaded when drawn and freed after.
-  VolumeBricks(const Volume& volume, std::size_t maxEdge, bool resident);
+  VolumeBricks(std::vector<const Volume*> volumes, std::size_t maxEdge, bool resident);
   ~VolumeBricks();
   VolumeBricks(const VolumeBricks&) = delete;
   VolumeBricks& operator=(const VolumeBricks&) = delete;
 
-  const Volume& volume() const { return volume_; }
+  const std::vector<const Volume*>& volumes() const { return volumes_; }
+  std::size_t components() const { return volumes_.size(); }
+  // Bytes of texture memory for the whole volume, aprons aside.
+  static std::size_t textureBytes(const std::vector<const Volume*>& volumes);
   const std::vector<Brick>& bricks() const { return bricks_; }
   GLuint bind(std::size_t brick);  // uploads if needed; returns the texture
   void unbind(std::size_t brick);  // frees the texture unless resident
 
-  // Stored-value range (normalized as textures are: unsigned to [0, 1]) of
-  // every voxel a sample inside each block can touch.
-  const std::vector<float>& blockMin() const { return blockMin_; }
-  const std::vector<float>& blockMax() const { return blockMax_; }
+  // Stored-value range of component c (normalized as textures are: unsigned
+  // to [0, 1]) over every voxel a sample inside each block can touch.
+  const std::vector<float>& blockMin(std::size_t c) const { return blockMin_.at(c); }
+  const std::vector<float>& blockMax(std::size_t c) const { return blockMax_.at(c); }
   std::array<std::size_t, 3> blockGrid() const { return grid_; }
 
  private:
-  void computeBlockRanges();
+  void computeBlockRanges(std::size_t c);
   void upload(Brick& brick);
 
-  const Volume& volume_;
+  std::vector<const Volume*> volumes_;
+  VoxelType type_;  // of the texture
   bool resident_;
   std::vector<Brick> bricks_;
   std::array<std::size_t, 3> grid_{};
-  std::vector<float> blockMin_, blockMax_;
+  std::vector<std::vector<float>> blockMin_, blockMax_;
 };
 
 }  // namespace fluxel

@@ -19,8 +19,9 @@ struct ChannelTf {
   int shading;      // 0 or 1
 };
 
-// The tent over intensity: 0 outside [low, high], 1 at the offset.
-SHARED float tentWeight(float v, ChannelTf tf) {
+// The tent over intensity before gamma: 0 outside [low, high], 1 at the
+// offset, linear in between.
+SHARED float tentRamp(float v, ChannelTf tf) {
   if (v < tf.low || v > tf.high) return 0.0f;
   float t = 1.0f;
   if (v <= tf.offset) {
@@ -28,7 +29,12 @@ SHARED float tentWeight(float v, ChannelTf tf) {
   } else {
     t = tf.high > tf.offset ? (tf.high - v) / (tf.high - tf.offset) : 1.0f;
   }
-  return pow(clamp(t, 0.0f, 1.0f), tf.gammaInv);
+  return clamp(t, 0.0f, 1.0f);
+}
+
+// The tent with gamma applied: t^(1/gamma).
+SHARED float tentWeight(float v, ChannelTf tf) {
+  return pow(tentRamp(v, tf), tf.gammaInv);
 }
 
 // Boundary extraction: a smooth step from 0 at boundary/2 to 1 at boundary.

@@ -1,19 +1,32 @@
-// Ray casting of one pass: a compute shader invocation per pixel marches
-// front to back through the volume, or one brick of it. Bricks are drawn
-// front to back, each added under what the nearer bricks left in the pass
-// image (for MIP: the running maximum in .r). Included after RayMath.glsl.
+// Ray casting of up to four channels in one march: a compute shader
+// invocation per pixel steps front to back through the volume, or one brick
+// of it, reading every channel with one fetch of a multi-component texture.
+// Each channel goes to an output slot (a layer of the slot image): channels
+// sharing a slot mix per sample (depth mode); a channel alone in its slot is
+// an independent render (layered, composite); a MIP channel keeps its
+// maximum in .r. Bricks are drawn front to back, each added under what the
+// nearer bricks left in the slots. Included after RayMath.glsl.
+//
+// Each program variant is compiled for what it draws, because SIMD software
+// rasterizers (llvmpipe) execute both sides of every branch under a lane
+// mask: code left in "just in case" costs as much as code that runs.
+//   CHANNELS   1 to 4; loops over channels unroll, so indexes are constants
+//   SLOTS      output slots, 1 to CHANNELS
+//   SLOT_OF(c) the slot of channel c
+//   COMP_OF(c) the texture component holding channel c
+//   MIXED_SLOT the slot whose channels mix, or -1
+//   SHADE_MASK, BOUNDARY_MASK, GAMMA_MASK, MIP_MASK  bit c: channel c shades,
+//              extracts boundaries, has a gamma other than 1, is a MIP
+//   DEPTH_CUE, SKIPPING  0 or 1
 layout(local_size_x = 8, local_size_y = 8) in;
 
-layout(rgba32f, binding = 0) uniform image2D passImage;
+layout(rgba32f, binding = 0) uniform image2DArray slotImage;
+uniform int slotBase;  // layer of slot 0
 
-// CHANNELS is defined per compiled variant (1 to 4), so every loop over
-// channels unrolls and each sampler is indexed by a constant: indexing a
-// sampler array with a variable is several times slower on llvmpipe.
-uniform sampler3D volumes[CHANNELS];
+uniform sampler3D volume;
 uniform ChannelTf tfs[CHANNELS];
 uniform vec2 valueMaps[CHANNELS];  // normalized = stored × x + y
-uniform int mip;            // 1: single-channel maximum intensity projection
-uniform int firstBrick;     // 1: the pass image holds nothing yet
+uniform int firstBrick;            // 1: the slots hold nothing yet
 
 uniform mat4 inverseViewProjection;
 uniform vec4 viewDepthRow;  // third row of the view matrix
@@ -24,7 +37,6 @@ uniform float minSpacing;
 uniform float sampleRate;  // samples per voxel along the ray
 uniform float depthFront;
 uniform float depthBack;
-uniform int depthCueOn;
 uniform float depthCueScale;
 uniform vec3 background;
 uniform int jitterOn;
@@ -43,11 +55,15 @@ uniform vec3 brickOffset;
 uniform usampler3D occupancy;
 uniform vec3 blockSize;     // in whole-volume texture coordinates
 uniform vec3 blockOrigin;   // texture coordinate where block (0,0,0) starts
-uniform int skipping;
 
-float stored(int c, vec3 tc) {
+bool channelHas(uint mask, int c) { return (mask & (1u << uint(c))) != 0u; }
+
+const uint GRADIENT_MASK = SHADE_MASK | BOUNDARY_MASK;
+const uint COMPOSITED_MASK = ((1u << uint(CHANNELS)) - 1u) & ~MIP_MASK;
+
+vec4 texel(vec3 tc) {
   // An explicit level: compute shaders have no derivatives to choose one.
-  return textureLod(volumes[c], tc * brickScale + brickOffset, 0.0f).r;
+  return textureLod(volume, tc * brickScale + brickOffset, 0.0f);
 }
 
 vec3 tcToWorld(vec3 tc) {
@@ -63,13 +79,35 @@ float exitOf(vec3 origin, vec3 invDir, vec3 a, vec3 b) {
   return min(hi.x, min(hi.y, hi.z));
 }
 
+vec4 slots[SLOTS];
+
+// Stores the slots and ends the invocation.
+void storeSlots(ivec2 pixel) {
+  for (int s = 0; s < SLOTS; ++s) imageStore(slotImage, ivec3(pixel, slotBase + s), slots[s]);
+}
+
+// True when every composited slot is opaque and no MIP needs the rest of
+// the ray.
+bool allOpaque() {
+  if (MIP_MASK != 0u) return false;
+  bool opaque = true;
+  for (int s = 0; s < SLOTS; ++s) opaque = opaque && slots[s].a > 0.995f;
+  return opaque;
+}
+
 void main() {
   ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
   if (pixel.x >= imageSize.x || pixel.y >= imageSize.y) return;
-  // The first brick starts the pass image, so it is never cleared.
-  vec4 dst = firstBrick != 0 ? vec4(mip != 0 ? -1.0f : 0.0f, 0.0f, 0.0f, 0.0f)
-                             : imageLoad(passImage, pixel);
-  if (mip == 0 && dst.a > 0.995f) return;  // nearer bricks already made it opaque
+  // The first brick starts the slots, so they are never cleared.
+  for (int s = 0; s < SLOTS; ++s) {
+    slots[s] = firstBrick != 0 ? vec4(0.0f) : imageLoad(slotImage, ivec3(pixel, slotBase + s));
+  }
+  if (firstBrick != 0) {
+    for (int c = 0; c < CHANNELS; ++c) {
+      if (channelHas(MIP_MASK, c)) slots[SLOT_OF(c)].r = -1.0f;
+    }
+  }
+  if (allOpaque()) return;  // nearer bricks already hid the rest
   vec2 ndc = vec2((float(pixel.x) + 0.5f) / float(imageSize.x) * 2.0f - 1.0f,
                   1.0f - (float(pixel.y) + 0.5f) / float(imageSize.y) * 2.0f);
   vec4 p0 = inverseViewProjection * vec4(ndc, -1.0f, 1.0f);
@@ -87,7 +125,7 @@ void main() {
   float tNear = max(max(lo.x, max(lo.y, lo.z)), 0.0f);
   float tFar = min(hi.x, min(hi.y, hi.z));
   if (tFar <= tNear) {
-    imageStore(passImage, pixel, dst);
+    storeSlots(pixel);
     return;
   }
   // The brick's part of the ray.
@@ -100,7 +138,7 @@ void main() {
   float segNear = max(tNear, max(blo.x, max(blo.y, blo.z)));
   float segFar = min(tFar, min(bhi.x, min(bhi.y, bhi.z)));
   if (segFar <= segNear) {
-    imageStore(passImage, pixel, dst);
+    storeSlots(pixel);
     return;
   }
 
@@ -115,13 +153,9 @@ void main() {
                        (halfSize.z - origin.z) / (2.0f * halfSize.z));
   vec3 tcDir = vec3(dir.x, -dir.y, -dir.z) / (2.0f * halfSize);
 
-  vec3 color = vec3(0.0f);
-  float alpha = dst.a;  // so early termination sees the nearer bricks
-  float maxValue = -1.0f;
   for (;; k += 1.0f) {
     float t = tNear + (k + jitter) * stepLength;
     if (t > segFar) break;
-    vec3 p = origin + t * dir;
     vec3 tc = tcOrigin + t * tcDir;
     // Ownership is half-open so a sample on a brick face is drawn once.
     if (any(lessThan(tc, brickMin)) || any(greaterThanEqual(tc, brickMax))) {
@@ -129,7 +163,7 @@ void main() {
       continue;
     }
     uint occupied = 0xffu;
-    if (skipping != 0) {
+    if (SKIPPING != 0) {
       vec3 cell = floor((tc - blockOrigin) / blockSize);
       occupied = texelFetch(occupancy, ivec3(cell), 0).r;
       if (occupied == 0u) {
@@ -140,53 +174,69 @@ void main() {
         continue;
       }
     }
-    if (mip != 0) {
-      float v = stored(0, tc) * valueMaps[0].x + valueMaps[0].y;
-      if (v >= tfs[0].low && v <= tfs[0].high) maxValue = max(maxValue, v);
-      continue;
+    vec4 s = texel(tc);
+    float v[CHANNELS];
+    float w[CHANNELS];
+    bool anyGradient = false;
+    for (int c = 0; c < CHANNELS; ++c) {
+      v[c] = s[COMP_OF(c)] * valueMaps[c].x + valueMaps[c].y;
+      w[c] = 0.0f;
+      if (!channelHas(occupied, c)) continue;  // nothing of c here
+      if (channelHas(MIP_MASK, c)) {
+        if (v[c] >= tfs[c].low && v[c] <= tfs[c].high)
+          slots[SLOT_OF(c)].r = max(slots[SLOT_OF(c)].r, v[c]);
+        continue;
+      }
+      w[c] = tentRamp(v[c], tfs[c]);
+      if (channelHas(GAMMA_MASK, c)) w[c] = pow(w[c], tfs[c].gammaInv);
+      if (channelHas(GRADIENT_MASK, c) && w[c] > 0.0f) anyGradient = true;
     }
-    vec3 sampleColor = vec3(0.0f);
+    if (COMPOSITED_MASK == 0u) continue;
+    // Central differences of every channel at once: six fetches, only
+    // when a shaded or boundary channel is visible at this sample.
+    vec4 gx = vec4(0.0f), gy = vec4(0.0f), gz = vec4(0.0f);
+    if (GRADIENT_MASK != 0u && anyGradient) {
+      gx = (texel(tc + vec3(texStep.x, 0, 0)) - texel(tc - vec3(texStep.x, 0, 0))) /
+           (2.0f * spacing.x);
+      gy = -(texel(tc + vec3(0, texStep.y, 0)) - texel(tc - vec3(0, texStep.y, 0))) /
+           (2.0f * spacing.y);
+      gz = -(texel(tc + vec3(0, 0, texStep.z)) - texel(tc - vec3(0, 0, texStep.z))) /
+           (2.0f * spacing.z);
+    }
+    float depth = 0.0f;
+    if (DEPTH_CUE != 0) depth = -dot(viewDepthRow, vec4(origin + t * dir, 1.0f));
+    vec3 mixColor = vec3(0.0f);
     float opacitySum = 0.0f;
     float transparency = 1.0f;
     for (int c = 0; c < CHANNELS; ++c) {
-      if ((occupied & (1u << uint(c))) == 0u) continue;  // nothing of c here
-      float v = stored(c, tc) * valueMaps[c].x + valueMaps[c].y;
-      float w = tentWeight(v, tfs[c]);
-      if (w <= 0.0f) continue;
-      float sc = valueMaps[c].x;
-      // Gradients cost six samples: only when shading or boundaries need them.
+      if (channelHas(MIP_MASK, c) || w[c] <= 0.0f) continue;
       vec3 grad = vec3(0.0f);
-      if (tfs[c].shading != 0 || tfs[c].boundary > 0.0f) {
-        grad = vec3((stored(c, tc + vec3(texStep.x, 0, 0)) - stored(c, tc - vec3(texStep.x, 0, 0))) *
-                        sc / (2.0f * spacing.x),
-                    -(stored(c, tc + vec3(0, texStep.y, 0)) - stored(c, tc - vec3(0, texStep.y, 0))) *
-                        sc / (2.0f * spacing.y),
-                    -(stored(c, tc + vec3(0, 0, texStep.z)) - stored(c, tc - vec3(0, 0, texStep.z))) *
-                        sc / (2.0f * spacing.z));
+      if (channelHas(GRADIENT_MASK, c)) {
+        grad = vec3(gx[COMP_OF(c)], gy[COMP_OF(c)], gz[COMP_OF(c)]) * valueMaps[c].x;
       }
-      float b = boundaryWeight(length(grad) * minSpacing, tfs[c]);
-      float a = sampleOpacity(w, b, exponent, tfs[c]);
+      float b = 1.0f;
+      if (channelHas(BOUNDARY_MASK, c)) b = boundaryWeight(length(grad) * minSpacing, tfs[c]);
+      float a = sampleOpacity(w[c], b, exponent, tfs[c]);
       if (a <= 0.0f) continue;
-      vec3 col = shadeColor(tfs[c].color * w, grad, dir, tfs[c]);
-      if (depthCueOn != 0) {
-        float depth = -dot(viewDepthRow, vec4(p, 1.0f));
-        col = depthCue(col, depth, depthFront, depthBack, depthCueScale, background);
+      vec3 col = tfs[c].color * w[c];
+      if (channelHas(SHADE_MASK, c)) col = shadeColor(col, grad, dir, tfs[c]);
+      if (DEPTH_CUE != 0) col = depthCue(col, depth, depthFront, depthBack, depthCueScale, background);
+      if (SLOT_OF(c) == MIXED_SLOT) {
+        mixColor += col * a;
+        opacitySum += a;
+        transparency *= 1.0f - a;
+      } else if (slots[SLOT_OF(c)].a <= 0.995f) {  // an opaque slot has ended
+        vec4 dst = slots[SLOT_OF(c)];
+        slots[SLOT_OF(c)] = vec4(dst.rgb + (1.0f - dst.a) * col * a, dst.a + (1.0f - dst.a) * a);
       }
-      sampleColor += col * a;
-      opacitySum += a;
-      transparency *= 1.0f - a;
     }
-    if (opacitySum <= 0.0f) continue;
-    float sampleAlpha = 1.0f - transparency;
-    color += (1.0f - alpha) * sampleColor / opacitySum * sampleAlpha;
-    alpha += (1.0f - alpha) * sampleAlpha;
-    if (alpha > 0.995f) break;
+    if (MIXED_SLOT >= 0 && opacitySum > 0.0f && slots[max(MIXED_SLOT, 0)].a <= 0.995f) {
+      vec4 dst = slots[max(MIXED_SLOT, 0)];
+      float sampleAlpha = 1.0f - transparency;
+      slots[max(MIXED_SLOT, 0)] = vec4(dst.rgb + (1.0f - dst.a) * mixColor / opacitySum * sampleAlpha,
+                                       dst.a + (1.0f - dst.a) * sampleAlpha);
+    }
+    if (allOpaque()) break;
   }
-
-  if (mip != 0) {
-    dst.r = max(dst.r, maxValue);
-  } else {
-    dst = vec4(dst.rgb + color, alpha);
-  }
-  imageStore(passImage, pixel, dst);
+  storeSlots(pixel);
 }
