@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Render benchmark: the 512×512×160×3 sample at 1024² in each mode at full
 # quality, beside VTK 9.1's GPU and fixed-point CPU ray-cast mappers at the
-# same image size and sample distance (one sample per finest voxel). VTK is
+# same image size, transfer function and sample distance (see
+# vtk_render.py). fluxel runs twice: with the matched transfer function (the
+# comparison) and with its own defaults (what a user sees first). VTK is
 # installed by ./dev bench for this only and never linked into fluxel; it
 # needs an X server, so it runs under xvfb-run (fluxel does not).
 set -euo pipefail
@@ -10,12 +12,20 @@ SAMPLE=${1:?sample tif}
 SIZE=${RENDER_SIZE:-1024}
 FRAMES=${RENDER_FRAMES:-6}
 
+MATCHED=(--set range_min=0 range_max=255 low=0.0784 offset=1 high=1 alpha=0.5 luminance=1)
+median() { /usr/bin/python3 -c 'import json,sys; print("%.1f" % json.load(sys.stdin)["median_ms"])'; }
+
 echo "== render: $SAMPLE at ${SIZE}², median of $FRAMES orbiting frames"
 declare -A ms
 for mode in depth layered composite; do
   ms[$mode]=$(env -u DISPLAY "$FLUXEL" bench render "$SAMPLE" --mode "$mode" --width "$SIZE" \
-    --height "$SIZE" --frames "$FRAMES" | /usr/bin/python3 -c 'import json,sys; print("%.1f" % json.load(sys.stdin)["median_ms"])')
-  printf "  %-36s %9.1f ms\n" "fluxel ($mode)" "${ms[$mode]}"
+    --height "$SIZE" --frames "$FRAMES" "${MATCHED[@]}" | median)
+  printf "  %-36s %9.1f ms\n" "fluxel ($mode, matched TF)" "${ms[$mode]}"
+done
+for mode in depth layered composite; do
+  own=$(env -u DISPLAY "$FLUXEL" bench render "$SAMPLE" --mode "$mode" --width "$SIZE" \
+    --height "$SIZE" --frames "$FRAMES" | median)
+  printf "  %-36s %9.1f ms\n" "fluxel ($mode, default TF)" "$own"
 done
 vtk=$(xvfb-run -a /usr/bin/python3 "$(dirname "$0")/vtk_render.py" "$SAMPLE" "$SIZE" "$SIZE" "$FRAMES")
 gpu=$(echo "$vtk" | /usr/bin/python3 -c 'import json,sys; [print("%.1f" % j["median_ms"]) for j in map(json.loads, sys.stdin) if j["peer"].startswith("vtkGPU")]')
@@ -23,5 +33,5 @@ cpu=$(echo "$vtk" | /usr/bin/python3 -c 'import json,sys; [print("%.1f" % j["med
 printf "  %-36s %9.1f ms\n" "vtkGPUVolumeRayCastMapper" "$gpu" "vtkFixedPointVolumeRayCastMapper" "$cpu"
 awk -v d="${ms[depth]}" -v l="${ms[layered]}" -v c="${ms[composite]}" -v g="$gpu" -v f="$cpu" 'BEGIN {
   best = g < f ? g : f
-  printf "  faster peer / fluxel: depth %.2f, layered %.2f, composite %.2f  (target >= 2)\n", best / d, best / l, best / c
+  printf "  faster peer / fluxel (matched TF): depth %.2f, layered %.2f, composite %.2f  (target >= 2)\n", best / d, best / l, best / c
 }'

@@ -1,7 +1,13 @@
 #!/usr/bin/python3
 """Peer benchmark: renders a multi-channel TIFF with VTK 9.1's
 vtkGPUVolumeRayCastMapper and vtkFixedPointVolumeRayCastMapper at the same
-image size and sample distance as `fluxel bench render`, orbiting the camera.
+image size, transfer function and sample distance as `fluxel bench render`
+with bench/render.sh's matched settings, orbiting the camera.
+
+The transfer function is fluxel's tent with low = 20/255, offset = high = 1,
+alpha 0.5 over the full 8-bit range: opacity 0 up to 20, then a ramp to 0.5
+at 255. The sample distance follows fluxel's rule, one sample per voxel
+crossed along the view direction: 1 / |d / spacing|.
 
 Usage: vtk_render.py FILE.tif WIDTH HEIGHT FRAMES
 Prints one JSON line per mapper with the median milliseconds per frame.
@@ -54,7 +60,6 @@ for name, mapper in [("vtkGPUVolumeRayCastMapper", vtk.vtkGPUVolumeRayCastMapper
                      ("vtkFixedPointVolumeRayCastMapper", vtk.vtkFixedPointVolumeRayCastMapper())]:
     mapper.SetInputData(image)
     mapper.SetAutoAdjustSampleDistances(0)
-    mapper.SetSampleDistance(min(spacing_xy, spacing_z))  # one sample per finest voxel
     if name.startswith("vtkFixed"):
         mapper.SetImageSampleDistance(1.0)
     volume = vtk.vtkVolume()
@@ -69,12 +74,20 @@ for name, mapper in [("vtkGPUVolumeRayCastMapper", vtk.vtkGPUVolumeRayCastMapper
     renderer.ResetCamera()
     camera = renderer.GetActiveCamera()
     camera.Elevation(15)
+    spacing = np.array([spacing_xy, spacing_xy, spacing_z])
+
+    def match_sample_distance():
+        d = np.array(camera.GetDirectionOfProjection())
+        mapper.SetSampleDistance(float(1.0 / np.linalg.norm(d / spacing)))
+
+    match_sample_distance()
     t0 = time.perf_counter()
     window.Render()
     first = (time.perf_counter() - t0) * 1000
     times = []
     for f in range(frames):
         camera.Azimuth(360.0 / frames)
+        match_sample_distance()
         t0 = time.perf_counter()
         window.Render()
         times.append((time.perf_counter() - t0) * 1000)

@@ -119,7 +119,8 @@ struct GlRenderer::Impl {
 
   // The ray caster compiled for what a march draws, on first use (see the
   // shader: masked SIMD execution makes unused code cost as if it ran).
-  GlProgram& raycaster(const FrameRequest& request, const March& march) {
+  GlProgram& raycaster(const FrameRequest& request, const std::vector<March>& marches,
+                       const std::vector<SlotBlend>& blends, const March& march) {
     unsigned shade = 0, boundary = 0, gamma = 0, mip = 0;
     std::string slotTable, compTable;
     for (std::size_t i = 0; i < march.channels.size(); ++i) {
@@ -134,13 +135,34 @@ struct GlRenderer::Impl {
       slotTable += (i ? "," : "") + std::to_string(march.slotOf[i]);
       compTable += (i ? "," : "") + std::to_string(c % kMaxChannels);
     }
+    // Which slots hide which: a slot blended over (not added to) what lies
+    // below, later in the blend order, hides every earlier slot.
+    unsigned mipSlots = 0;
+    std::vector<unsigned> hiders(static_cast<std::size_t>(march.slots), 0);
+    for (std::size_t i = 0; i < blends.size(); ++i) {
+      if (&marches[blends[i].march] != &march)
+        continue;
+      if (blends[i].mip)
+        mipSlots |= 1u << blends[i].slot;
+      if (blends[i].mip || blends[i].add)
+        continue;
+      for (std::size_t j = 0; j < i; ++j) {
+        if (&marches[blends[j].march] == &march)
+          hiders[static_cast<std::size_t>(blends[j].slot)] |= 1u << blends[i].slot;
+      }
+    }
+    std::string hiderTable;
+    for (std::size_t i = 0; i < hiders.size(); ++i)
+      hiderTable += (i ? "u," : "") + std::to_string(hiders[i]);
     const std::string n = std::to_string(march.channels.size());
     const std::string defines =
         "#define CHANNELS " + n + "\n#define SLOTS " + std::to_string(march.slots) +
         "\nconst int SLOT_TABLE[" + n + "] = int[](" + slotTable +
         ");\n#define SLOT_OF(c) SLOT_TABLE[c]\nconst int COMP_TABLE[" + n + "] = int[](" +
         compTable + ");\n#define COMP_OF(c) COMP_TABLE[c]\n#define MIXED_SLOT " +
-        std::to_string(march.mixedSlot) + "\n#define SHADE_MASK " + std::to_string(shade) +
+        std::to_string(march.mixedSlot) + "\n#define MIP_SLOTS " + std::to_string(mipSlots) +
+        "u\nconst uint HIDERS_TABLE[" + std::to_string(march.slots) + "] = uint[](" + hiderTable +
+        "u);\n#define HIDERS_OF(s) HIDERS_TABLE[s]\n#define SHADE_MASK " + std::to_string(shade) +
         "u\n#define BOUNDARY_MASK " + std::to_string(boundary) + "u\n#define GAMMA_MASK " +
         std::to_string(gamma) + "u\n#define MIP_MASK " + std::to_string(mip) +
         "u\n#define DEPTH_CUE " + std::to_string(request.view.depthCue ? 1 : 0) +
@@ -273,7 +295,7 @@ Image GlRenderer::render(const FrameRequest& request) {
   const glm::vec3 eye = glm::vec3(inverseView[3]);
 
   for (const March& march : marches) {
-    GlProgram& rc = m.raycaster(request, march);
+    GlProgram& rc = m.raycaster(request, marches, blends, march);
     rc.set("inverseViewProjection", geo.inverseViewProjection);
     rc.set("viewDepthRow",
            glm::vec4(geo.view[0][2], geo.view[1][2], geo.view[2][2], geo.view[3][2]));

@@ -15,6 +15,8 @@
 //   SLOT_OF(c) the slot of channel c
 //   COMP_OF(c) the texture component holding channel c
 //   MIXED_SLOT the slot whose channels mix, or -1
+//   MIP_SLOTS  bit s: slot s holds a MIP
+//   HIDERS_OF(s) bit u: slot u is laid over slot s, hiding it when opaque
 //   SHADE_MASK, BOUNDARY_MASK, GAMMA_MASK, MIP_MASK  bit c: channel c shades,
 //              extracts boundaries, has a gamma other than 1, is a MIP
 //   DEPTH_CUE, SKIPPING  0 or 1
@@ -86,13 +88,20 @@ void storeSlots(ivec2 pixel) {
   for (int s = 0; s < SLOTS; ++s) imageStore(slotImage, ivec3(pixel, slotBase + s), slots[s]);
 }
 
-// True when every composited slot is opaque and no MIP needs the rest of
-// the ray.
+// True when the rest of the ray cannot change the picture: every slot is
+// opaque, or hidden under an opaque slot laid over it (HIDERS_OF(s): the
+// slots blended over slot s later). A MIP slot needs the whole ray unless
+// hidden.
 bool allOpaque() {
-  if (MIP_MASK != 0u) return false;
-  bool opaque = true;
-  for (int s = 0; s < SLOTS; ++s) opaque = opaque && slots[s].a > 0.995f;
-  return opaque;
+  uint opaque = 0u;
+  for (int s = 0; s < SLOTS; ++s) {
+    if (slots[s].a > 0.995f && (MIP_SLOTS & (1u << uint(s))) == 0u) opaque |= 1u << uint(s);
+  }
+  bool finished = true;
+  for (int s = 0; s < SLOTS; ++s) {
+    finished = finished && ((opaque & ((1u << uint(s)) | HIDERS_OF(s))) != 0u);
+  }
+  return finished;
 }
 
 void main() {
