@@ -32,6 +32,7 @@ add_subdirectory(src/core)
 add_subdirectory(src/io)
 add_subdirectory(src/process)
 add_subdirectory(src/render)
+add_subdirectory(src/scene)
 add_subdirectory(src/cli)
 
 if(FLUXEL_BUILD_TESTS)

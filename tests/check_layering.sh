@@ -13,10 +13,11 @@ check() {  # folder, forbidden include regex, what it means
     status=1
   fi
 }
-check core 'Q|GL/|GLES|EGL/|epoxy|tiff|teem/|pugixml|nlohmann|CLI/|io/|process/|render/|app/|cli/' \
+check core 'Q|GL/|GLES|EGL/|epoxy|tiff|teem/|pugixml|nlohmann|CLI/|io/|process/|render/|scene/|app/|cli/' \
   'core is plain C++ and glm'
-check io 'Q|GL/|EGL/|process/|render/|app/|cli/' 'io sees only core'
-check process 'Q|GL/|EGL/|tiff|teem/|io/|render/|app/|cli/' 'process sees only core'
-check render 'Q|io/|app/|cli/' 'render sees core and process'
+check io 'Q|GL/|EGL/|process/|render/|scene/|app/|cli/' 'io sees only core'
+check process 'Q|GL/|EGL/|tiff|teem/|io/|render/|scene/|app/|cli/' 'process sees only core'
+check render 'Q|io/|scene/|app/|cli/' 'render sees core and process'
+check scene 'Q|GL/|EGL/|epoxy|tiff|teem/|pugixml|app/|cli/' 'scene sees core, io, process and render'
 [ $status -eq 0 ] && echo "layering ok"
 exit $status

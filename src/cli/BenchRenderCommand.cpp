@@ -25,7 +25,7 @@ struct RenderBenchOptions {
 // the median frame time. The first frame (shader compilation, texture upload)
 // is timed separately.
 void run(const RenderBenchOptions& o) {
-  Scene scene = buildScene(o.scene);
+  ProjectScene scene = buildScene(o.scene);
   GlContext context;
   GlRenderer renderer;
   FrameRequest request = frameRequest(scene, o.scene.width, o.scene.height);
@@ -52,7 +52,7 @@ void run(const RenderBenchOptions& o) {
   const char* modes[] = {"layered", "depth", "composite"};
   const nlohmann::json out{{"benchmark", "render"},
                            {"renderer", context.renderer()},
-                           {"mode", modes[static_cast<int>(scene.view.mode)]},
+                           {"mode", modes[static_cast<int>(request.view.mode)]},
                            {"width", o.scene.width},
                            {"height", o.scene.height},
                            {"frames", o.frames},

@@ -10,7 +10,9 @@ add_executable(fluxel
   RenderCommand.cpp
   SettingsCommand.cpp
   BenchRenderCommand.cpp
+  ApplyCommand.cpp
+  PresetCommand.cpp
 )
 target_include_directories(fluxel PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(fluxel PRIVATE fluxel_io fluxel_process fluxel_render nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(fluxel PRIVATE fluxel_io fluxel_process fluxel_render fluxel_scene nlohmann_json::nlohmann_json CLI11::CLI11)
 fluxel_target_options(fluxel)

@@ -16,6 +16,9 @@ void addProcessCommand(CLI::App& app);
 void addHistogramCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addSettingsCommand(CLI::App& app);
+void addApplyCommand(CLI::App& app);
+// `preset` and `defaults`.
+void addPresetCommands(CLI::App& app);
 // Adds `render` under the `bench` sub-command.
 void addBenchRenderCommand(CLI::App& bench);
 

@@ -1,11 +1,13 @@
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "cli/Commands.h"
 #include "cli/RenderSetup.h"
 #include "core/Error.h"
 #include "io/PngFile.h"
+#include "io/ProjectFile.h"
 #include "render/CpuRenderer.h"
 #include "render/gl/GlContext.h"
 #include "render/gl/GlRenderer.h"
@@ -18,18 +20,30 @@ struct RenderCliOptions {
   SceneOptions scene;
   std::string output;
   std::string renderer = "gl";
+  std::optional<std::size_t> viewIndex;
+  std::string saveProject;
 };
 
+Image draw(Renderer& renderer, const ProjectScene& scene, const RenderCliOptions& o) {
+  if (o.viewIndex)
+    return renderView(renderer, scene, *o.viewIndex, o.scene.width, o.scene.height);
+  return renderLayout(renderer, scene, o.scene.width, o.scene.height);
+}
+
 void run(const RenderCliOptions& o) {
-  const Scene scene = buildScene(o.scene);
-  const FrameRequest request = frameRequest(scene, o.scene.width, o.scene.height);
+  const ProjectScene scene = buildScene(o.scene);
+  if (!o.saveProject.empty()) {
+    writeProject(scene.project, o.saveProject);
+    std::printf("wrote %s\n", o.saveProject.c_str());
+  }
   Image image;
   if (o.renderer == "cpu") {
-    image = CpuRenderer().render(request);
+    CpuRenderer renderer;
+    image = draw(renderer, scene, o);
   } else {
     GlContext context;
     GlRenderer renderer;
-    image = renderer.render(request);
+    image = draw(renderer, scene, o);
   }
   writePng(image, o.output);
   std::printf("wrote %s (%zu × %zu)\n", o.output.c_str(), image.width, image.height);
@@ -39,14 +53,18 @@ void run(const RenderCliOptions& o) {
 
 void addRenderCommand(CLI::App& app) {
   auto options = std::make_shared<RenderCliOptions>();
-  CLI::App* cmd =
-      app.add_subcommand("render", "Render volumes to a PNG, headless (no display needed)");
+  CLI::App* cmd = app.add_subcommand(
+      "render", "Render volumes or a project to a PNG, headless (no display needed)");
   addSceneOptions(*cmd, options->scene);
   cmd->add_option("-o,--output", options->output, "Output PNG")->required();
   cmd->add_option("--renderer", options->renderer,
                   "gl: the OpenGL ray caster; cpu: the reference renderer (slow)")
       ->check(CLI::IsMember({"gl", "cpu"}))
       ->capture_default_str();
+  cmd->add_option("--view-index", options->viewIndex,
+                  "Render one view of a project (from 0); without it, the whole layout");
+  cmd->add_option("--save-project", options->saveProject,
+                  "Also save the project behind the picture (.fluxel)");
   cmd->callback([options] { run(*options); });
 }
 

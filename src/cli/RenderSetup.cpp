@@ -1,20 +1,22 @@
 #include "cli/RenderSetup.h"
 
-#include "cli/Commands.h"
-
 #include <charconv>
+#include <cstdio>
+#include <filesystem>
 #include <string>
 
+#include "cli/Commands.h"
 #include "core/Error.h"
 #include "core/SettingsSchema.h"
-#include "io/ReaderRegistry.h"
-#include "render/DefaultSettings.h"
+#include "io/ProjectFile.h"
 #include "render/RayGeometry.h"
 
 namespace fluxel::cli {
 
 void addSceneOptions(CLI::App& cmd, SceneOptions& o) {
-  cmd.add_option("inputs", o.inputs, "Volume files, plane folders or patterns")->required();
+  cmd.add_option("inputs", o.inputs,
+                 "Volume files, plane folders or patterns, or one project (.fluxel)")
+      ->required();
   cmd.add_flag("--files-are-channels", o.filesAreChannels,
                "Combine all inputs as the channels of one dataset");
   cmd.add_option("--spacing", o.spacing, "Override the voxel size: X,Y,Z");
@@ -32,12 +34,63 @@ void addSceneOptions(CLI::App& cmd, SceneOptions& o) {
       ->check(CLI::IsMember({"+x", "-x", "+y", "-y", "+z", "-z"}));
   cmd.add_flag("--mip", o.mip, "Maximum intensity projection for every channel");
   cmd.add_option("--background", o.background, "Background colour R,G,B in 0..1");
+  cmd.add_option("--preset", o.presets,
+                 "Apply a saved channel preset (see `fluxel preset`): NAME for every channel, "
+                 "NAME@N for channel N");
+  cmd.add_option("--preset-range", o.presetRange,
+                 "A preset's display range on other data: keep, scale (by the voxel types' "
+                 "ranges) or target (the channel's own auto levels)")
+      ->check(CLI::IsMember({"keep", "scale", "target"}))
+      ->capture_default_str();
   cmd.add_option("--set", o.sets,
                  "KEY=VALUE: any rendering setting (see `fluxel settings`); channel keys apply "
                  "to every channel, or to one as channel.N.KEY");
+  cmd.add_flag("--no-user-defaults", o.noUserDefaults,
+               "Ignore the settings saved with `fluxel defaults`");
 }
 
-void applySet(Scene& scene, const std::string& assignment) {
+bool isProjectFile(const std::string& path) {
+  return std::filesystem::path(path).extension() == ".fluxel";
+}
+
+namespace {
+
+// Channel N counted across the datasets: (dataset, channel).
+std::pair<std::size_t, std::size_t> channelAt(const ProjectScene& scene, std::size_t n,
+                                              const std::string& what) {
+  std::size_t total = 0;
+  for (std::size_t d = 0; d < scene.project.datasets.size(); ++d) {
+    const std::size_t count = scene.project.datasets[d].channels.size();
+    if (n < total + count)
+      return {d, n - total};
+    total += count;
+  }
+  throw Error(ErrorCode::InvalidArgument,
+              what + ": no such channel (there are " + std::to_string(total) + ", counted from 0)");
+}
+
+template <typename Fn>
+void forChannels(ProjectScene& scene, std::optional<std::size_t> only, const std::string& what,
+                 Fn fn) {
+  if (only) {
+    const auto [d, c] = channelAt(scene, *only, what);
+    fn(scene, d, c);
+    return;
+  }
+  for (std::size_t d = 0; d < scene.project.datasets.size(); ++d) {
+    for (std::size_t c = 0; c < scene.project.datasets[d].channels.size(); ++c)
+      fn(scene, d, c);
+  }
+}
+
+VoxelType dataType(const ProjectScene& scene, std::size_t dataset) {
+  const SceneDataset& loaded = scene.datasets.at(dataset);
+  return loaded.data ? loaded.data->type() : VoxelType::UInt8;
+}
+
+}  // namespace
+
+void applySet(ProjectScene& scene, const std::string& assignment) {
   const std::size_t eq = assignment.find('=');
   if (eq == std::string::npos) {
     throw Error(ErrorCode::InvalidArgument, "--set needs KEY=VALUE, got '" + assignment + "'");
@@ -45,23 +98,21 @@ void applySet(Scene& scene, const std::string& assignment) {
   std::string key = assignment.substr(0, eq);
   const std::string value = assignment.substr(eq + 1);
   if (const auto* s = findSetting(viewSettingsSchema(), key)) {
-    s->set(scene.view, parseSetting(*s, value));
+    const SettingValue parsed = parseSetting(*s, value);
+    for (ProjectView& v : scene.project.views)
+      s->set(v.settings, parsed);
     return;
   }
-  // channel.N.key or key for all channels.
-  std::size_t first = 0, last = scene.channels.size();
+  std::optional<std::size_t> only;
   if (key.rfind("channel.", 0) == 0) {
     const std::size_t dot = key.find('.', 8);
     std::size_t index = 0;
     const auto [ptr, ec] = std::from_chars(
         key.data() + 8, key.data() + (dot == std::string::npos ? key.size() : dot), index);
-    if (ec != std::errc() || dot == std::string::npos || index >= scene.channels.size()) {
-      throw Error(ErrorCode::InvalidArgument, "--set " + key + ": no such channel (the data has " +
-                                                  std::to_string(scene.channels.size()) +
-                                                  ", counted from 0)");
+    if (ec != std::errc() || dot == std::string::npos) {
+      throw Error(ErrorCode::InvalidArgument, "--set " + key + ": expected channel.N.KEY");
     }
-    first = index;
-    last = index + 1;
+    only = index;
     key = key.substr(dot + 1);
   }
   const auto* s = findSetting(channelSettingsSchema(), key);
@@ -70,48 +121,96 @@ void applySet(Scene& scene, const std::string& assignment) {
                 "--set: unknown setting '" + key + "' (`fluxel settings` lists them)");
   }
   const SettingValue parsed = parseSetting(*s, value);
-  for (std::size_t c = first; c < last; ++c)
-    s->set(scene.channels[c], parsed);
+  forChannels(scene, only, "--set " + assignment,
+              [&](ProjectScene& sc, std::size_t d, std::size_t c) {
+                s->set(sc.project.datasets[d].channels[c], parsed);
+              });
 }
 
-Scene buildScene(const SceneOptions& o) {
-  ReadOptions read;
-  if (!o.spacing.empty()) {
-    const auto s = parseTriple(o.spacing, "--spacing");
-    read.spacing = glm::dvec3(s[0], s[1], s[2]);
-  }
-  Scene scene;
-  if (o.filesAreChannels || o.inputs.size() == 1) {
-    scene.dataset = openChannels({o.inputs.begin(), o.inputs.end()}, read);
+PresetRange parsePresetRange(const std::string& text) {
+  if (text == "keep")
+    return PresetRange::Keep;
+  if (text == "target")
+    return PresetRange::KeepTarget;
+  return PresetRange::ScaleToType;
+}
+
+UserDefaults userDefaults(const SceneOptions& o) {
+  return o.noUserDefaults ? UserDefaults{} : readUserDefaults();
+}
+
+ProjectScene buildScene(const SceneOptions& o) {
+  const UserDefaults defaults = userDefaults(o);
+  ProjectScene scene;
+  if (o.inputs.size() == 1 && isProjectFile(o.inputs[0])) {
+    if (o.filesAreChannels || !o.spacing.empty()) {
+      throw Error(ErrorCode::InvalidArgument, o.inputs[0],
+                  "--files-are-channels and --spacing describe data, not a project");
+    }
+    OpenedProject opened = readProject(o.inputs[0]);
+    for (const std::string& note : opened.notes)
+      std::fprintf(stderr, "%s: %s\n", o.inputs[0].c_str(), note.c_str());
+    for (const MissingData& m : opened.missing) {
+      std::fprintf(stderr, "%s: data file missing: %s (looked at:", o.inputs[0].c_str(),
+                   m.path.c_str());
+      for (const std::string& t : m.tried)
+        std::fprintf(stderr, " %s", t.c_str());
+      std::fprintf(stderr, ")\n");
+    }
+    scene = loadScene(std::move(opened.project), defaults);
   } else {
-    throw Error(ErrorCode::InvalidArgument,
-                "several inputs: add --files-are-channels to combine them as channels");
+    if (o.inputs.size() > 1 && !o.filesAreChannels) {
+      throw Error(ErrorCode::InvalidArgument,
+                  "several inputs: add --files-are-channels to combine them as channels");
+    }
+    for (const std::string& input : o.inputs) {
+      if (isProjectFile(input))
+        throw Error(ErrorCode::InvalidArgument, input, "a project is rendered on its own");
+    }
+    DataSource source;
+    source.paths = o.inputs;
+    source.filesAreChannels = o.filesAreChannels;
+    if (!o.spacing.empty()) {
+      const auto s = parseTriple(o.spacing, "--spacing");
+      source.spacing = glm::dvec3(s[0], s[1], s[2]);
+    }
+    addDataset(scene, source, defaults);
   }
-  scene.channels = defaultChannelSettings(scene.dataset);
   if (!o.mode.empty())
     applySet(scene, "mode=" + o.mode);
   if (!o.projection.empty())
     applySet(scene, "camera.projection=" + o.projection);
-  if (!o.view.empty())
-    viewPresetRotation(o.view.c_str(), scene.view.camera.rotation);
+  if (!o.view.empty()) {
+    for (ProjectView& v : scene.project.views)
+      viewPresetRotation(o.view.c_str(), v.settings.camera.rotation);
+  }
   if (o.mip)
     applySet(scene, "mip=true");
   if (!o.background.empty())
     applySet(scene, "background=" + o.background);
+  for (const std::string& p : o.presets) {
+    const std::size_t at = p.rfind('@');
+    std::optional<std::size_t> only;
+    if (at != std::string::npos) {
+      std::size_t n = 0;
+      const auto [ptr, ec] = std::from_chars(p.data() + at + 1, p.data() + p.size(), n);
+      if (ec != std::errc() || ptr != p.data() + p.size())
+        throw Error(ErrorCode::InvalidArgument, "--preset " + p + ": expected NAME@CHANNEL");
+      only = n;
+    }
+    const ChannelPreset preset = readChannelPreset(p.substr(0, at));
+    const PresetRange range = parsePresetRange(o.presetRange);
+    forChannels(scene, only, "--preset " + p, [&](ProjectScene& sc, std::size_t d, std::size_t c) {
+      applyPreset(preset, sc.project.datasets[d].channels[c], dataType(sc, d), range);
+    });
+  }
   for (const std::string& s : o.sets)
     applySet(scene, s);
   return scene;
 }
 
-FrameRequest frameRequest(const Scene& scene, std::size_t width, std::size_t height) {
-  FrameRequest r;
-  r.width = width;
-  r.height = height;
-  r.view = scene.view;
-  for (std::size_t c = 0; c < scene.channels.size(); ++c) {
-    r.channels.push_back({&scene.dataset.volume(c, 0), scene.channels[c]});
-  }
-  return r;
+FrameRequest frameRequest(const ProjectScene& scene, std::size_t width, std::size_t height) {
+  return viewRequest(scene, 0, width, height);
 }
 
 }  // namespace fluxel::cli

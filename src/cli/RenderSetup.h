@@ -5,13 +5,13 @@
 
 #include <CLI/CLI.hpp>
 
-#include "core/Dataset.h"
-#include "core/RenderSettings.h"
 #include "render/FrameRequest.h"
+#include "scene/ProjectScene.h"
 
 namespace fluxel::cli {
 
-// What `render` and `bench render` share: which data, and how to draw it.
+// What `render`, `bench render` and `apply` share: which data or project,
+// and how to draw it.
 struct SceneOptions {
   std::vector<std::string> inputs;
   bool filesAreChannels = false;
@@ -21,27 +21,34 @@ struct SceneOptions {
   std::string view;        // +x ... -z
   bool mip = false;
   std::string background;
-  std::vector<std::string> sets;  // KEY=VALUE, from the settings schema
+  std::vector<std::string> sets;     // KEY=VALUE, from the settings schema
+  std::vector<std::string> presets;  // NAME or NAME@CHANNEL
+  std::string presetRange = "scale";
+  bool noUserDefaults = false;
   std::size_t width = 1024, height = 1024;
 };
 
 void addSceneOptions(CLI::App& cmd, SceneOptions& options);
 
-struct Scene {
-  Dataset dataset;
-  std::vector<ChannelSettings> channels;
-  ViewSettings view;
-};
+bool isProjectFile(const std::string& path);
 
-// Loads the inputs and builds the settings: defaults from the data, then the
-// named options, then every --set in order.
-Scene buildScene(const SceneOptions& options);
+// A project (one .fluxel input) or data (files, folders, patterns) as a
+// scene: data start from their own defaults and the user's, then the named
+// options, presets and every --set apply in order, to every view and channel.
+// Missing data of a project are reported on stderr.
+ProjectScene buildScene(const SceneOptions& options);
 
-// One frame request for the scene's first time point.
-FrameRequest frameRequest(const Scene& scene, std::size_t width, std::size_t height);
+// One frame request for the scene's first view.
+FrameRequest frameRequest(const ProjectScene& scene, std::size_t width, std::size_t height);
 
-// Applies "key=value" (view keys, channel keys for all channels, or
-// "channel.N.key" for channel N); throws Error(InvalidArgument) otherwise.
-void applySet(Scene& scene, const std::string& assignment);
+// Applies "key=value": view keys to every view, channel keys to every
+// channel, "channel.N.key" to channel N (counted across the datasets in
+// order); throws Error(InvalidArgument) otherwise.
+void applySet(ProjectScene& scene, const std::string& assignment);
+
+// The user's defaults, unless the options turn them off.
+UserDefaults userDefaults(const SceneOptions& options);
+
+PresetRange parsePresetRange(const std::string& text);
 
 }  // namespace fluxel::cli

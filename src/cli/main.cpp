@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   fluxel::cli::addBenchRenderCommand(*app.get_subcommand("bench"));
   fluxel::cli::addRenderCommand(app);
   fluxel::cli::addSettingsCommand(app);
+  fluxel::cli::addApplyCommand(app);
+  fluxel::cli::addPresetCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -6,6 +6,7 @@ add_library(fluxel_core
   Dataset.cpp
   VoxelType.cpp
   SettingsSchema.cpp
+  Project.cpp
 )
 target_include_directories(fluxel_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(fluxel_core PUBLIC glm::glm)

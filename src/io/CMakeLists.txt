@@ -1,6 +1,10 @@
 # Readers and writers. The libraries that parse file formats are private to
 # this target: nothing above io sees libtiff, teem or pugixml.
 add_library(fluxel_io
+  AtomicFile.cpp
+  ProjectFile.cpp
+  SettingsJson.cpp
+  UserConfig.cpp
   MemoryBudget.cpp
   PngFile.cpp
   ReaderRegistry.cpp
@@ -16,7 +20,7 @@ add_library(fluxel_io
   nrrd/NrrdReader.cpp
 )
 target_include_directories(fluxel_io PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${TEEM_INCLUDE_DIR})
-target_link_libraries(fluxel_io PUBLIC fluxel_core
+target_link_libraries(fluxel_io PUBLIC fluxel_core nlohmann_json::nlohmann_json
                                 PRIVATE TIFF::TIFF pugixml::pugixml ${TEEM_LIBRARY} ZLIB::ZLIB PNG::PNG
                                         Threads::Threads)
 fluxel_target_options(fluxel_io)

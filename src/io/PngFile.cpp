@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "core/Error.h"
+#include "io/AtomicFile.h"
 
 namespace fluxel {
 
@@ -21,22 +22,13 @@ void writePng(const Image& image, const std::filesystem::path& path) {
   png.width = static_cast<png_uint_32>(image.width);
   png.height = static_cast<png_uint_32>(image.height);
   png.format = PNG_FORMAT_RGBA;
-  const std::filesystem::path temp =
-      path.string() + ".tmp-" + std::to_string(static_cast<long>(::getpid()));
-  const int ok = png_image_write_to_file(&png, temp.c_str(), 0, image.rgba.data(), 0, nullptr);
-  if (!ok) {
-    const std::string message = png.message;
-    png_image_free(&png);
-    std::error_code ignored;
-    std::filesystem::remove(temp, ignored);
-    throw Error(ErrorCode::WriteFailed, path, "cannot write PNG: " + message);
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    std::filesystem::remove(temp, ec);
-    throw Error(ErrorCode::WriteFailed, path, "cannot move the finished file into place");
-  }
+  writeFileAtomically(path, [&](const std::filesystem::path& temp) {
+    if (!png_image_write_to_file(&png, temp.c_str(), 0, image.rgba.data(), 0, nullptr)) {
+      const std::string message = png.message;
+      png_image_free(&png);
+      throw Error(ErrorCode::WriteFailed, path, "cannot write PNG: " + message);
+    }
+  });
 }
 
 Image readPng(const std::filesystem::path& path) {

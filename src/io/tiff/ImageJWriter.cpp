@@ -7,6 +7,7 @@
 #include <system_error>
 #include <vector>
 
+#include "io/AtomicFile.h"
 #include "io/tiff/TiffFile.h"
 
 namespace fluxel {
@@ -111,24 +112,12 @@ void writeImageJHyperstack(const Dataset& dataset, const std::filesystem::path& 
   if (dataset.channelCount() == 0 || dataset.frameCount() == 0) {
     throw Error(ErrorCode::InvalidArgument, path, "nothing to write: the dataset is empty");
   }
-  const std::filesystem::path temp =
-      path.string() + ".tmp-" + std::to_string(static_cast<long>(::getpid()));
   // ImageJ reads only classic TIFF; switch to BigTIFF past its 4 GiB limit.
   const bool big = dataset.byteSize() > (std::size_t{4000} << 20);
-  try {
+  writeFileAtomically(path, [&](const std::filesystem::path& temp) {
     tiff::TiffFile file(temp, big ? "w8" : "w");
     writePages(file, dataset);
-  } catch (...) {
-    std::error_code ignored;
-    std::filesystem::remove(temp, ignored);
-    throw;
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    std::filesystem::remove(temp, ec);
-    throw Error(ErrorCode::WriteFailed, path, "cannot move the finished file into place");
-  }
+  });
 }
 
 }  // namespace fluxel

@@ -1,0 +1,125 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "core/RenderSettings.h"
+#include "core/SettingsSchema.h"
+#include "core/VoxelType.h"
+
+namespace fluxel {
+
+// Keys a newer version of the project format wrote that this version does
+// not know: kept as JSON text, opaque here, and written back unchanged.
+struct UnknownKeys {
+  std::string json;  // a JSON object's text, or empty
+};
+
+// Where a dataset's voxels come from: the files as the user opened them
+// (one file, folder or pattern; or one per channel), with the reader
+// overrides. Paths are absolute in memory; the project file stores them
+// relative to itself as well.
+struct DataSource {
+  std::vector<std::string> paths;
+  bool filesAreChannels = false;
+  std::optional<glm::dvec3> spacing;  // overrides the file's voxel size
+  std::optional<std::string> unit;
+};
+
+struct ProjectDataset {
+  std::string name;
+  DataSource source;
+  std::size_t frame = 0;                    // the time point shown
+  std::vector<ChannelSettings> channels;    // one per channel of the data
+  std::vector<UnknownKeys> channelUnknown;  // beside channels, when a file had any
+  UnknownKeys unknown;
+};
+
+struct ProjectView {
+  std::vector<std::size_t> datasets;  // indices into Project::datasets
+  ViewSettings settings;
+  bool synchronized = false;  // follows the other synchronized views
+  UnknownKeys unknown;
+};
+
+enum class ViewLayout : std::uint8_t { Single, SideBySide, Grid };  // 1, 2, 2×2
+
+// What synchronized views share.
+struct ViewSync {
+  bool rotation = true;
+  bool zoom = false;
+  bool pan = false;
+};
+
+// Everything needed to reopen a session to the same picture: the data, each
+// channel's look, the views and how they are laid out. Meshes and movies
+// will join it; the file format grows with it (see io/ProjectFile.h).
+struct Project {
+  std::vector<ProjectDataset> datasets;
+  std::vector<ProjectView> views;
+  ViewLayout layout = ViewLayout::Single;
+  ViewSync sync;
+  UnknownKeys unknown;
+};
+
+// How many views a layout shows and how they tile: columns × rows.
+std::size_t layoutViewCount(ViewLayout layout);
+std::size_t layoutColumns(ViewLayout layout);
+std::size_t layoutRows(ViewLayout layout);
+const std::vector<std::string_view>& layoutNames();  // "1", "2", "4"
+
+// Copies what synchronized views share from `from` to every other
+// synchronized view.
+void synchronizeViews(Project& project, std::size_t from);
+
+// A partial set of settings, key by key from the schema: a channel preset or
+// the user's defaults. Applying it changes only the keys it holds.
+struct SettingsPatch {
+  std::vector<std::pair<std::string, SettingValue>> values;
+  bool empty() const { return values.empty(); }
+};
+
+SettingsPatch capture(const ChannelSettings& settings,
+                      const std::vector<std::string_view>& keys = {});  // {} = every key
+SettingsPatch capture(const ViewSettings& settings, const std::vector<std::string_view>& keys = {});
+// Throws Error(InvalidArgument) for a key the schema does not have or a
+// value out of range, naming the key.
+void apply(const SettingsPatch& patch, ChannelSettings& settings);
+void apply(const SettingsPatch& patch, ViewSettings& settings);
+
+// Channel keys that describe the data rather than the look: left out of user
+// defaults, which apply to data not yet seen.
+const std::vector<std::string_view>& dataDependentChannelKeys();
+
+// A channel's look saved under a name, to be applied to any channel of any
+// dataset. It remembers the voxel type and display range it was made on so
+// that intensities can follow when the new data's range differs.
+struct ChannelPreset {
+  std::string name;
+  SettingsPatch settings;  // every channel key
+  VoxelType sourceType = VoxelType::UInt8;
+};
+
+// What a preset's display range (range_min, range_max) becomes on a channel.
+enum class PresetRange : std::uint8_t {
+  Keep,         // the preset's values, as they are
+  ScaleToType,  // scaled by the ratio of the types' full ranges (8 → 16 bit: × 257)
+  KeepTarget,   // the target channel's own range (its auto levels); the
+                // normalized tent (low, offset, high) still applies
+};
+
+void applyPreset(const ChannelPreset& preset, ChannelSettings& target, VoxelType targetType,
+                 PresetRange range);
+
+// The full value range of a voxel type, for ScaleToType: 255, 65535, and 1
+// for floats (taken as already normalized).
+double typeFullRange(VoxelType type);
+
+}  // namespace fluxel

@@ -1,0 +1,348 @@
+#include "io/ProjectFile.h"
+
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/Error.h"
+#include "io/AtomicFile.h"
+#include "io/ReaderRegistry.h"
+#include "io/SettingsJson.h"
+
+namespace fluxel {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+namespace {
+
+constexpr const char* kFormatName = "fluxel-project";
+constexpr std::size_t kMaxProjectBytes = std::size_t{64} << 20;
+
+// Migration steps: steps[v - 1] turns a version-v document into v + 1. The
+// format is at version 1, so there are none yet; each change of the format
+// appends one, and the version-1 file kept in the tests must still open.
+const std::vector<std::function<void(json&)>>& migrations() {
+  static const std::vector<std::function<void(json&)>> steps = {};
+  return steps;
+}
+
+json unknownToJson(const UnknownKeys& unknown) {
+  return unknown.json.empty() ? json::object() : json::parse(unknown.json);
+}
+
+UnknownKeys jsonToUnknown(const json& rest) {
+  return UnknownKeys{rest.empty() ? std::string() : rest.dump()};
+}
+
+// Keys of `object` other than `known`.
+json othersThan(const json& object, std::initializer_list<const char*> known) {
+  json rest = json::object();
+  for (const auto& [key, value] : object.items()) {
+    bool isKnown = false;
+    for (const char* k : known)
+      isKnown = isKnown || key == k;
+    if (!isKnown)
+      rest[key] = value;
+  }
+  return rest;
+}
+
+// Merges unknown keys back without letting them replace known ones.
+void mergeUnknown(json& object, const UnknownKeys& unknown) {
+  const json extra = unknownToJson(unknown);  // alive through the loop
+  for (const auto& [key, value] : extra.items()) {
+    if (!object.contains(key))
+      object[key] = value;
+  }
+}
+
+bool pathExists(const fs::path& p) {
+  std::error_code ec;
+  if (isFilePattern(p))
+    return fs::is_directory(p.parent_path().empty() ? fs::path(".") : p.parent_path(), ec);
+  return fs::exists(p, ec);
+}
+
+class ProjectReader {
+ public:
+  explicit ProjectReader(const fs::path& file) : file_(file) {}
+
+  [[noreturn]] void fail(const std::string& where, const std::string& why) const {
+    throw Error(ErrorCode::Inconsistent, file_, where + ": " + why);
+  }
+
+  const json& member(const json& object, const char* key, const std::string& where) const {
+    if (!object.contains(key))
+      fail(where, std::string("'") + key + "' is missing");
+    return object.at(key);
+  }
+
+  template <typename T>
+  T get(const json& value, const std::string& where, const char* expected) const {
+    try {
+      return value.get<T>();
+    } catch (const json::exception&) {
+      fail(where, "is " + value.dump() + ", expected " + expected);
+    }
+  }
+
+  // Resolves a stored path: relative to the project, then absolute, then
+  // the file name beside the project.
+  std::string resolve(const json& entry, const std::string& where, OpenedProject& out,
+                      std::size_t dataset) const {
+    std::string relative, absolute;
+    if (entry.is_string()) {
+      absolute = entry.get<std::string>();
+    } else if (entry.is_object()) {
+      if (entry.contains("relative"))
+        relative = get<std::string>(entry["relative"], where + ".relative", "a path");
+      if (entry.contains("absolute"))
+        absolute = get<std::string>(entry["absolute"], where + ".absolute", "a path");
+    } else {
+      fail(where, "expected a path");
+    }
+    if (relative.empty() && absolute.empty())
+      fail(where, "names no file");
+    const fs::path base = fs::absolute(file_).parent_path();
+    std::vector<fs::path> candidates;
+    if (!relative.empty())
+      candidates.push_back((base / relative).lexically_normal());
+    if (!absolute.empty())
+      candidates.push_back(fs::path(absolute));
+    const fs::path name = fs::path(absolute.empty() ? relative : absolute).filename();
+    if (!name.empty())
+      candidates.push_back(base / name);
+    for (const fs::path& c : candidates) {
+      if (pathExists(c))
+        return c.string();
+    }
+    MissingData missing;
+    missing.dataset = dataset;
+    missing.path = absolute.empty() ? candidates.front().string() : absolute;
+    for (const fs::path& c : candidates)
+      missing.tried.push_back(c.string());
+    out.missing.push_back(missing);
+    return missing.path;  // kept, so saving again loses nothing
+  }
+
+  ProjectDataset dataset(const json& d, std::size_t index, OpenedProject& out) const {
+    const std::string where = "datasets[" + std::to_string(index) + "]";
+    if (!d.is_object())
+      fail(where, "is not an object");
+    ProjectDataset ds;
+    if (d.contains("name"))
+      ds.name = get<std::string>(d["name"], where + ".name", "text");
+    const json& paths = member(d, "paths", where);
+    if (!paths.is_array() || paths.empty())
+      fail(where + ".paths", "expected a list of files");
+    for (std::size_t i = 0; i < paths.size(); ++i) {
+      ds.source.paths.push_back(
+          resolve(paths[i], where + ".paths[" + std::to_string(i) + "]", out, index));
+    }
+    if (d.contains("files_are_channels"))
+      ds.source.filesAreChannels = get<bool>(d["files_are_channels"], where, "true or false");
+    if (d.contains("spacing") && !d["spacing"].is_null()) {
+      const auto s = get<std::vector<double>>(d["spacing"], where + ".spacing", "[x, y, z]");
+      if (s.size() != 3 || !(s[0] > 0 && s[1] > 0 && s[2] > 0))
+        fail(where + ".spacing", "expected three positive numbers");
+      ds.source.spacing = glm::dvec3(s[0], s[1], s[2]);
+    }
+    if (d.contains("unit") && !d["unit"].is_null())
+      ds.source.unit = get<std::string>(d["unit"], where + ".unit", "text");
+    if (d.contains("frame"))
+      ds.frame = get<std::size_t>(d["frame"], where + ".frame", "a time point index");
+    const json& channels = member(d, "channels", where);
+    if (!channels.is_array())
+      fail(where + ".channels", "expected a list");
+    bool anyUnknown = false;
+    for (std::size_t c = 0; c < channels.size(); ++c) {
+      ChannelSettings settings;
+      json rest;
+      try {
+        rest = settingsjson::readSettings(channelSettingsSchema(), channels[c], settings,
+                                          where + ".channels[" + std::to_string(c) + "]");
+      } catch (const Error& e) {
+        throw Error(ErrorCode::Inconsistent, file_, e.what());
+      }
+      ds.channels.push_back(settings);
+      ds.channelUnknown.push_back(jsonToUnknown(rest));
+      anyUnknown = anyUnknown || !rest.empty();
+    }
+    if (!anyUnknown)
+      ds.channelUnknown.clear();
+    ds.unknown = jsonToUnknown(othersThan(
+        d, {"name", "paths", "files_are_channels", "spacing", "unit", "frame", "channels"}));
+    return ds;
+  }
+
+  ProjectView view(const json& v, std::size_t index, std::size_t datasets) const {
+    const std::string where = "views[" + std::to_string(index) + "]";
+    if (!v.is_object())
+      fail(where, "is not an object");
+    ProjectView view;
+    if (v.contains("datasets")) {
+      view.datasets = get<std::vector<std::size_t>>(v["datasets"], where + ".datasets",
+                                                    "a list of dataset indices");
+      for (std::size_t d : view.datasets) {
+        if (d >= datasets)
+          fail(where + ".datasets", "dataset " + std::to_string(d) + " does not exist");
+      }
+    }
+    if (v.contains("synchronized"))
+      view.synchronized = get<bool>(v["synchronized"], where + ".synchronized", "true or false");
+    json settings = othersThan(v, {"datasets", "synchronized"});
+    json rest;
+    try {
+      rest = settingsjson::readSettings(viewSettingsSchema(), settings, view.settings, where);
+    } catch (const Error& e) {
+      throw Error(ErrorCode::Inconsistent, file_, e.what());
+    }
+    view.unknown = jsonToUnknown(rest);
+    return view;
+  }
+
+ private:
+  fs::path file_;
+};
+
+}  // namespace
+
+OpenedProject parseProject(const std::string& text, const fs::path& file) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw Error(ErrorCode::Corrupt, file, std::string("not valid JSON: ") + e.what());
+  }
+  ProjectReader r(file);
+  if (!doc.is_object() || !doc.contains("format") || doc["format"] != kFormatName)
+    throw Error(ErrorCode::UnknownFormat, file,
+                "not a fluxel project (no \"format\": \"fluxel-project\")");
+  const int version = r.get<int>(r.member(doc, "version", "the file"), "version", "a number");
+  if (version < 1)
+    r.fail("version", "must be 1 or more");
+  OpenedProject out;
+  for (int v = version; v < kProjectFormatVersion; ++v)
+    migrations()[static_cast<std::size_t>(v - 1)](doc);
+  if (version > kProjectFormatVersion) {
+    out.notes.push_back("written by a newer fluxel (format version " + std::to_string(version) +
+                        "); settings this version does not know are kept as they are");
+  }
+
+  Project& p = out.project;
+  if (doc.contains("datasets")) {
+    if (!doc["datasets"].is_array())
+      r.fail("datasets", "expected a list");
+    for (std::size_t i = 0; i < doc["datasets"].size(); ++i)
+      p.datasets.push_back(r.dataset(doc["datasets"][i], i, out));
+  }
+  if (doc.contains("views")) {
+    if (!doc["views"].is_array())
+      r.fail("views", "expected a list");
+    for (std::size_t i = 0; i < doc["views"].size(); ++i)
+      p.views.push_back(r.view(doc["views"][i], i, p.datasets.size()));
+  }
+  if (doc.contains("layout")) {
+    const std::string layout = r.get<std::string>(doc["layout"], "layout", "\"1\", \"2\" or \"4\"");
+    const auto& names = layoutNames();
+    bool found = false;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == layout) {
+        p.layout = static_cast<ViewLayout>(i);
+        found = true;
+      }
+    }
+    if (!found)
+      r.fail("layout", "'" + layout + "' is not 1, 2 or 4");
+  }
+  json syncRest = json::object();
+  if (doc.contains("sync")) {
+    const json& s = doc["sync"];
+    if (!s.is_object())
+      r.fail("sync", "expected an object");
+    if (s.contains("rotation"))
+      p.sync.rotation = r.get<bool>(s["rotation"], "sync.rotation", "true or false");
+    if (s.contains("zoom"))
+      p.sync.zoom = r.get<bool>(s["zoom"], "sync.zoom", "true or false");
+    if (s.contains("pan"))
+      p.sync.pan = r.get<bool>(s["pan"], "sync.pan", "true or false");
+  }
+  p.unknown =
+      jsonToUnknown(othersThan(doc, {"format", "version", "datasets", "views", "layout", "sync"}));
+  return out;
+}
+
+OpenedProject readProject(const fs::path& file) {
+  return parseProject(readTextFile(file, kMaxProjectBytes, "project file"), file);
+}
+
+std::string formatProject(const Project& p, const fs::path& file) {
+  const fs::path base = fs::absolute(file).parent_path();
+  json doc = json::object();
+  doc["format"] = kFormatName;
+  doc["version"] = kProjectFormatVersion;
+  json datasets = json::array();
+  for (const ProjectDataset& ds : p.datasets) {
+    json d = json::object();
+    d["name"] = ds.name;
+    json paths = json::array();
+    for (const std::string& path : ds.source.paths) {
+      const fs::path absolute = fs::absolute(path).lexically_normal();
+      paths.push_back({{"relative", absolute.lexically_relative(base).string()},
+                       {"absolute", absolute.string()}});
+    }
+    d["paths"] = paths;
+    d["files_are_channels"] = ds.source.filesAreChannels;
+    if (ds.source.spacing) {
+      d["spacing"] = {ds.source.spacing->x, ds.source.spacing->y, ds.source.spacing->z};
+    }
+    if (ds.source.unit)
+      d["unit"] = *ds.source.unit;
+    d["frame"] = ds.frame;
+    json channels = json::array();
+    for (std::size_t c = 0; c < ds.channels.size(); ++c) {
+      json object = json::object();
+      settingsjson::writeSettings(channelSettingsSchema(), ds.channels[c], object);
+      if (c < ds.channelUnknown.size())
+        mergeUnknown(object, ds.channelUnknown[c]);
+      channels.push_back(object);
+    }
+    d["channels"] = channels;
+    mergeUnknown(d, ds.unknown);
+    datasets.push_back(d);
+  }
+  doc["datasets"] = datasets;
+  json views = json::array();
+  for (const ProjectView& v : p.views) {
+    json object = json::object();
+    object["datasets"] = v.datasets;
+    object["synchronized"] = v.synchronized;
+    settingsjson::writeSettings(viewSettingsSchema(), v.settings, object);
+    mergeUnknown(object, v.unknown);
+    views.push_back(object);
+  }
+  doc["views"] = views;
+  doc["layout"] = std::string(layoutNames()[static_cast<std::size_t>(p.layout)]);
+  doc["sync"] = {{"rotation", p.sync.rotation}, {"zoom", p.sync.zoom}, {"pan", p.sync.pan}};
+  mergeUnknown(doc, p.unknown);
+  return doc.dump(2) + "\n";
+}
+
+void writeProject(const Project& project, const fs::path& file) {
+  writeTextFileAtomically(file, formatProject(project, file));
+}
+
+void relocateDataset(Project& project, std::size_t dataset, std::vector<std::string> paths) {
+  if (dataset >= project.datasets.size())
+    throw Error(ErrorCode::InvalidArgument, "no dataset " + std::to_string(dataset));
+  if (paths.empty())
+    throw Error(ErrorCode::InvalidArgument, "relocating a dataset needs at least one file");
+  for (std::string& p : paths)
+    p = fs::absolute(p).lexically_normal().string();
+  project.datasets[dataset].source.paths = std::move(paths);
+}
+
+}  // namespace fluxel

@@ -1,0 +1,223 @@
+#include "scene/ProjectScene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "core/Error.h"
+#include "io/ReaderRegistry.h"
+#include "render/DefaultSettings.h"
+
+namespace fluxel {
+
+Dataset openSource(const DataSource& source) {
+  if (source.paths.empty())
+    throw Error(ErrorCode::InvalidArgument, "a dataset names no files");
+  ReadOptions read;
+  read.spacing = source.spacing;
+  read.unit = source.unit;
+  if (!source.filesAreChannels && source.paths.size() > 1) {
+    throw Error(ErrorCode::InvalidArgument, source.paths[1],
+                "several files in one dataset must be its channels (files_are_channels)");
+  }
+  std::vector<std::filesystem::path> paths(source.paths.begin(), source.paths.end());
+  return openChannels(paths, read);
+}
+
+std::vector<ChannelSettings> startingChannelSettings(const Dataset& data,
+                                                     const UserDefaults& defaults,
+                                                     std::size_t frame) {
+  std::vector<ChannelSettings> channels;
+  for (std::size_t c = 0; c < data.channelCount(); ++c) {
+    channels.push_back(defaultChannelSettings(data, c, frame));
+    apply(defaults.channel, channels.back());
+  }
+  return channels;
+}
+
+void loadDataset(ProjectScene& scene, std::size_t index, const UserDefaults& defaults) {
+  ProjectDataset& ds = scene.project.datasets[index];
+  SceneDataset& loaded = scene.datasets[index];
+  try {
+    Dataset data = openSource(ds.source);
+    if (ds.frame >= data.frameCount()) {
+      throw Error(ErrorCode::Inconsistent, ds.source.paths.front(),
+                  "the project shows time point " + std::to_string(ds.frame) + " of " +
+                      std::to_string(data.frameCount()));
+    }
+    // More channels than the project knows: the new ones start fresh.
+    if (ds.channels.size() < data.channelCount()) {
+      const auto fresh = startingChannelSettings(data, defaults, ds.frame);
+      for (std::size_t c = ds.channels.size(); c < data.channelCount(); ++c)
+        ds.channels.push_back(fresh[c]);
+    }
+    if (ds.name.empty())
+      ds.name = std::filesystem::path(ds.source.paths.front()).filename().string();
+    loaded.data = std::move(data);
+    loaded.problem.clear();
+  } catch (const Error& e) {
+    loaded.data.reset();
+    loaded.problem = e.what();
+  }
+}
+
+ProjectScene loadScene(Project project, const UserDefaults& defaults) {
+  ProjectScene scene;
+  scene.project = std::move(project);
+  scene.datasets.resize(scene.project.datasets.size());
+  for (std::size_t i = 0; i < scene.datasets.size(); ++i)
+    loadDataset(scene, i, defaults);
+  return scene;
+}
+
+std::size_t addDataset(ProjectScene& scene, DataSource source, const UserDefaults& defaults) {
+  for (std::string& p : source.paths)
+    p = std::filesystem::absolute(p).lexically_normal().string();
+  Dataset data = openSource(source);
+  ProjectDataset ds;
+  ds.name = std::filesystem::path(source.paths.front()).filename().string();
+  ds.source = std::move(source);
+  ds.channels = startingChannelSettings(data, defaults);
+  scene.project.datasets.push_back(std::move(ds));
+  scene.datasets.push_back(SceneDataset{std::move(data), {}});
+  const std::size_t index = scene.project.datasets.size() - 1;
+  if (scene.project.views.empty()) {
+    ProjectView view;
+    apply(defaults.view, view.settings);
+    view.datasets = {index};
+    scene.project.views.push_back(view);
+  }
+  return index;
+}
+
+FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::size_t width,
+                         std::size_t height) {
+  const Project& p = scene.project;
+  if (viewIndex >= p.views.size()) {
+    throw Error(ErrorCode::InvalidArgument, "the project has " + std::to_string(p.views.size()) +
+                                                " views; there is no view " +
+                                                std::to_string(viewIndex));
+  }
+  const ProjectView& view = p.views[viewIndex];
+  FrameRequest r;
+  r.width = width;
+  r.height = height;
+  r.view = view.settings;
+  // Layer order counts channels across the view's datasets, in order.
+  for (std::size_t d : view.datasets) {
+    const SceneDataset& loaded = scene.datasets.at(d);
+    const ProjectDataset& ds = p.datasets.at(d);
+    if (!loaded.data) {
+      throw Error(ErrorCode::NotFound, "view " + std::to_string(viewIndex) + " shows dataset '" +
+                                           ds.name + "', which has no data: " + loaded.problem);
+    }
+    const Dataset& data = *loaded.data;
+    if (!r.channels.empty()) {
+      const Volume& first = *r.channels.front().volume;
+      if (first.extent() != data.extent() || first.spacing() != data.spacing()) {
+        throw Error(ErrorCode::Unsupported, "view " + std::to_string(viewIndex) +
+                                                " shows datasets of different sizes or "
+                                                "spacings; one view draws data of one size");
+      }
+    }
+    for (std::size_t c = 0; c < data.channelCount(); ++c)
+      r.channels.push_back({&data.volume(c, ds.frame), ds.channels.at(c)});
+  }
+  if (r.channels.empty())
+    throw Error(ErrorCode::InvalidArgument, "view " + std::to_string(viewIndex) + " shows nothing");
+  return r;
+}
+
+Image renderView(Renderer& renderer, const ProjectScene& scene, std::size_t view, std::size_t width,
+                 std::size_t height) {
+  return renderer.render(viewRequest(scene, view, width, height));
+}
+
+namespace {
+
+// Copies `tile` into `image` at (x0, y0).
+void blit(Image& image, const Image& tile, std::size_t x0, std::size_t y0) {
+  for (std::size_t y = 0; y < tile.height && y0 + y < image.height; ++y) {
+    const std::size_t n = std::min(tile.width, image.width - x0);
+    std::copy_n(tile.pixel(0, y), n * 4, image.pixel(x0, y0 + y));
+  }
+}
+
+void fill(Image& image, glm::vec3 colour) {
+  for (std::size_t i = 0; i < image.width * image.height; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      image.rgba[i * 4 + static_cast<std::size_t>(k)] =
+          static_cast<std::uint8_t>(std::clamp(colour[k], 0.0f, 1.0f) * 255.0f + 0.5f);
+    }
+    image.rgba[i * 4 + 3] = 255;
+  }
+}
+
+}  // namespace
+
+Image renderLayout(Renderer& renderer, const ProjectScene& scene, std::size_t width,
+                   std::size_t height) {
+  const Project& p = scene.project;
+  const std::size_t cols = layoutColumns(p.layout), rows = layoutRows(p.layout);
+  const std::size_t count = std::min(layoutViewCount(p.layout), p.views.size());
+  if (count == 0)
+    throw Error(ErrorCode::InvalidArgument, "the project has no views");
+  if (count == 1)
+    return renderView(renderer, scene, 0, width, height);
+  const std::size_t cellW = width / cols, cellH = height / rows;
+  if (cellW == 0 || cellH == 0)
+    throw Error(ErrorCode::InvalidArgument, "the image is too small for the layout");
+  Image image(width, height);
+  fill(image, p.views.front().settings.background);
+  for (std::size_t v = 0; v < count; ++v) {
+    const Image tile = renderView(renderer, scene, v, cellW, cellH);
+    blit(image, tile, (v % cols) * cellW, (v / cols) * cellH);
+  }
+  return image;
+}
+
+Image contactSheet(const std::vector<Image>& images, std::size_t cellHeight, std::size_t gap,
+                   glm::vec3 background) {
+  if (images.empty() || cellHeight == 0)
+    throw Error(ErrorCode::InvalidArgument, "a sheet needs at least one image");
+  std::vector<std::size_t> widths;
+  std::size_t total = 0;
+  for (const Image& im : images) {
+    const double scale = static_cast<double>(cellHeight) / static_cast<double>(im.height);
+    widths.push_back(std::max<std::size_t>(
+        1, static_cast<std::size_t>(std::lround(static_cast<double>(im.width) * scale))));
+    total += widths.back();
+  }
+  total += gap * (images.size() + 1);
+  Image sheet(total, cellHeight + 2 * gap);
+  fill(sheet, background);
+  std::size_t x0 = gap;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const Image& im = images[i];
+    // Box-filtered resampling: each target pixel averages the source
+    // pixels it covers, so shrinking does not alias.
+    for (std::size_t y = 0; y < cellHeight; ++y) {
+      const std::size_t sy0 = y * im.height / cellHeight;
+      const std::size_t sy1 = std::max(sy0 + 1, (y + 1) * im.height / cellHeight);
+      for (std::size_t x = 0; x < widths[i]; ++x) {
+        const std::size_t sx0 = x * im.width / widths[i];
+        const std::size_t sx1 = std::max(sx0 + 1, (x + 1) * im.width / widths[i]);
+        unsigned sum[4] = {0, 0, 0, 0};
+        unsigned n = 0;
+        for (std::size_t sy = sy0; sy < sy1 && sy < im.height; ++sy) {
+          for (std::size_t sx = sx0; sx < sx1 && sx < im.width; ++sx, ++n) {
+            for (int k = 0; k < 4; ++k)
+              sum[k] += im.pixel(sx, sy)[k];
+          }
+        }
+        std::uint8_t* out = sheet.pixel(x0 + x, gap + y);
+        for (int k = 0; k < 4; ++k)
+          out[k] = static_cast<std::uint8_t>(n ? (sum[k] + n / 2) / n : 0);
+      }
+    }
+    x0 += widths[i] + gap;
+  }
+  return sheet;
+}
+
+}  // namespace fluxel

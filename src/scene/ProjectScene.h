@@ -1,0 +1,69 @@
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/Dataset.h"
+#include "core/Image.h"
+#include "core/Project.h"
+#include "io/UserConfig.h"
+#include "render/FrameRequest.h"
+
+namespace fluxel {
+
+// A project with its data in memory: what `fluxel render` draws and what the
+// viewer shows. A dataset whose files are missing stays in the project with
+// its settings; it only has no voxels, and says why.
+struct SceneDataset {
+  std::optional<Dataset> data;
+  std::string problem;  // why there is no data
+};
+
+struct ProjectScene {
+  Project project;
+  std::vector<SceneDataset> datasets;  // parallel to project.datasets
+};
+
+// Reads a data source as the project describes it (reader overrides
+// included); throws Error naming the file.
+Dataset openSource(const DataSource& source);
+
+// The settings a channel of freshly opened data starts from: what the data
+// suggest (auto levels, Fiji colours), then the user's defaults on top.
+std::vector<ChannelSettings> startingChannelSettings(const Dataset& data,
+                                                     const UserDefaults& defaults,
+                                                     std::size_t frame = 0);
+
+// Loads every dataset of the project; missing or unreadable data are noted
+// in SceneDataset::problem, not thrown. Channel settings are completed when
+// the data have more channels than the project describes (with the
+// starting settings) and are never dropped when it has fewer.
+ProjectScene loadScene(Project project, const UserDefaults& defaults = {});
+
+// (Re)loads dataset `index` of the scene's project, as loadScene does.
+void loadDataset(ProjectScene& scene, std::size_t index, const UserDefaults& defaults = {});
+
+// Opens data, appends it to the scene as a dataset and, when the scene has
+// no view yet, a view showing it (starting from the user's view defaults).
+std::size_t addDataset(ProjectScene& scene, DataSource source, const UserDefaults& defaults = {});
+
+// One frame of a view: the channels of all its datasets (which must share
+// size and spacing). Throws Error naming the missing file or the mismatch.
+FrameRequest viewRequest(const ProjectScene& scene, std::size_t view, std::size_t width,
+                         std::size_t height);
+
+// A view, or every view of the layout tiled into one image (views beyond
+// the project's are left as background).
+Image renderView(Renderer& renderer, const ProjectScene& scene, std::size_t view, std::size_t width,
+                 std::size_t height);
+Image renderLayout(Renderer& renderer, const ProjectScene& scene, std::size_t width,
+                   std::size_t height);
+
+// Images side by side in one row, each scaled to `cellHeight` rows, with a
+// gap of `gap` pixels: the comparison sheet of `fluxel apply`.
+Image contactSheet(const std::vector<Image>& images, std::size_t cellHeight, std::size_t gap,
+                   glm::vec3 background);
+
+}  // namespace fluxel
