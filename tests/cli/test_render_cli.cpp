@@ -15,10 +15,13 @@ namespace {
 
 std::string fluxel(const std::string& args, int* status) {
   std::string output;
-  // No display: the renderer must not need one.
-  *status = test::runCommand("env -u DISPLAY -u WAYLAND_DISPLAY " +
-                                 test::shellQuote(test::fluxelBinary().string()) + " " + args,
-                             &output);
+  // No display: the renderer must not need one. No user defaults either:
+  // the pictures must not depend on who runs the tests.
+  const auto config = test::emptyConfigDir();
+  *status = test::runCommand(
+      "env -u DISPLAY -u WAYLAND_DISPLAY XDG_CONFIG_HOME=" + test::shellQuote(config.string()) +
+          " " + test::shellQuote(test::fluxelBinary().string()) + " " + args,
+      &output);
   return output;
 }
 

@@ -30,6 +30,12 @@ std::filesystem::path scratchDir(const std::string& name) {
   return dir;
 }
 
+std::filesystem::path emptyConfigDir() {
+  const std::filesystem::path dir = std::filesystem::path(FLUXEL_TEST_OUTPUT) / "empty-config";
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
 std::string sourceText(const std::string& relativePath) {
   std::ifstream in(sourceDir() / relativePath, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), {}};

@@ -11,6 +11,9 @@ std::filesystem::path sharedData();
 std::filesystem::path sourceDir();
 // A fresh, empty folder for one test's files, under the build tree.
 std::filesystem::path scratchDir(const std::string& name);
+// A user configuration folder that stays empty (for XDG_CONFIG_HOME), so
+// that no one's saved defaults change what the tests see.
+std::filesystem::path emptyConfigDir();
 // A folder of generated input files shared by the tests of one suite. CTest
 // runs every test in its own process, several at once, so the folder is made
 // once: `generate(dir)` fills a private folder that is then renamed into
