@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "process/AutoLevels.h"
+#include "render/CpuRenderer.h"
 
 namespace fluxel {
 
@@ -69,6 +70,101 @@ std::vector<ChannelSettings> defaultChannelSettings(const Dataset& dataset, std:
     all.push_back(defaultChannelSettings(dataset, c, frame));
   }
   return all;
+}
+
+float framingZoom(const Dataset& dataset, const std::vector<ChannelSettings>& channels,
+                  std::size_t frame) {
+  const Extent e = dataset.extent();
+  const std::size_t n[3] = {e.x, e.y, e.z};
+  // Every other voxel along each axis is plenty to find a box.
+  std::vector<std::size_t> counts[3] = {
+      std::vector<std::size_t>(e.x), std::vector<std::size_t>(e.y), std::vector<std::size_t>(e.z)};
+  std::size_t total = 0;
+  for (std::size_t c = 0; c < channels.size() && c < dataset.channelCount(); ++c) {
+    const ChannelSettings& s = channels[c];
+    if (!s.visible)
+      continue;
+    const double threshold = s.rangeMin + static_cast<double>(s.low) * (s.rangeMax - s.rangeMin);
+    const Volume& v = dataset.volume(c, frame);
+    visitVoxelType(v.type(), [&](auto tag) {
+      using T = decltype(tag);
+      const auto voxels = v.voxels<T>();
+      for (std::size_t z = 0; z < e.z; z += 2) {
+        for (std::size_t y = 0; y < e.y; y += 2) {
+          const T* line = voxels.data() + v.index(0, y, z);
+          for (std::size_t x = 0; x < e.x; x += 2) {
+            if (static_cast<double>(line[x]) > threshold) {
+              ++counts[0][x];
+              ++counts[1][y];
+              ++counts[2][z];
+              ++total;
+            }
+          }
+        }
+      }
+    });
+  }
+  if (total < 64)
+    return 1.0f;
+  const glm::dvec3 spacing = dataset.spacing();
+  double fg = 0.0, whole = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    // The 0.5th and 99.5th percentiles of the coordinate.
+    std::size_t lo = n[a], hi = n[a] - 1, seen = 0;
+    for (std::size_t i = 0; i < n[a]; ++i) {
+      seen += counts[a][i];
+      if (lo == n[a] && seen * 200 > total)
+        lo = i;
+      if (seen * 200 >= total * 199) {
+        hi = i;
+        break;
+      }
+    }
+    lo = std::min(lo, hi);
+    const double centre = 0.5 * static_cast<double>(n[a]);
+    const double reach = std::max(std::abs(static_cast<double>(lo) - centre),
+                                  std::abs(static_cast<double>(hi) + 1.0 - centre)) *
+                         spacing[a];
+    fg += reach * reach;
+    whole += centre * centre * spacing[a] * spacing[a];
+  }
+  if (fg <= 0.0)
+    return 1.0f;
+  const double zoom = std::sqrt(whole / fg);
+  return zoom < 1.15 ? 1.0f : static_cast<float>(std::min(zoom, 4.0));
+}
+
+void exposeChannels(const Dataset& dataset, std::vector<ChannelSettings>& channels,
+                    std::size_t frame) {
+  constexpr std::size_t kPreview = 48;
+  constexpr float kTarget = 0.8f;         // the brightest pixels' level
+  constexpr float kMaxLuminance = 10.0f;  // the setting's upper bound
+  CpuRenderer renderer;
+  for (std::size_t c = 0; c < channels.size() && c < dataset.channelCount(); ++c) {
+    ChannelSettings& s = channels[c];
+    if (!s.visible || s.luminance <= 0.0f)
+      continue;
+    FrameRequest r;
+    r.width = r.height = kPreview;
+    r.jitter = false;
+    r.channels.push_back({&dataset.volume(c, frame), s});
+    const Image preview = renderer.render(r);
+    std::vector<std::uint8_t> lit;
+    for (std::size_t i = 0; i < kPreview * kPreview; ++i) {
+      const std::uint8_t* px = &preview.rgba[i * 4];
+      const std::uint8_t v = std::max({px[0], px[1], px[2]});
+      if (v > 1)
+        lit.push_back(v);
+    }
+    if (lit.size() < kPreview * kPreview / 200)
+      continue;  // nothing to meter
+    const auto nth = lit.begin() + static_cast<long>(lit.size() * 99 / 100);
+    std::nth_element(lit.begin(), nth, lit.end());
+    const float level = static_cast<float>(*nth) / 255.0f;
+    if (level >= kTarget)
+      continue;
+    s.luminance = std::min(s.luminance * kTarget / level, kMaxLuminance);
+  }
 }
 
 }  // namespace fluxel

@@ -22,4 +22,22 @@ ChannelSettings defaultChannelSettings(const Dataset& dataset, std::size_t chann
 
 std::vector<ChannelSettings> defaultChannelSettings(const Dataset& dataset, std::size_t frame = 0);
 
+// Auto exposure: brightens each channel (its luminance, never down) so that
+// its brightest pixels in a small preview of the default view reach a
+// comfortable level, as a camera meters a scene. Thin or dim structures
+// otherwise come out nearly black: colour and opacity both follow the
+// transfer function, so a faint voxel is dimmed twice. Uses the CPU
+// reference renderer on a 48 × 48 preview; channels that show nothing (or
+// only a few pixels of it) are left alone.
+// The zoom that frames what the channels show: the volume's half-diagonal
+// over that of the foreground's box (the 0.5th to 99.5th percentile of the
+// coordinates of voxels above each channel's `low`), measured from the
+// volume's centre, which the camera orbits. 1 when the foreground fills the
+// volume; at most 4.
+float framingZoom(const Dataset& dataset, const std::vector<ChannelSettings>& channels,
+                  std::size_t frame = 0);
+
+void exposeChannels(const Dataset& dataset, std::vector<ChannelSettings>& channels,
+                    std::size_t frame = 0);
+
 }  // namespace fluxel

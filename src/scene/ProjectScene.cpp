@@ -32,6 +32,12 @@ std::vector<ChannelSettings> startingChannelSettings(const Dataset& data,
     channels.push_back(defaultChannelSettings(data, c, frame));
     apply(defaults.channel, channels.back());
   }
+  // Metered with the user's look in place; a saved luminance is the user's.
+  bool userLuminance = false;
+  for (const auto& kv : defaults.channel.values)
+    userLuminance = userLuminance || kv.first == "luminance";
+  if (!userLuminance)
+    exposeChannels(data, channels, frame);
   return channels;
 }
 
@@ -83,6 +89,9 @@ std::size_t addDataset(ProjectScene& scene, DataSource source, const UserDefault
   const std::size_t index = scene.project.datasets.size() - 1;
   if (scene.project.views.empty()) {
     ProjectView view;
+    // Framed on what the data show, unless the user's defaults say otherwise.
+    const SceneDataset& added = scene.datasets.back();
+    view.settings.camera.zoom = framingZoom(*added.data, scene.project.datasets.back().channels);
     apply(defaults.view, view.settings);
     view.datasets = {index};
     scene.project.views.push_back(view);

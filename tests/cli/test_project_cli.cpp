@@ -19,10 +19,10 @@ namespace fs = std::filesystem;
 // Runs fluxel without a display, with `config` as the user's settings
 // folder; returns the exit status, output in `log`.
 int fluxel(const std::string& args, const fs::path& config, std::string* log) {
-  return test::runCommand("env -u DISPLAY -u WAYLAND_DISPLAY XDG_CONFIG_HOME=" +
-                              test::shellQuote(config.string()) + " " +
-                              test::shellQuote(test::fluxelBinary().string()) + " " + args,
-                          log);
+  return test::runCommand(
+      "env -u DISPLAY -u WAYLAND_DISPLAY XDG_CONFIG_HOME=" + test::shellQuote(config.string()) +
+          " " + test::shellQuote(test::fluxelBinary().string()) + " " + args,
+      log);
 }
 
 std::string q(const fs::path& p) {
@@ -65,10 +65,10 @@ TEST_F(ProjectCli, ASavedProjectRendersTheSamePicture) {
                 &log),
             0)
       << log;
-  ASSERT_EQ(run("render " + q(dir_ / "p.fluxel") + " --width 96 --height 80 -o " +
-                    q(dir_ / "b.png"),
-                &log),
-            0)
+  ASSERT_EQ(
+      run("render " + q(dir_ / "p.fluxel") + " --width 96 --height 80 -o " + q(dir_ / "b.png"),
+          &log),
+      0)
       << log;
   ASSERT_EQ(run("render " + q(dir_ / "p.fluxel") + " --view-index 0 --width 96 --height 80 -o " +
                     q(dir_ / "c.png"),
@@ -85,8 +85,7 @@ TEST_F(ProjectCli, ASavedProjectRendersTheSamePicture) {
   EXPECT_FLOAT_EQ(p["datasets"][0]["channels"][1]["gamma"].get<float>(), 1.6f);
   EXPECT_EQ(p["datasets"][0]["paths"][0]["relative"], "s.tif");
   // No view 3 in a one-view project: a clear error, not a crash.
-  EXPECT_NE(run("render " + q(dir_ / "p.fluxel") + " --view-index 3 -o " + q(dir_ / "d.png"),
-                &log),
+  EXPECT_NE(run("render " + q(dir_ / "p.fluxel") + " --view-index 3 -o " + q(dir_ / "d.png"), &log),
             0);
   EXPECT_NE(log.find("no view 3"), std::string::npos) << log;
 }
@@ -101,8 +100,7 @@ TEST_F(ProjectCli, AProjectWithMissingDataSaysWhichFile) {
   fs::create_directories(dir_ / "moved");
   fs::rename(dir_ / "s.tif", dir_ / "moved" / "s.tif");
   EXPECT_NE(run("render " + q(dir_ / "p.fluxel") + " -o " + q(dir_ / "b.png"), &log), 0);
-  EXPECT_NE(log.find("data file missing: " + (dir_ / "s.tif").string()), std::string::npos)
-      << log;
+  EXPECT_NE(log.find("data file missing: " + (dir_ / "s.tif").string()), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(dir_ / "b.png"));
 }
 
@@ -130,17 +128,16 @@ TEST_F(ProjectCli, PresetsAndUserDefaultsCarryALookToNewData) {
   ASSERT_EQ(run("preset list", &log), 0) << log;
   EXPECT_NE(log.find("blue-ish"), std::string::npos) << log;
   ASSERT_EQ(run("render " + q(dir_ / "s.tif") + " --preset blue-ish@2 --width 32 --height 32 " +
-                    "--save-project " + q(dir_ / "with-preset.fluxel") + " -o " +
-                    q(dir_ / "c.png"),
+                    "--save-project " + q(dir_ / "with-preset.fluxel") + " -o " + q(dir_ / "c.png"),
                 &log),
             0)
       << log;
   p = readJson(dir_ / "with-preset.fluxel");
   EXPECT_EQ(p["datasets"][0]["channels"][2]["color"], nlohmann::json({0.2, 0.4, 0.6}));
   EXPECT_NE(p["datasets"][0]["channels"][1]["color"], nlohmann::json({0.2, 0.4, 0.6}));
-  EXPECT_NE(run("render " + q(dir_ / "s.tif") + " --preset nonexistent -o " + q(dir_ / "d.png"),
-                &log),
-            0);
+  EXPECT_NE(
+      run("render " + q(dir_ / "s.tif") + " --preset nonexistent -o " + q(dir_ / "d.png"), &log),
+      0);
 }
 
 // The comparison workflow on the real files: one project's look applied to
@@ -152,8 +149,9 @@ TEST_F(ProjectCli, ApplyRendersEverySampleAndASheet) {
   if (!fs::exists(nucleus) || !fs::exists(spots) || !fs::exists(cells))
     GTEST_SKIP() << "the shared data are not here";
   std::string log;
-  ASSERT_EQ(run("render " + q(nucleus) + " --width 64 --height 64 --set camera.rotation=20,30,0 "
-                "--save-project " +
+  ASSERT_EQ(run("render " + q(nucleus) +
+                    " --width 64 --height 64 --set camera.rotation=20,30,0 "
+                    "--save-project " +
                     q(dir_ / "n.fluxel") + " -o " + q(dir_ / "n.png"),
                 &log),
             0)

@@ -99,7 +99,9 @@ TEST_F(RenderCli, EveryModeAndOptionIsAccepted) {
 
 TEST_F(RenderCli, SetChangesThePictureAndBadKeysAreRefused) {
   int status = -1;
-  fluxel("render " + sample() + " -o " + png("a.png") + " --width 48 --height 48", &status);
+  // (Defaults are auto-exposed: compare two explicit luminances.)
+  fluxel("render " + sample() + " -o " + png("a.png") + " --width 48 --height 48 --set luminance=1",
+         &status);
   ASSERT_EQ(status, 0);
   fluxel("render " + sample() + " -o " + png("b.png") + " --width 48 --height 48 --set luminance=3",
          &status);
