@@ -34,6 +34,7 @@ add_subdirectory(src/process)
 add_subdirectory(src/render)
 add_subdirectory(src/scene)
 add_subdirectory(src/cli)
+add_subdirectory(src/app)
 
 if(FLUXEL_BUILD_TESTS)
   enable_testing()

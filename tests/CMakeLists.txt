@@ -31,3 +31,17 @@ add_dependencies(fluxel_cli_tests fluxel)
 # The model layer must not reach Qt, OpenGL or file-format libraries.
 add_test(NAME layering.core_includes_nothing_above
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh ${CMAKE_SOURCE_DIR}/src)
+
+# The viewer through its real widgets (Qt Test), under a virtual X server.
+find_package(Qt6 REQUIRED COMPONENTS Test)
+add_executable(fluxel_app_tests app/test_viewer.cpp render/ImageCompare.cpp)
+set_target_properties(fluxel_app_tests PROPERTIES AUTOMOC ON)
+target_link_libraries(fluxel_app_tests PRIVATE fluxel_app fluxel_test_support Qt6::Test)
+fluxel_target_options(fluxel_app_tests)
+add_dependencies(fluxel_app_tests fluxel)
+add_test(NAME app.viewer
+         COMMAND xvfb-run -a -s "-screen 0 1600x1000x24" $<TARGET_FILE:fluxel_app_tests>)
+# Qt and Mesa keep allocations until exit; leaks of ours are caught by the
+# other suites, which run without them.
+set_tests_properties(app.viewer PROPERTIES LABELS app TIMEOUT 600 ENVIRONMENT
+  "QT_QPA_PLATFORM=xcb;XDG_CONFIG_HOME=${CMAKE_BINARY_DIR}/test-output/app-config;ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")

@@ -18,6 +18,7 @@ check core 'Q|GL/|GLES|EGL/|epoxy|tiff|teem/|pugixml|nlohmann|CLI/|io/|process/|
 check io 'Q|GL/|EGL/|process/|render/|scene/|app/|cli/' 'io sees only core'
 check process 'Q|GL/|EGL/|tiff|teem/|io/|render/|scene/|app/|cli/' 'process sees only core'
 check render 'Q|io/|scene/|app/|cli/' 'render sees core and process'
+check app 'cli/' 'the viewer does not use the command line'
 check scene 'Q|GL/|EGL/|epoxy|tiff|teem/|pugixml|app/|cli/' 'scene sees core, io, process and render'
 [ $status -eq 0 ] && echo "layering ok"
 exit $status

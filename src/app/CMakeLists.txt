@@ -1,0 +1,17 @@
+# The desktop viewer (Qt 6 Widgets): everything but main() is a library so
+# the GUI tests drive the real widgets.
+find_package(Qt6 REQUIRED COMPONENTS Widgets OpenGLWidgets)
+set(CMAKE_AUTOMOC ON)
+add_library(fluxel_app
+  Session.cpp
+  RenderView.cpp
+  SettingsForm.cpp
+  MainWindow.cpp
+)
+target_include_directories(fluxel_app PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(fluxel_app PUBLIC fluxel_scene Qt6::Widgets Qt6::OpenGLWidgets)
+fluxel_target_options(fluxel_app)
+
+add_executable(fluxel-viewer main.cpp)
+target_link_libraries(fluxel-viewer PRIVATE fluxel_app)
+fluxel_target_options(fluxel-viewer)

@@ -1,0 +1,425 @@
+#include "app/MainWindow.h"
+
+#include <QAction>
+#include <QApplication>
+#include <QCloseEvent>
+#include <QDockWidget>
+#include <QDragEnterEvent>
+#include <QDropEvent>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QHeaderView>
+#include <QInputDialog>
+#include <QLabel>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QMimeData>
+#include <QScrollArea>
+#include <QSettings>
+#include <QStatusBar>
+#include <QTabWidget>
+#include <QToolBar>
+#include <QTreeWidget>
+
+#include "app/RenderView.h"
+#include "app/SettingsForm.h"
+#include "core/Error.h"
+#include "core/Project.h"
+#include "io/PngFile.h"
+#include "render/RayGeometry.h"
+
+namespace fluxel::app {
+
+namespace {
+
+QIcon swatch(glm::vec3 c) {
+  QPixmap p(14, 14);
+  p.fill(QColor::fromRgbF(c.r, c.g, c.b));
+  return QIcon(p);
+}
+
+QScrollArea* scrolled(QWidget* w) {
+  auto* area = new QScrollArea;
+  area->setWidget(w);
+  area->setWidgetResizable(true);
+  return area;
+}
+
+}  // namespace
+
+MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
+  setAcceptDrops(true);
+  view_ = new RenderView(session_, 0, this);
+  setCentralWidget(view_);
+
+  data_ = new QTreeWidget(this);
+  data_->setObjectName("dataPanel");
+  data_->setHeaderLabels({tr("Data")});
+  data_->header()->setStretchLastSection(true);
+  auto* dataDock = new QDockWidget(tr("Data"), this);
+  dataDock->setObjectName("dataDock");
+  dataDock->setWidget(data_);
+  addDockWidget(Qt::LeftDockWidgetArea, dataDock);
+  connect(data_, &QTreeWidget::currentItemChanged, this, [this](QTreeWidgetItem* item) {
+    if (!item || !item->parent())
+      return;
+    session_.select(item->data(0, Qt::UserRole).toULongLong(),
+                    item->data(0, Qt::UserRole + 1).toULongLong());
+  });
+  connect(data_, &QTreeWidget::itemChanged, this, [this](QTreeWidgetItem* item, int) {
+    if (!item->parent())
+      return;
+    const bool on = item->checkState(0) == Qt::Checked;
+    session_.setChannelSetting(item->data(0, Qt::UserRole).toULongLong(),
+                               item->data(0, Qt::UserRole + 1).toULongLong(), "visible", on);
+  });
+
+  // The property forms follow the schema: every setting, nothing spelled twice.
+  channelForm_ = new SettingsForm(
+      SettingsForm::fieldsOf(channelSettingsSchema()),
+      [this](const std::string& key) {
+        const ProjectDataset& ds = session_.scene().project.datasets.at(session_.selectedDataset());
+        return findSetting(channelSettingsSchema(), key)
+            ->get(ds.channels.at(session_.selectedChannel()));
+      },
+      [this](const std::string& key, const SettingValue& v) {
+        session_.setChannelSetting(session_.selectedDataset(), session_.selectedChannel(), key, v);
+      });
+  channelForm_->setObjectName("channelForm");
+  viewForm_ = new SettingsForm(
+      SettingsForm::fieldsOf(viewSettingsSchema()),
+      [this](const std::string& key) {
+        return findSetting(viewSettingsSchema(), key)
+            ->get(session_.scene().project.views.at(view_->viewIndex()).settings);
+      },
+      [this](const std::string& key, const SettingValue& v) {
+        session_.setViewSetting(view_->viewIndex(), key, v);
+      });
+  viewForm_->setObjectName("viewForm");
+  auto* tabs = new QTabWidget(this);
+  tabs->addTab(scrolled(channelForm_), tr("Channel"));
+  tabs->addTab(scrolled(viewForm_), tr("View"));
+  auto* propertiesDock = new QDockWidget(tr("Properties"), this);
+  propertiesDock->setObjectName("propertiesDock");
+  propertiesDock->setWidget(tabs);
+  addDockWidget(Qt::RightDockWidgetArea, propertiesDock);
+
+  status_ = new QLabel(this);
+  statusBar()->addPermanentWidget(status_);
+  connect(&session_, &Session::structureChanged, this, [this] {
+    rebuildDataPanel();
+    rebuildForms();
+    updateTitle();
+  });
+  connect(&session_, &Session::selectionChanged, this, &MainWindow::rebuildForms);
+  connect(&session_, &Session::settingsChanged, this, [this] {
+    channelForm_->refresh();
+    viewForm_->refresh();
+    // Swatches and check boxes of the data panel.
+    const QSignalBlocker block(data_);
+    for (int d = 0; d < data_->topLevelItemCount(); ++d) {
+      QTreeWidgetItem* top = data_->topLevelItem(d);
+      for (int c = 0; c < top->childCount(); ++c) {
+        const auto& s = session_.scene().project.datasets.at(d).channels.at(c);
+        top->child(c)->setIcon(0, swatch(s.color));
+        top->child(c)->setCheckState(0, s.visible ? Qt::Checked : Qt::Unchecked);
+      }
+    }
+    updateTitle();
+  });
+  connect(&session_.undoStack(), &QUndoStack::cleanChanged, this, &MainWindow::updateTitle);
+
+  buildActions();
+  rebuildForms();
+  updateTitle();
+  resize(1280, 820);
+  QSettings settings;
+  restoreState(settings.value("window/state").toByteArray());
+}
+
+void MainWindow::buildActions() {
+  QMenu* file = menuBar()->addMenu(tr("&File"));
+  QToolBar* tools = addToolBar(tr("Main"));
+  tools->setObjectName("mainToolBar");
+  auto add = [&](QMenu* menu, const QString& text, const QKeySequence& keys, auto slot,
+                 bool onToolbar) {
+    QAction* a = menu->addAction(text);
+    a->setShortcut(keys);
+    connect(a, &QAction::triggered, this, slot);
+    if (onToolbar)
+      tools->addAction(a);
+    return a;
+  };
+  add(
+      file, tr("Open &Volume…"), QKeySequence::Open,
+      [this] {
+        const QStringList paths = QFileDialog::getOpenFileNames(
+            this, tr("Open Volume"), {}, tr("Volumes (*.tif *.tiff *.lsm *.nrrd *.nhdr);;All (*)"));
+        if (!paths.isEmpty())
+          openPaths(paths);
+      },
+      true);
+  add(
+      file, tr("Open &Project…"), QKeySequence(tr("Ctrl+Shift+O")),
+      [this] {
+        const QString path = QFileDialog::getOpenFileName(this, tr("Open Project"), {},
+                                                          tr("Fluxel projects (*.fluxel)"));
+        if (!path.isEmpty())
+          openPaths({path});
+      },
+      true);
+  add(
+      file, tr("&Save Project"), QKeySequence::Save,
+      [this] {
+        QString path = QString::fromStdString(session_.projectPath().string());
+        if (path.isEmpty())
+          path = QFileDialog::getSaveFileName(this, tr("Save Project"), "untitled.fluxel",
+                                              tr("Fluxel projects (*.fluxel)"));
+        if (!path.isEmpty())
+          saveProjectAs(path);
+      },
+      true);
+  add(
+      file, tr("Save Project &As…"), QKeySequence::SaveAs,
+      [this] {
+        const QString path = QFileDialog::getSaveFileName(
+            this, tr("Save Project"), "untitled.fluxel", tr("Fluxel projects (*.fluxel)"));
+        if (!path.isEmpty())
+          saveProjectAs(path);
+      },
+      false);
+  recentMenu_ = file->addMenu(tr("Open &Recent"));
+  updateRecentMenu();
+  add(
+      file, tr("Screen &Capture…"), QKeySequence(tr("Ctrl+Shift+S")),
+      [this] {
+        bool ok = false;
+        const int width = QInputDialog::getInt(this, tr("Screen Capture"), tr("Width in pixels"),
+                                               view_->width(), 16, 16384, 1, &ok);
+        if (!ok)
+          return;
+        const int height = QInputDialog::getInt(this, tr("Screen Capture"), tr("Height in pixels"),
+                                                view_->height(), 16, 16384, 1, &ok);
+        if (!ok)
+          return;
+        const QString path = QFileDialog::getSaveFileName(this, tr("Screen Capture"), "capture.png",
+                                                          tr("PNG images (*.png)"));
+        if (!path.isEmpty())
+          captureTo(path, width, height);
+      },
+      true);
+  add(
+      file, tr("&Info"), QKeySequence(tr("Ctrl+I")),
+      [this] {
+        QString text;
+        for (std::size_t d = 0; d < session_.scene().datasets.size(); ++d) {
+          const SceneDataset& sd = session_.scene().datasets[d];
+          const ProjectDataset& pd = session_.scene().project.datasets[d];
+          text += QString::fromStdString(pd.name) + "\n";
+          if (!sd.data) {
+            text += "  " + QString::fromStdString(sd.problem) + "\n";
+            continue;
+          }
+          const Extent e = sd.data->extent();
+          const glm::dvec3 s = sd.data->spacing();
+          text +=
+              QString("  %1 × %2 × %3 voxels, %4 channels, %5 frames\n  spacing %6 × %7 × %8 %9\n")
+                  .arg(e.x)
+                  .arg(e.y)
+                  .arg(e.z)
+                  .arg(sd.data->channelCount())
+                  .arg(sd.data->frameCount())
+                  .arg(s.x)
+                  .arg(s.y)
+                  .arg(s.z)
+                  .arg(QString::fromStdString(sd.data->unit()));
+        }
+        QMessageBox::information(this, tr("Info"), text.isEmpty() ? tr("Nothing is open.") : text);
+      },
+      true);
+  file->addSeparator();
+  add(
+      file, tr("&Quit"), QKeySequence::Quit, [this] { close(); }, false);
+
+  QMenu* edit = menuBar()->addMenu(tr("&Edit"));
+  QAction* undo = session_.undoStack().createUndoAction(this, tr("&Undo"));
+  undo->setShortcut(QKeySequence::Undo);
+  QAction* redo = session_.undoStack().createRedoAction(this, tr("&Redo"));
+  redo->setShortcut(QKeySequence::Redo);
+  edit->addAction(undo);
+  edit->addAction(redo);
+
+  QMenu* viewMenu = menuBar()->addMenu(tr("&View"));
+  for (const char* axis : {"+x", "-x", "+y", "-y", "+z", "-z"}) {
+    add(
+        viewMenu, tr("Look along %1").arg(axis), QKeySequence(),
+        [this, axis] {
+          if (session_.scene().project.views.empty())
+            return;
+          glm::vec3 rotation{};
+          viewPresetRotation(axis, rotation);
+          session_.setViewSetting(view_->viewIndex(), "camera.rotation", rotation);
+        },
+        false);
+  }
+  add(
+      viewMenu, tr("&Reset View"), QKeySequence(tr("Ctrl+0")),
+      [this] {
+        if (session_.scene().project.views.empty())
+          return;
+        CameraSettings camera;
+        camera.projection =
+            session_.scene().project.views[view_->viewIndex()].settings.camera.projection;
+        session_.setCamera(view_->viewIndex(), camera);
+      },
+      false);
+}
+
+bool MainWindow::openPaths(const QStringList& paths) {
+  try {
+    if (paths.size() == 1 && paths[0].endsWith(".fluxel")) {
+      const std::vector<std::string> notes = session_.openProject(paths[0].toStdString());
+      if (!notes.empty()) {
+        QStringList lines;
+        for (const std::string& n : notes)
+          lines << QString::fromStdString(n);
+        showError(tr("Opened %1").arg(QFileInfo(paths[0]).fileName()), lines.join("\n"));
+      }
+    } else {
+      std::vector<std::string> files;
+      for (const QString& p : paths)
+        files.push_back(p.toStdString());
+      session_.openData(files, files.size() > 1);
+    }
+    for (const QString& p : paths)
+      addRecent(p);
+    return true;
+  } catch (const Error& e) {
+    showError(tr("Cannot open"), QString::fromUtf8(e.what()));
+    return false;
+  }
+}
+
+bool MainWindow::saveProjectAs(const QString& path) {
+  try {
+    session_.saveProject(path.toStdString());
+    addRecent(path);
+    updateTitle();
+    return true;
+  } catch (const Error& e) {
+    showError(tr("Cannot save"), QString::fromUtf8(e.what()));
+    return false;
+  }
+}
+
+bool MainWindow::captureTo(const QString& path, int width, int height) {
+  try {
+    writePng(view_->capture(static_cast<std::size_t>(width), static_cast<std::size_t>(height)),
+             path.toStdString());
+    statusBar()->showMessage(tr("Saved %1").arg(path), 5000);
+    return true;
+  } catch (const Error& e) {
+    showError(tr("Cannot capture"), QString::fromUtf8(e.what()));
+    return false;
+  }
+}
+
+void MainWindow::showError(const QString& what, const QString& message) {
+  statusBar()->showMessage(what + ": " + message, 10000);
+  if (qApp->property("fluxelNoDialogs").toBool())
+    return;  // tests read the status bar instead of waiting on a dialog
+  QMessageBox::warning(this, what, message);
+}
+
+void MainWindow::rebuildDataPanel() {
+  const QSignalBlocker block(data_);
+  data_->clear();
+  const Project& p = session_.scene().project;
+  for (std::size_t d = 0; d < p.datasets.size(); ++d) {
+    auto* top = new QTreeWidgetItem(data_, {QString::fromStdString(p.datasets[d].name)});
+    if (!session_.scene().datasets[d].data)
+      top->setToolTip(0, QString::fromStdString(session_.scene().datasets[d].problem));
+    const auto& info = session_.scene().datasets[d].data;
+    for (std::size_t c = 0; c < p.datasets[d].channels.size(); ++c) {
+      QString name = tr("Channel %1").arg(c + 1);
+      if (info && c < info->channelCount() && !info->channels()[c].name.empty())
+        name = QString::fromStdString(info->channels()[c].name);
+      auto* item = new QTreeWidgetItem(top, {name});
+      item->setData(0, Qt::UserRole, static_cast<qulonglong>(d));
+      item->setData(0, Qt::UserRole + 1, static_cast<qulonglong>(c));
+      item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
+      item->setCheckState(0, p.datasets[d].channels[c].visible ? Qt::Checked : Qt::Unchecked);
+      item->setIcon(0, swatch(p.datasets[d].channels[c].color));
+    }
+    top->setExpanded(true);
+  }
+}
+
+void MainWindow::rebuildForms() {
+  const bool hasChannel = session_.selectedDataset() < session_.scene().project.datasets.size();
+  channelForm_->setEnabled(hasChannel);
+  viewForm_->setEnabled(!session_.scene().project.views.empty());
+  if (hasChannel) {
+    // The display range slider spans the data's voxel values.
+    const auto& sd = session_.scene().datasets[session_.selectedDataset()];
+    const double top = sd.data ? typeFullRange(sd.data->type()) : 65535.0;
+    channelForm_->setFieldRange("range_min", 0.0, top);
+    channelForm_->setFieldRange("range_max", 0.0, top);
+  }
+  channelForm_->refresh();
+  viewForm_->refresh();
+}
+
+void MainWindow::addRecent(const QString& path) {
+  QSettings settings;
+  QStringList recent = settings.value("recentFiles").toStringList();
+  const QString absolute = QFileInfo(path).absoluteFilePath();
+  recent.removeAll(absolute);
+  recent.prepend(absolute);
+  while (recent.size() > 10)
+    recent.removeLast();
+  settings.setValue("recentFiles", recent);
+  updateRecentMenu();
+}
+
+void MainWindow::updateRecentMenu() {
+  recentMenu_->clear();
+  const QStringList recent = QSettings().value("recentFiles").toStringList();
+  for (const QString& path : recent) {
+    QAction* a = recentMenu_->addAction(path);
+    connect(a, &QAction::triggered, this, [this, path] { openPaths({path}); });
+  }
+  recentMenu_->setEnabled(!recent.isEmpty());
+}
+
+void MainWindow::updateTitle() {
+  QString name = session_.projectPath().empty()
+                     ? tr("untitled")
+                     : QString::fromStdString(session_.projectPath().filename().string());
+  if (!session_.undoStack().isClean())
+    name += " *";
+  setWindowTitle(name + " — Fluxel");
+  status_->setText(view_->problem());
+}
+
+void MainWindow::dragEnterEvent(QDragEnterEvent* event) {
+  if (event->mimeData()->hasUrls())
+    event->acceptProposedAction();
+}
+
+void MainWindow::dropEvent(QDropEvent* event) {
+  QStringList paths;
+  for (const QUrl& url : event->mimeData()->urls()) {
+    if (url.isLocalFile())
+      paths << url.toLocalFile();
+  }
+  if (!paths.isEmpty())
+    openPaths(paths);
+}
+
+void MainWindow::closeEvent(QCloseEvent* event) {
+  QSettings().setValue("window/state", saveState());
+  event->accept();
+}
+
+}  // namespace fluxel::app

@@ -1,0 +1,60 @@
+#pragma once
+
+#include <QMainWindow>
+#include <QStringList>
+
+#include "app/Session.h"
+
+class QTreeWidget;
+class QTreeWidgetItem;
+class QLabel;
+
+namespace fluxel::app {
+
+class RenderView;
+class SettingsForm;
+
+// The workspace of the paper's Fig. 9: the data panel (datasets and their
+// channels) on the left, the render view in the middle, the channel's and
+// the view's properties on the right, a toolbar and menus on top.
+class MainWindow : public QMainWindow {
+  Q_OBJECT
+
+ public:
+  explicit MainWindow(QWidget* parent = nullptr);
+
+  Session& session() { return session_; }
+  RenderView& view() { return *view_; }
+  SettingsForm& channelForm() { return *channelForm_; }
+  SettingsForm& viewForm() { return *viewForm_; }
+
+  // Open files (data, or one .fluxel project); errors appear as messages.
+  bool openPaths(const QStringList& paths);
+  bool saveProjectAs(const QString& path);
+  // Screen capture: the current view at any size, as a PNG.
+  bool captureTo(const QString& path, int width, int height);
+
+ protected:
+  void dragEnterEvent(QDragEnterEvent* event) override;
+  void dropEvent(QDropEvent* event) override;
+  void closeEvent(QCloseEvent* event) override;
+
+ private:
+  void buildActions();
+  void rebuildDataPanel();
+  void rebuildForms();
+  void showError(const QString& what, const QString& message);
+  void addRecent(const QString& path);
+  void updateRecentMenu();
+  void updateTitle();
+
+  Session session_;
+  RenderView* view_ = nullptr;
+  QTreeWidget* data_ = nullptr;
+  SettingsForm* channelForm_ = nullptr;
+  SettingsForm* viewForm_ = nullptr;
+  QLabel* status_ = nullptr;
+  QMenu* recentMenu_ = nullptr;
+};
+
+}  // namespace fluxel::app

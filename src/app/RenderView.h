@@ -1,0 +1,63 @@
+#pragma once
+
+#include <memory>
+
+#include <QElapsedTimer>
+#include <QOpenGLWidget>
+#include <QPoint>
+#include <QTimer>
+
+#include "core/Image.h"
+
+namespace fluxel {
+class GlRenderer;
+}
+
+namespace fluxel::app {
+
+class Session;
+
+// One render view: a QOpenGLWidget that draws a project view through the
+// same GL ray caster as `fluxel render`. Left drag rotates, the wheel zooms,
+// right or middle drag pans. While the mouse moves it draws at half
+// resolution and half the sample rate, and at full quality once it rests.
+class RenderView : public QOpenGLWidget {
+  Q_OBJECT
+
+ public:
+  RenderView(Session& session, std::size_t view, QWidget* parent = nullptr);
+  ~RenderView() override;
+
+  std::size_t viewIndex() const { return view_; }
+  // The view rendered at full quality at any size, in this widget's context.
+  Image capture(std::size_t width, std::size_t height);
+  bool interactive() const { return interactive_; }
+  // Milliseconds the last frame took to render.
+  double lastFrameMs() const { return lastFrameMs_; }
+  // The message shown instead of a picture (missing data…); empty if none.
+  const QString& problem() const { return problem_; }
+
+ protected:
+  void initializeGL() override;
+  void paintGL() override;
+  void mousePressEvent(QMouseEvent* event) override;
+  void mouseMoveEvent(QMouseEvent* event) override;
+  void mouseReleaseEvent(QMouseEvent* event) override;
+  void wheelEvent(QWheelEvent* event) override;
+
+ private:
+  void interacting();
+
+  Session& session_;
+  std::size_t view_;
+  std::unique_ptr<GlRenderer> renderer_;
+  QPoint last_;
+  Qt::MouseButton dragging_ = Qt::NoButton;
+  bool interactive_ = false;
+  QTimer settle_;
+  double lastFrameMs_ = 0.0;
+  QString problem_;
+  std::uint32_t frame_ = 0;
+};
+
+}  // namespace fluxel::app

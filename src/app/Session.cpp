@@ -1,0 +1,156 @@
+#include "app/Session.h"
+
+#include <QUndoCommand>
+
+#include "core/Error.h"
+#include "io/ProjectFile.h"
+#include "io/UserConfig.h"
+
+namespace fluxel::app {
+
+namespace {
+
+// One settings change; merges with the next change of the same key.
+class SetSettingCommand : public QUndoCommand {
+ public:
+  enum Target { Channel, View };
+  SetSettingCommand(Session& session, Target target, std::size_t a, std::size_t b, std::string key,
+                    SettingValue before, SettingValue after)
+      : session_(session),
+        target_(target),
+        a_(a),
+        b_(b),
+        key_(std::move(key)),
+        before_(std::move(before)),
+        after_(std::move(after)) {
+    setText(QString::fromStdString(key_));
+  }
+  void redo() override { put(after_); }
+  void undo() override { put(before_); }
+  int id() const override { return 1; }
+  bool mergeWith(const QUndoCommand* other) override {
+    const auto* o = dynamic_cast<const SetSettingCommand*>(other);
+    if (!o || o->target_ != target_ || o->a_ != a_ || o->b_ != b_ || o->key_ != key_)
+      return false;
+    after_ = o->after_;
+    return true;
+  }
+
+ private:
+  void put(const SettingValue& v) {
+    if (target_ == Channel)
+      session_.applyChannelSetting(a_, b_, key_, v);
+    else
+      session_.applyViewSetting(a_, key_, v);
+  }
+  Session& session_;
+  Target target_;
+  std::size_t a_, b_;
+  std::string key_;
+  SettingValue before_, after_;
+};
+
+}  // namespace
+
+Session::Session(QObject* parent) : QObject(parent) {}
+
+void Session::openData(const std::vector<std::string>& paths, bool filesAreChannels) {
+  DataSource source;
+  source.paths = paths;
+  source.filesAreChannels = filesAreChannels;
+  addDataset(scene_, source, readUserDefaults());
+  // A dataset opened later joins the first view when it fits there.
+  const std::size_t added = scene_.project.datasets.size() - 1;
+  ProjectView& first = scene_.project.views.front();
+  if (std::find(first.datasets.begin(), first.datasets.end(), added) == first.datasets.end()) {
+    const Dataset& data = *scene_.datasets[added].data;
+    const SceneDataset& shown = scene_.datasets[first.datasets.front()];
+    if (shown.data && shown.data->extent() == data.extent() &&
+        shown.data->spacing() == data.spacing())
+      first.datasets.push_back(added);
+  }
+  dataset_ = added;
+  channel_ = 0;
+  emit structureChanged();
+  emit selectionChanged();
+  emit settingsChanged();
+}
+
+std::vector<std::string> Session::openProject(const std::filesystem::path& path) {
+  OpenedProject opened = readProject(path);
+  std::vector<std::string> notes = opened.notes;
+  for (const MissingData& m : opened.missing)
+    notes.push_back("Data file missing: " + m.path);
+  scene_ = loadScene(std::move(opened.project), readUserDefaults());
+  projectPath_ = path;
+  undo_.clear();
+  dataset_ = channel_ = 0;
+  emit structureChanged();
+  emit selectionChanged();
+  emit settingsChanged();
+  return notes;
+}
+
+void Session::saveProject(const std::filesystem::path& path) {
+  writeProject(scene_.project, path);
+  projectPath_ = path;
+  undo_.setClean();
+}
+
+void Session::select(std::size_t dataset, std::size_t channel) {
+  if (dataset == dataset_ && channel == channel_)
+    return;
+  dataset_ = dataset;
+  channel_ = channel;
+  emit selectionChanged();
+}
+
+void Session::setChannelSetting(std::size_t dataset, std::size_t channel, const std::string& key,
+                                const SettingValue& value) {
+  const auto* s = findSetting(channelSettingsSchema(), key);
+  if (!s)
+    throw Error(ErrorCode::InvalidArgument, "unknown setting '" + key + "'");
+  checkSetting(*s, value);
+  const SettingValue before = s->get(scene_.project.datasets.at(dataset).channels.at(channel));
+  if (formatSetting(before) == formatSetting(value))
+    return;
+  undo_.push(new SetSettingCommand(*this, SetSettingCommand::Channel, dataset, channel, key, before,
+                                   value));
+}
+
+void Session::setViewSetting(std::size_t view, const std::string& key, const SettingValue& value) {
+  const auto* s = findSetting(viewSettingsSchema(), key);
+  if (!s)
+    throw Error(ErrorCode::InvalidArgument, "unknown setting '" + key + "'");
+  checkSetting(*s, value);
+  const SettingValue before = s->get(scene_.project.views.at(view).settings);
+  if (formatSetting(before) == formatSetting(value))
+    return;
+  undo_.push(new SetSettingCommand(*this, SetSettingCommand::View, view, 0, key, before, value));
+}
+
+void Session::applyChannelSetting(std::size_t dataset, std::size_t channel, const std::string& key,
+                                  const SettingValue& value) {
+  findSetting(channelSettingsSchema(), key)
+      ->set(scene_.project.datasets.at(dataset).channels.at(channel), value);
+  emit settingsChanged();
+}
+
+void Session::applyViewSetting(std::size_t view, const std::string& key,
+                               const SettingValue& value) {
+  findSetting(viewSettingsSchema(), key)->set(scene_.project.views.at(view).settings, value);
+  synchronizeViews(scene_.project, view);
+  emit settingsChanged();
+}
+
+void Session::setCamera(std::size_t view, const CameraSettings& camera) {
+  scene_.project.views.at(view).settings.camera = camera;
+  synchronizeViews(scene_.project, view);
+  emit settingsChanged();
+}
+
+FrameRequest Session::request(std::size_t view, std::size_t width, std::size_t height) const {
+  return viewRequest(scene_, view, width, height);
+}
+
+}  // namespace fluxel::app

@@ -1,0 +1,69 @@
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <QObject>
+#include <QUndoStack>
+
+#include "core/SettingsSchema.h"
+#include "render/FrameRequest.h"
+#include "scene/ProjectScene.h"
+
+namespace fluxel::app {
+
+// The viewer's model: the project with its data, the file it came from, the
+// selection, and undo for every parameter change. Widgets read it and change
+// it only through these functions, which emit the signals views redraw on.
+class Session : public QObject {
+  Q_OBJECT
+
+ public:
+  explicit Session(QObject* parent = nullptr);
+
+  const ProjectScene& scene() const { return scene_; }
+  const std::filesystem::path& projectPath() const { return projectPath_; }
+  QUndoStack& undoStack() { return undo_; }
+
+  // Open data as a new dataset (shown in the first view), or replace
+  // everything with a project. Throw Error with a readable message.
+  void openData(const std::vector<std::string>& paths, bool filesAreChannels = false);
+  // Returns the notes to show: missing data files, newer format.
+  std::vector<std::string> openProject(const std::filesystem::path& path);
+  void saveProject(const std::filesystem::path& path);
+
+  // The channel the property panel edits.
+  std::size_t selectedDataset() const { return dataset_; }
+  std::size_t selectedChannel() const { return channel_; }
+  void select(std::size_t dataset, std::size_t channel);
+
+  // Settings changes, undoable. Consecutive changes of one key (a slider
+  // being dragged) merge into one undo step.
+  void setChannelSetting(std::size_t dataset, std::size_t channel, const std::string& key,
+                         const SettingValue& value);
+  void setViewSetting(std::size_t view, const std::string& key, const SettingValue& value);
+  // Camera moves from the mouse: not undo steps, but synchronized views follow.
+  void setCamera(std::size_t view, const CameraSettings& camera);
+
+  FrameRequest request(std::size_t view, std::size_t width, std::size_t height) const;
+
+  // Applied by the undo commands.
+  void applyChannelSetting(std::size_t dataset, std::size_t channel, const std::string& key,
+                           const SettingValue& value);
+  void applyViewSetting(std::size_t view, const std::string& key, const SettingValue& value);
+
+ signals:
+  void structureChanged();  // datasets, channels or views added or replaced
+  void settingsChanged();   // a value changed: redraw
+  void selectionChanged();
+
+ private:
+  ProjectScene scene_;
+  std::filesystem::path projectPath_;
+  QUndoStack undo_;
+  std::size_t dataset_ = 0, channel_ = 0;
+};
+
+}  // namespace fluxel::app

@@ -1,0 +1,74 @@
+#pragma once
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <QWidget>
+
+#include "core/SettingsSchema.h"
+
+class QFormLayout;
+
+namespace fluxel::app {
+
+// One row of a settings form, as the schema describes it.
+struct FormField {
+  std::string key;
+  SettingType type;
+  std::string doc;
+  double min = 0, max = 0;  // the slider's range (Float, Vector)
+  std::vector<std::string> choices;
+};
+
+// A form generated from a settings schema: a linked slider and number
+// field per number, a check box per flag, a colour button, a choice box,
+// three fields per vector. It shows what `get` returns and reports edits
+// through `set`; refresh() re-reads after outside changes. Widgets are
+// named "<key>.slider", "<key>.value", "<key>.check", "<key>.choice",
+// "<key>.color", "<key>.x|y|z", "<key>.list" for tests and scripting.
+class SettingsForm : public QWidget {
+  Q_OBJECT
+
+ public:
+  using Getter = std::function<SettingValue(const std::string& key)>;
+  using Setter = std::function<void(const std::string& key, const SettingValue& value)>;
+
+  SettingsForm(std::vector<FormField> fields, Getter get, Setter set, QWidget* parent = nullptr);
+
+  // Fields from a schema; `range` may narrow a field's slider range (e.g. a
+  // display range to the data's voxel range).
+  template <typename Owner>
+  static std::vector<FormField> fieldsOf(const std::vector<Setting<Owner>>& schema,
+                                         const std::function<void(FormField&)>& adjust = {}) {
+    std::vector<FormField> fields;
+    for (const Setting<Owner>& s : schema) {
+      FormField f{std::string(s.key), s.type, std::string(s.doc), s.min, s.max, {}};
+      for (std::string_view c : s.choices)
+        f.choices.emplace_back(c);
+      if (adjust)
+        adjust(f);
+      fields.push_back(std::move(f));
+    }
+    return fields;
+  }
+
+  void setFieldRange(const std::string& key, double min, double max);
+
+ public slots:
+  void refresh();
+
+ private:
+  void build();
+  void report(const std::string& key, const SettingValue& value);
+
+  std::vector<FormField> fields_;
+  Getter get_;
+  Setter set_;
+  QFormLayout* layout_ = nullptr;
+  std::map<std::string, std::function<void(const SettingValue&)>> show_;  // per key
+  bool refreshing_ = false;
+};
+
+}  // namespace fluxel::app

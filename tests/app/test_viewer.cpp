@@ -1,0 +1,220 @@
+// The viewer, driven through its real widgets under Xvfb: open a file, move
+// a slider, switch modes, drag, undo, save and reopen, and a screen capture
+// against the headless render of the same project.
+#include <QApplication>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QSlider>
+#include <QStatusBar>
+#include <QSurfaceFormat>
+#include <QTemporaryDir>
+#include <QTest>
+
+#include "app/MainWindow.h"
+#include "app/RenderView.h"
+#include "app/SettingsForm.h"
+#include "io/ImageJWriter.h"
+#include "io/PngFile.h"
+#include "process/SampleGenerator.h"
+#include "render/ImageCompare.h"
+#include "support/TestSupport.h"
+
+namespace fluxel::app {
+
+namespace {
+
+Image toImage(const QImage& grabbed) {
+  const QImage q = grabbed.convertToFormat(QImage::Format_RGBA8888);
+  Image image(static_cast<std::size_t>(q.width()), static_cast<std::size_t>(q.height()));
+  for (int y = 0; y < q.height(); ++y) {
+    std::copy_n(q.constScanLine(y), q.width() * 4,
+                image.rgba.data() + static_cast<std::size_t>(y) * image.width * 4);
+  }
+  return image;
+}
+
+double meanBrightness(const Image& image) {
+  double sum = 0;
+  for (std::size_t i = 0; i < image.rgba.size(); ++i) {
+    if (i % 4 != 3)
+      sum += image.rgba[i];
+  }
+  return sum / (3.0 * static_cast<double>(image.width * image.height));
+}
+
+}  // namespace
+
+class ViewerTest : public QObject {
+  Q_OBJECT
+
+ private:
+  QTemporaryDir dir_;
+  QString sample_;
+
+  // A window on the sample, shown and drawn at full quality.
+  std::unique_ptr<MainWindow> openWindow(const QString& path) {
+    auto w = std::make_unique<MainWindow>();
+    w->resize(1000, 700);
+    w->show();
+    if (!QTest::qWaitForWindowExposed(w.get()))
+      return nullptr;
+    if (!w->openPaths({path}))
+      return nullptr;
+    settle(*w);
+    return w;
+  }
+
+  // Waits until the view is back at full quality and has drawn.
+  static void settle(MainWindow& w) {
+    QTest::qWait(50);
+    QTRY_VERIFY_WITH_TIMEOUT(!w.view().interactive(), 5000);
+    QApplication::processEvents();
+  }
+
+  static Image frame(MainWindow& w) { return toImage(w.view().grabFramebuffer()); }
+
+ private slots:
+  void initTestCase() {
+    QVERIFY(dir_.isValid());
+    SampleOptions o;
+    o.size = {96, 88, 32};
+    sample_ = dir_.filePath("sample.tif");
+    writeImageJHyperstack(generateSample(o), sample_.toStdString());
+  }
+
+  void openingAFileShowsThePicture() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    QCOMPARE(w->session().scene().project.datasets.size(), std::size_t{1});
+    QVERIFY2(w->view().problem().isEmpty(), qPrintable(w->view().problem()));
+    const Image image = frame(*w);
+    QVERIFY(image.width > 100);
+    QVERIFY2(meanBrightness(image) > 2.0, "the view is black");
+    // A file that is not a volume: a message, no crash, nothing opened.
+    qApp->setProperty("fluxelNoDialogs", true);
+    QVERIFY(!w->openPaths({dir_.filePath("absent.tif")}));
+    QVERIFY(w->statusBar()->currentMessage().contains("absent.tif"));
+    QCOMPARE(w->session().scene().project.datasets.size(), std::size_t{1});
+  }
+
+  void aSliderChangesTheModelAndThePixels() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    const Image before = frame(*w);
+    auto* slider = w->channelForm().findChild<QSlider*>("luminance.slider");
+    QVERIFY(slider);
+    const float old = w->session().scene().project.datasets[0].channels[0].luminance;
+    slider->setValue(slider->maximum());
+    const float now = w->session().scene().project.datasets[0].channels[0].luminance;
+    QVERIFY(now > old);
+    QCOMPARE(now, 10.0f);
+    settle(*w);
+    const Image after = frame(*w);
+    QVERIFY2(test::compareImages(before, after).mean > 0.5, "the picture did not change");
+    // Undo restores the value (one step for the whole drag).
+    w->session().undoStack().undo();
+    QCOMPARE(w->session().scene().project.datasets[0].channels[0].luminance, old);
+    QCOMPARE(slider->value(), static_cast<int>(std::lround(old / 10.0f * 1000.0f)));
+  }
+
+  void switchingRenderModes() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    const Image depth = frame(*w);
+    auto* mode = w->viewForm().findChild<QComboBox*>("mode.choice");
+    QVERIFY(mode);
+    mode->setCurrentText("composite");
+    QCOMPARE(w->session().scene().project.views[0].settings.mode, RenderMode::Composite);
+    settle(*w);
+    QVERIFY(test::compareImages(depth, frame(*w)).mean > 0.2);
+    mode->setCurrentText("layered");
+    QCOMPARE(w->session().scene().project.views[0].settings.mode, RenderMode::Layered);
+  }
+
+  void draggingRotates() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    RenderView& view = w->view();
+    const glm::vec3 before = w->session().scene().project.views[0].settings.camera.rotation;
+    const QPoint c = view.rect().center();
+    QTest::mousePress(&view, Qt::LeftButton, {}, c);
+    for (int i = 1; i <= 5; ++i) {
+      QMouseEvent move(QEvent::MouseMove, QPointF(c + QPoint(12 * i, 4 * i)),
+                       view.mapToGlobal(QPointF(c + QPoint(12 * i, 4 * i))), Qt::NoButton,
+                       Qt::LeftButton, Qt::NoModifier);
+      QApplication::sendEvent(&view, &move);
+    }
+    QVERIFY(view.interactive());  // lower quality while the mouse moves
+    QTest::mouseRelease(&view, Qt::LeftButton, {}, c + QPoint(60, 20));
+    const glm::vec3 after = w->session().scene().project.views[0].settings.camera.rotation;
+    QVERIFY(after.y != before.y);
+    QVERIFY(after.x != before.x);
+    settle(*w);
+    QVERIFY(!view.interactive());
+    // The form shows the new angles.
+    auto* y = w->viewForm().findChild<QDoubleSpinBox*>("camera.rotation.y");
+    QVERIFY(y);
+    QCOMPARE(static_cast<float>(y->value()), std::round(after.y * 10.0f) / 10.0f);
+  }
+
+  void savingAndReopeningAProject() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    auto* gamma = w->channelForm().findChild<QDoubleSpinBox*>("gamma.value");
+    QVERIFY(gamma);
+    gamma->setValue(2.5);
+    auto* mode = w->viewForm().findChild<QComboBox*>("mode.choice");
+    mode->setCurrentText("layered");
+    settle(*w);
+    const Image before = frame(*w);
+    const QString project = dir_.filePath("saved.fluxel");
+    QVERIFY(w->saveProjectAs(project));
+    QVERIFY(w->windowTitle().startsWith("saved.fluxel"));
+
+    auto again = openWindow(project);
+    QVERIFY(again);
+    QCOMPARE(again->session().scene().project.datasets[0].channels[0].gamma, 2.5f);
+    QCOMPARE(again->session().scene().project.views[0].settings.mode, RenderMode::Layered);
+    const test::ImageDiff d = test::compareImages(before, frame(*again));
+    QVERIFY2(d.mean < 1.0, qPrintable(QString("mean difference %1").arg(d.mean)));
+  }
+
+  void aScreenCaptureMatchesTheHeadlessRender() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    const QString project = dir_.filePath("capture.fluxel");
+    QVERIFY(w->saveProjectAs(project));
+    const QString capture = dir_.filePath("capture.png");
+    QVERIFY(w->captureTo(capture, 160, 120));
+    const QString headless = dir_.filePath("headless.png");
+    std::string log;
+    const int status = test::runCommand(
+        "env -u DISPLAY " + test::shellQuote(test::fluxelBinary().string()) + " render " +
+            test::shellQuote(project.toStdString()) + " --width 160 --height 120 -o " +
+            test::shellQuote(headless.toStdString()),
+        &log);
+    QVERIFY2(status == 0, log.c_str());
+    const Image a = readPng(capture.toStdString()), b = readPng(headless.toStdString());
+    QCOMPARE(a.width, std::size_t{160});
+    const test::ImageDiff d = test::compareImages(a, b);
+    QVERIFY2(test::withinRenderTolerance(d),
+             qPrintable(QString("mean %1, p99 %2").arg(d.mean).arg(d.p99)));
+    QVERIFY(meanBrightness(a) > 2.0);
+  }
+};
+
+}  // namespace fluxel::app
+
+int main(int argc, char** argv) {
+  QSurfaceFormat format;
+  format.setVersion(4, 5);
+  format.setProfile(QSurfaceFormat::CoreProfile);
+  QSurfaceFormat::setDefaultFormat(format);
+  QApplication app(argc, argv);
+  QApplication::setOrganizationName("fluxel-tests");
+  QApplication::setApplicationName("fluxel-tests");
+  fluxel::app::ViewerTest test;
+  return QTest::qExec(&test, argc, argv);
+}
+
+#include "test_viewer.moc"
