@@ -8,6 +8,7 @@
 #include <QDropEvent>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QGridLayout>
 #include <QHeaderView>
 #include <QInputDialog>
 #include <QLabel>
@@ -49,8 +50,11 @@ QScrollArea* scrolled(QWidget* w) {
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   setAcceptDrops(true);
-  view_ = new RenderView(session_, 0, this);
-  setCentralWidget(view_);
+  grid_ = new QWidget(this);
+  new QGridLayout(grid_);
+  grid_->layout()->setContentsMargins(0, 0, 0, 0);
+  setCentralWidget(grid_);
+  rebuildViews();
 
   data_ = new QTreeWidget(this);
   data_->setObjectName("dataPanel");
@@ -90,10 +94,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
       SettingsForm::fieldsOf(viewSettingsSchema()),
       [this](const std::string& key) {
         return findSetting(viewSettingsSchema(), key)
-            ->get(session_.scene().project.views.at(view_->viewIndex()).settings);
+            ->get(session_.scene().project.views.at(session_.activeView()).settings);
       },
       [this](const std::string& key, const SettingValue& v) {
-        session_.setViewSetting(view_->viewIndex(), key, v);
+        session_.setViewSetting(session_.activeView(), key, v);
       });
   viewForm_->setObjectName("viewForm");
   auto* tabs = new QTabWidget(this);
@@ -106,7 +110,9 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
   status_ = new QLabel(this);
   statusBar()->addPermanentWidget(status_);
+  connect(&session_, &Session::activeViewChanged, this, [this] { viewForm_->refresh(); });
   connect(&session_, &Session::structureChanged, this, [this] {
+    rebuildViews();
     rebuildDataPanel();
     rebuildForms();
     updateTitle();
@@ -135,6 +141,13 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   resize(1280, 820);
   QSettings settings;
   restoreState(settings.value("window/state").toByteArray());
+}
+
+MainWindow::~MainWindow() {
+  // The session outlives nothing here: it must not call back while members
+  // are being destroyed (its undo stack signals on destruction).
+  session_.undoStack().disconnect(this);
+  session_.disconnect(this);
 }
 
 void MainWindow::buildActions() {
@@ -195,11 +208,11 @@ void MainWindow::buildActions() {
       [this] {
         bool ok = false;
         const int width = QInputDialog::getInt(this, tr("Screen Capture"), tr("Width in pixels"),
-                                               view_->width(), 16, 16384, 1, &ok);
+                                               view().width(), 16, 16384, 1, &ok);
         if (!ok)
           return;
         const int height = QInputDialog::getInt(this, tr("Screen Capture"), tr("Height in pixels"),
-                                                view_->height(), 16, 16384, 1, &ok);
+                                                view().height(), 16, 16384, 1, &ok);
         if (!ok)
           return;
         const QString path = QFileDialog::getSaveFileName(this, tr("Screen Capture"), "capture.png",
@@ -258,7 +271,7 @@ void MainWindow::buildActions() {
             return;
           glm::vec3 rotation{};
           viewPresetRotation(axis, rotation);
-          session_.setViewSetting(view_->viewIndex(), "camera.rotation", rotation);
+          session_.setViewSetting(session_.activeView(), "camera.rotation", rotation);
         },
         false);
   }
@@ -269,10 +282,55 @@ void MainWindow::buildActions() {
           return;
         CameraSettings camera;
         camera.projection =
-            session_.scene().project.views[view_->viewIndex()].settings.camera.projection;
-        session_.setCamera(view_->viewIndex(), camera);
+            session_.scene().project.views[session_.activeView()].settings.camera.projection;
+        session_.setCamera(session_.activeView(), camera);
       },
       false);
+  viewMenu->addSeparator();
+  newViewAction_ = add(
+      viewMenu, tr("&New View"), QKeySequence(tr("Ctrl+Shift+N")), [this] { session_.addView(); },
+      true);
+  syncAction_ = add(
+      viewMenu, tr("&Sync Rotation"), QKeySequence(),
+      [this](bool on) { session_.setSynchronized(on); }, true);
+  syncAction_->setCheckable(true);
+  auto updateViewActions = [this] {
+    const auto& views = session_.scene().project.views;
+    newViewAction_->setEnabled(!views.empty() && views.size() < 4);
+    syncAction_->setEnabled(views.size() > 1);
+    syncAction_->setChecked(session_.synchronized());
+  };
+  connect(&session_, &Session::structureChanged, this, updateViewActions);
+  connect(&session_, &Session::settingsChanged, this, updateViewActions);
+  updateViewActions();
+}
+
+RenderView& MainWindow::view() {
+  for (RenderView* v : views_) {
+    if (v->viewIndex() == session_.activeView())
+      return *v;
+  }
+  return *views_.front();
+}
+
+void MainWindow::rebuildViews() {
+  // One render view per view of the layout (1, 2 side by side, or 2 × 2).
+  const Project& p = session_.scene().project;
+  const std::size_t count =
+      std::max<std::size_t>(1, std::min(layoutViewCount(p.layout), p.views.size()));
+  if (views_.size() == count)
+    return;
+  for (RenderView* v : views_)
+    delete v;
+  views_.clear();
+  auto* layout = static_cast<QGridLayout*>(grid_->layout());
+  const std::size_t columns = count == 1 ? 1 : 2;
+  for (std::size_t i = 0; i < count; ++i) {
+    auto* v = new RenderView(session_, i, grid_);
+    v->setObjectName(QString("view%1").arg(i));
+    layout->addWidget(v, static_cast<int>(i / columns), static_cast<int>(i % columns));
+    views_.push_back(v);
+  }
 }
 
 bool MainWindow::openPaths(const QStringList& paths) {
@@ -314,7 +372,7 @@ bool MainWindow::saveProjectAs(const QString& path) {
 
 bool MainWindow::captureTo(const QString& path, int width, int height) {
   try {
-    writePng(view_->capture(static_cast<std::size_t>(width), static_cast<std::size_t>(height)),
+    writePng(view().capture(static_cast<std::size_t>(width), static_cast<std::size_t>(height)),
              path.toStdString());
     statusBar()->showMessage(tr("Saved %1").arg(path), 5000);
     return true;
@@ -399,7 +457,7 @@ void MainWindow::updateTitle() {
   if (!session_.undoStack().isClean())
     name += " *";
   setWindowTitle(name + " — Fluxel");
-  status_->setText(view_->problem());
+  status_->setText(view().problem());
 }
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* event) {

@@ -2,6 +2,7 @@
 
 #include <QMainWindow>
 #include <QStringList>
+#include <vector>
 
 #include "app/Session.h"
 
@@ -22,9 +23,12 @@ class MainWindow : public QMainWindow {
 
  public:
   explicit MainWindow(QWidget* parent = nullptr);
+  ~MainWindow() override;
 
   Session& session() { return session_; }
-  RenderView& view() { return *view_; }
+  // The active view (the one the view form edits), and all shown.
+  RenderView& view();
+  const std::vector<RenderView*>& views() const { return views_; }
   SettingsForm& channelForm() { return *channelForm_; }
   SettingsForm& viewForm() { return *viewForm_; }
 
@@ -41,6 +45,7 @@ class MainWindow : public QMainWindow {
 
  private:
   void buildActions();
+  void rebuildViews();
   void rebuildDataPanel();
   void rebuildForms();
   void showError(const QString& what, const QString& message);
@@ -49,7 +54,10 @@ class MainWindow : public QMainWindow {
   void updateTitle();
 
   Session session_;
-  RenderView* view_ = nullptr;
+  std::vector<RenderView*> views_;
+  QWidget* grid_ = nullptr;
+  QAction* syncAction_ = nullptr;
+  QAction* newViewAction_ = nullptr;
   QTreeWidget* data_ = nullptr;
   SettingsForm* channelForm_ = nullptr;
   SettingsForm* viewForm_ = nullptr;

@@ -16,8 +16,11 @@ namespace fluxel::app {
 
 namespace {
 
-constexpr int kSettleMs = 250;             // rest this long before full quality
-constexpr float kInteractiveScale = 0.5f;  // resolution and sample rate while moving
+constexpr int kSettleMs = 250;  // rest this long before full quality
+// While moving, the resolution adapts so that a frame takes about this long
+// (10 fps and a little to spare), between these scales of the full size.
+constexpr double kInteractiveFrameMs = 90.0;
+constexpr float kMinScale = 0.1f, kMaxScale = 0.75f;
 
 }  // namespace
 
@@ -50,7 +53,7 @@ void RenderView::initializeGL() {
 
 void RenderView::paintGL() {
   const qreal dpr = devicePixelRatioF();
-  const float scale = interactive_ ? kInteractiveScale : 1.0f;
+  const float scale = interactive_ ? interactiveScale_ : 1.0f;
   const auto w = static_cast<std::size_t>(std::max(1.0, std::round(width() * dpr * scale)));
   const auto h = static_cast<std::size_t>(std::max(1.0, std::round(height() * dpr * scale)));
   Image image;
@@ -60,13 +63,20 @@ void RenderView::paintGL() {
     background = QColor::fromRgbF(bg.r, bg.g, bg.b);
     try {
       FrameRequest request = session_.request(view_, w, h);
-      request.sampleRateScale = scale;
+      request.sampleRateScale = interactive_ ? std::max(0.5f, scale) : 1.0f;
       request.frameIndex = frame_++;
       QElapsedTimer timer;
       timer.start();
       image = renderer_->render(request);
       lastFrameMs_ = static_cast<double>(timer.nsecsElapsed()) / 1e6;
       problem_.clear();
+      if (interactive_ && lastFrameMs_ > 0.0) {
+        // Pixels cost linearly: the scale goes as the square root of time.
+        const double adjust = std::sqrt(kInteractiveFrameMs / lastFrameMs_);
+        interactiveScale_ =
+            static_cast<float>(std::clamp(interactiveScale_ * std::clamp(adjust, 0.5, 1.5),
+                                          double{kMinScale}, double{kMaxScale}));
+      }
     } catch (const Error& e) {
       problem_ = QString::fromUtf8(e.what());
     }
@@ -101,6 +111,7 @@ void RenderView::interacting() {
 }
 
 void RenderView::mousePressEvent(QMouseEvent* event) {
+  session_.setActiveView(view_);
   last_ = event->position().toPoint();
   dragging_ = event->button();
 }

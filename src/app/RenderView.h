@@ -32,6 +32,11 @@ class RenderView : public QOpenGLWidget {
   // The view rendered at full quality at any size, in this widget's context.
   Image capture(std::size_t width, std::size_t height);
   bool interactive() const { return interactive_; }
+  // The fraction of the full resolution drawn while the mouse moves.
+  float interactiveScale() const { return interactiveScale_; }
+  // As if the user were dragging: the next frames draw at interactive
+  // quality until the view rests (for benchmarks and tests).
+  void beginInteraction() { interacting(); }
   // Milliseconds the last frame took to render.
   double lastFrameMs() const { return lastFrameMs_; }
   // The message shown instead of a picture (missing data…); empty if none.
@@ -54,6 +59,7 @@ class RenderView : public QOpenGLWidget {
   QPoint last_;
   Qt::MouseButton dragging_ = Qt::NoButton;
   bool interactive_ = false;
+  float interactiveScale_ = 0.5f;
   QTimer settle_;
   double lastFrameMs_ = 0.0;
   QString problem_;

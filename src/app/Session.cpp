@@ -1,5 +1,7 @@
 #include "app/Session.h"
 
+#include <algorithm>
+
 #include <QUndoCommand>
 
 #include "core/Error.h"
@@ -85,6 +87,7 @@ std::vector<std::string> Session::openProject(const std::filesystem::path& path)
   projectPath_ = path;
   undo_.clear();
   dataset_ = channel_ = 0;
+  activeView_ = 0;
   emit structureChanged();
   emit selectionChanged();
   emit settingsChanged();
@@ -95,6 +98,40 @@ void Session::saveProject(const std::filesystem::path& path) {
   writeProject(scene_.project, path);
   projectPath_ = path;
   undo_.setClean();
+}
+
+void Session::setActiveView(std::size_t view) {
+  if (view == activeView_ || view >= scene_.project.views.size())
+    return;
+  activeView_ = view;
+  emit activeViewChanged();
+}
+
+void Session::addView() {
+  Project& p = scene_.project;
+  if (p.views.empty() || p.views.size() >= 4)
+    return;
+  p.views.push_back(p.views[activeView_]);
+  p.layout = p.views.size() == 2 ? ViewLayout::SideBySide : ViewLayout::Grid;
+  activeView_ = p.views.size() - 1;
+  emit structureChanged();
+  emit activeViewChanged();
+  emit settingsChanged();
+}
+
+void Session::setSynchronized(bool on) {
+  Project& p = scene_.project;
+  for (ProjectView& v : p.views)
+    v.synchronized = on;
+  p.sync.rotation = true;
+  synchronizeViews(p, activeView_);
+  emit settingsChanged();
+}
+
+bool Session::synchronized() const {
+  const auto& views = scene_.project.views;
+  return views.size() > 1 && std::all_of(views.begin(), views.end(),
+                                         [](const ProjectView& v) { return v.synchronized; });
 }
 
 void Session::select(std::size_t dataset, std::size_t channel) {

@@ -34,6 +34,14 @@ class Session : public QObject {
   std::vector<std::string> openProject(const std::filesystem::path& path);
   void saveProject(const std::filesystem::path& path);
 
+  // Views: the one the view form edits, a new one (a copy of the active
+  // one, up to four; the layout follows), and synchronized rotation.
+  std::size_t activeView() const { return activeView_; }
+  void setActiveView(std::size_t view);
+  void addView();
+  void setSynchronized(bool on);
+  bool synchronized() const;
+
   // The channel the property panel edits.
   std::size_t selectedDataset() const { return dataset_; }
   std::size_t selectedChannel() const { return channel_; }
@@ -58,12 +66,14 @@ class Session : public QObject {
   void structureChanged();  // datasets, channels or views added or replaced
   void settingsChanged();   // a value changed: redraw
   void selectionChanged();
+  void activeViewChanged();
 
  private:
   ProjectScene scene_;
   std::filesystem::path projectPath_;
   QUndoStack undo_;
   std::size_t dataset_ = 0, channel_ = 0;
+  std::size_t activeView_ = 0;
 };
 
 }  // namespace fluxel::app

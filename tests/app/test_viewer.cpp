@@ -1,6 +1,7 @@
 // The viewer, driven through its real widgets under Xvfb: open a file, move
 // a slider, switch modes, drag, undo, save and reopen, and a screen capture
 // against the headless render of the same project.
+#include <QAction>
 #include <QApplication>
 #include <QComboBox>
 #include <QDoubleSpinBox>
@@ -9,6 +10,7 @@
 #include <QSurfaceFormat>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QWheelEvent>
 
 #include "app/MainWindow.h"
 #include "app/RenderView.h"
@@ -155,6 +157,58 @@ class ViewerTest : public QObject {
     auto* y = w->viewForm().findChild<QDoubleSpinBox*>("camera.rotation.y");
     QVERIFY(y);
     QCOMPARE(static_cast<float>(y->value()), std::round(after.y * 10.0f) / 10.0f);
+  }
+
+  void aSecondViewFollowsTheRotationWhenSynchronized() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    auto action = [&](const QString& text) {
+      for (QAction* a : w->findChildren<QAction*>()) {
+        if (a->text() == text)
+          return a;
+      }
+      return static_cast<QAction*>(nullptr);
+    };
+    QAction* newView = action("&New View");
+    QAction* sync = action("&Sync Rotation");
+    QVERIFY(newView && sync);
+    QVERIFY(!sync->isEnabled());  // one view: nothing to synchronize
+    newView->trigger();
+    QCOMPARE(w->views().size(), std::size_t{2});
+    QCOMPARE(w->session().scene().project.layout, ViewLayout::SideBySide);
+    QVERIFY(sync->isEnabled());
+    sync->trigger();
+    QVERIFY(w->session().synchronized());
+
+    auto drag = [&](RenderView& view, QPoint by) {
+      const QPoint c = view.rect().center();
+      QTest::mousePress(&view, Qt::LeftButton, {}, c);
+      QMouseEvent move(QEvent::MouseMove, QPointF(c + by), view.mapToGlobal(QPointF(c + by)),
+                       Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
+      QApplication::sendEvent(&view, &move);
+      QTest::mouseRelease(&view, Qt::LeftButton, {}, c + by);
+    };
+    const auto& views = w->session().scene().project.views;
+    drag(*w->views()[0], QPoint(40, 10));
+    QVERIFY(views[0].settings.camera.rotation != glm::vec3(0.0f));
+    QCOMPARE(views[1].settings.camera.rotation, views[0].settings.camera.rotation);
+    // Each view keeps its own zoom (only rotation is synchronized).
+    {
+      RenderView* second = w->views()[1];
+      const QPointF at = second->rect().center();
+      QWheelEvent wheel(at, second->mapToGlobal(at), QPoint(), QPoint(0, 240), Qt::NoButton,
+                        Qt::NoModifier, Qt::NoScrollPhase, false);
+      QApplication::sendEvent(second, &wheel);
+    }
+    QVERIFY(views[1].settings.camera.zoom != views[0].settings.camera.zoom);
+    // Unsynchronized, the views turn on their own.
+    sync->trigger();
+    const glm::vec3 second = views[1].settings.camera.rotation;
+    drag(*w->views()[0], QPoint(-30, 0));
+    QCOMPARE(views[1].settings.camera.rotation, second);
+    settle(*w);
+    for (RenderView* v : w->views())
+      QVERIFY(meanBrightness(toImage(v->grabFramebuffer())) > 2.0);
   }
 
   void savingAndReopeningAProject() {
