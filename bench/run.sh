@@ -80,3 +80,17 @@ awk -v o="$one_ms" -v a="$all_ms" -v t="$threads" -v s="$scipy_ms" -v simd="$sim
 }'
 
 "$(dirname "$0")/render.sh" "$SAMPLE"
+
+# The viewer under a virtual X server: one 1024² view of the sample, frames
+# per second while the camera turns as under a drag (interactive quality),
+# and the full-quality frame time. Target: at least 10 fps while dragging.
+VIEWER=${VIEWER:-$(dirname "$FLUXEL")/../app/fluxel-viewer}
+echo "== viewer: $SAMPLE in a 1024² view"
+XDG_CONFIG_HOME=$(mktemp -d) QT_QPA_PLATFORM=xcb xvfb-run -a -s "-screen 0 1400x1200x24" \
+  "$VIEWER" --bench 20 "$SAMPLE" 2>/dev/null | /usr/bin/python3 -c '
+import json, sys
+j = json.load(sys.stdin)
+print("  %-34s %9.2f fps (%.0f ms; %.0f%% of the resolution)" % ("dragging, interactive quality",
+      j["interactive_fps"], j["interactive_ms"], 100 * j["interactive_scale"]))
+print("  %-34s %9.1f ms" % ("at rest, full quality", j["full_quality_ms"]))
+print("  target >= 10 fps while dragging: %s" % ("met" if j["interactive_fps"] >= 10 else "not met"))'

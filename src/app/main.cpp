@@ -3,8 +3,69 @@
 #include <QSurfaceFormat>
 #include <QTimer>
 
-#include "app/MainWindow.h"
+#include <QElapsedTimer>
 
+#include <algorithm>
+#include <cstdio>
+#include <vector>
+
+#include "app/MainWindow.h"
+#include "app/RenderView.h"
+#include "core/Error.h"
+
+namespace {
+
+// --bench FRAMES FILE: one 1024 × 1024 view on FILE, as the user sees it.
+// Times a full-quality frame at rest, then FRAMES frames while the camera
+// turns as under a drag (interactive quality), and prints JSON.
+int bench(int frames, const QString& file) {
+  fluxel::app::Session session;
+  try {
+    session.openData({file.toStdString()});
+  } catch (const fluxel::Error& e) {
+    std::fprintf(stderr, "fluxel-viewer: %s\n", e.what());
+    return 1;
+  }
+  fluxel::app::RenderView view(session, 0);
+  view.setFixedSize(1024, 1024);
+  view.show();
+  QApplication::processEvents();
+  view.repaint();  // shaders and textures
+  std::vector<double> full;
+  for (int i = 0; i < 3; ++i) {
+    view.repaint();
+    full.push_back(view.lastFrameMs());
+  }
+  std::sort(full.begin(), full.end());
+  fluxel::CameraSettings camera = session.scene().project.views[0].settings.camera;
+  QElapsedTimer timer;
+  std::vector<double> scales;
+  // A few frames let the resolution settle to its budget, then the timed ones.
+  const int warmup = 5;
+  double ms = 0.0;
+  for (int f = 0; f < warmup + frames; ++f) {
+    if (f == warmup)
+      timer.start();
+    camera.rotation.y += 3.0f;
+    view.beginInteraction();
+    session.setCamera(0, camera);
+    view.repaint();
+    if (f >= warmup)
+      scales.push_back(view.interactiveScale());
+  }
+  ms = static_cast<double>(timer.nsecsElapsed()) / 1e6 / frames;
+  std::sort(scales.begin(), scales.end());
+  std::printf(
+      "{\"benchmark\": \"viewer\", \"width\": 1024, \"height\": 1024, \"frames\": %d, "
+      "\"interactive_fps\": %.2f, \"interactive_ms\": %.1f, \"interactive_scale\": %.3f, "
+      "\"full_quality_ms\": %.1f}\n",
+      frames, 1000.0 / ms, ms, scales[scales.size() / 2], full[1]);
+  return 0;
+}
+
+}  // namespace
+
+// fluxel-viewer --bench FRAMES FILE: frame rates of one view (./dev bench).
 // fluxel-viewer [FILE...] [--screenshot OUT.png]: the desktop viewer,
 // opening data or a project. --screenshot saves the window once it has
 // drawn, then quits (for the user guide's pictures and smoke tests).
@@ -17,6 +78,9 @@ int main(int argc, char** argv) {
   QApplication app(argc, argv);
   QApplication::setOrganizationName("fluxel");
   QApplication::setApplicationName("fluxel");
+  const QStringList args = QApplication::arguments();
+  if (args.size() == 4 && args[1] == "--bench")
+    return bench(std::max(1, args[2].toInt()), args[3]);
   fluxel::app::MainWindow window;
   window.show();
   QStringList files = QApplication::arguments();
