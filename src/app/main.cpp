@@ -39,7 +39,7 @@ int bench(int frames, const QString& file) {
   std::sort(full.begin(), full.end());
   fluxel::CameraSettings camera = session.scene().project.views[0].settings.camera;
   QElapsedTimer timer;
-  std::vector<double> scales;
+  std::vector<double> scales, renderMs;
   // A few frames let the resolution settle to its budget, then the timed ones.
   const int warmup = 5;
   double ms = 0.0;
@@ -50,16 +50,19 @@ int bench(int frames, const QString& file) {
     view.beginInteraction();
     session.setCamera(0, camera);
     view.repaint();
-    if (f >= warmup)
+    if (f >= warmup) {
       scales.push_back(view.interactiveScale());
+      renderMs.push_back(view.lastFrameMs());
+    }
   }
   ms = static_cast<double>(timer.nsecsElapsed()) / 1e6 / frames;
   std::sort(scales.begin(), scales.end());
+  std::sort(renderMs.begin(), renderMs.end());
   std::printf(
       "{\"benchmark\": \"viewer\", \"width\": 1024, \"height\": 1024, \"frames\": %d, "
-      "\"interactive_fps\": %.2f, \"interactive_ms\": %.1f, \"interactive_scale\": %.3f, "
-      "\"full_quality_ms\": %.1f}\n",
-      frames, 1000.0 / ms, ms, scales[scales.size() / 2], full[1]);
+      "\"interactive_fps\": %.2f, \"interactive_ms\": %.1f, \"interactive_render_ms\": %.1f, "
+      "\"interactive_scale\": %.3f, \"full_quality_ms\": %.1f}\n",
+      frames, 1000.0 / ms, ms, renderMs[renderMs.size() / 2], scales[scales.size() / 2], full[1]);
   return 0;
 }
 

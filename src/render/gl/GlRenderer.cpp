@@ -174,6 +174,7 @@ struct GlRenderer::Impl {
   }
   ImageTexture slotImage, accum;
   GLuint occupancy = 0;
+  std::vector<double> occupancyKey;  // what `occupancy` was built for
   std::size_t maxEdge = 0;
 
   struct CacheEntry {
@@ -210,6 +211,19 @@ struct GlRenderer::Impl {
 
   // Bit i of a block: march channel i has a voxel in [low, high] there.
   void uploadOccupancy(const VolumeBricks& vols, const FrameRequest& request, const March& march) {
+    // Unchanged since the last march (a camera move): keep the texture.
+    std::vector<double> key = {static_cast<double>(reinterpret_cast<std::uintptr_t>(&vols))};
+    for (std::size_t i = 0; i < march.channels.size(); ++i) {
+      const RenderChannel& rc = request.channels[march.channels[i]];
+      const ValueMap map = valueMap(*rc.volume, rc.settings);
+      key.insert(key.end(),
+                 {static_cast<double>(march.channels[i]), map.scale, map.bias, rc.settings.low,
+                  rc.settings.high, static_cast<double>(rc.volume->id()),
+                  static_cast<double>(rc.volume->version())});
+    }
+    if (occupancy && key == occupancyKey)
+      return;
+    occupancyKey = key;
     const auto grid = vols.blockGrid();
     const std::size_t blocks = grid[0] * grid[1] * grid[2];
     std::vector<std::uint8_t> occupied(blocks, 0);
@@ -258,6 +272,7 @@ GlRenderer::~GlRenderer() {
 }
 
 void GlRenderer::clearCache() {
+  impl_->occupancyKey.clear();
   impl_->cache.clear();
 }
 
