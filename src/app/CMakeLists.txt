@@ -7,9 +7,10 @@ add_library(fluxel_app
   RenderView.cpp
   SettingsForm.cpp
   MainWindow.cpp
+  HistogramPanel.cpp
 )
 target_include_directories(fluxel_app PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(fluxel_app PUBLIC fluxel_scene Qt6::Widgets Qt6::OpenGLWidgets)
+target_link_libraries(fluxel_app PUBLIC fluxel_scene fluxel_process Qt6::Widgets Qt6::OpenGLWidgets)
 fluxel_target_options(fluxel_app)
 
 add_executable(fluxel-viewer main.cpp)

@@ -21,7 +21,9 @@
 #include <QTabWidget>
 #include <QToolBar>
 #include <QTreeWidget>
+#include <QVBoxLayout>
 
+#include "app/HistogramPanel.h"
 #include "app/RenderView.h"
 #include "app/SettingsForm.h"
 #include "core/Error.h"
@@ -100,8 +102,15 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         session_.setViewSetting(session_.activeView(), key, v);
       });
   viewForm_->setObjectName("viewForm");
+  histogram_ = new HistogramPanel(session_, this);
+  histogram_->setObjectName("histogramPanel");
+  auto* channelPage = new QWidget(this);
+  auto* channelColumn = new QVBoxLayout(channelPage);
+  channelColumn->setContentsMargins(0, 0, 0, 0);
+  channelColumn->addWidget(histogram_);
+  channelColumn->addWidget(scrolled(channelForm_), 1);
   auto* tabs = new QTabWidget(this);
-  tabs->addTab(scrolled(channelForm_), tr("Channel"));
+  tabs->addTab(channelPage, tr("Channel"));
   tabs->addTab(scrolled(viewForm_), tr("View"));
   auto* propertiesDock = new QDockWidget(tr("Properties"), this);
   propertiesDock->setObjectName("propertiesDock");

@@ -12,6 +12,7 @@ class QLabel;
 
 namespace fluxel::app {
 
+class HistogramPanel;
 class RenderView;
 class SettingsForm;
 
@@ -31,6 +32,7 @@ class MainWindow : public QMainWindow {
   const std::vector<RenderView*>& views() const { return views_; }
   SettingsForm& channelForm() { return *channelForm_; }
   SettingsForm& viewForm() { return *viewForm_; }
+  HistogramPanel& histogramPanel() { return *histogram_; }
 
   // Open files (data, or one .fluxel project); errors appear as messages.
   bool openPaths(const QStringList& paths);
@@ -61,6 +63,7 @@ class MainWindow : public QMainWindow {
   QTreeWidget* data_ = nullptr;
   SettingsForm* channelForm_ = nullptr;
   SettingsForm* viewForm_ = nullptr;
+  HistogramPanel* histogram_ = nullptr;
   QLabel* status_ = nullptr;
   QMenu* recentMenu_ = nullptr;
 };

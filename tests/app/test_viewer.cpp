@@ -12,6 +12,7 @@
 #include <QTest>
 #include <QWheelEvent>
 
+#include "app/HistogramPanel.h"
 #include "app/MainWindow.h"
 #include "app/RenderView.h"
 #include "app/SettingsForm.h"
@@ -117,6 +118,25 @@ class ViewerTest : public QObject {
     w->session().undoStack().undo();
     QCOMPARE(w->session().scene().project.datasets[0].channels[0].luminance, old);
     QCOMPARE(slider->value(), static_cast<int>(std::lround(old / 10.0f * 1000.0f)));
+  }
+
+  void theHistogramFollowsTheChannelAndItsTransferFunction() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    HistogramPanel& panel = w->histogramPanel();
+    QTRY_VERIFY_WITH_TIMEOUT(!panel.busy() && panel.histogram(), 20000);
+    QCOMPARE(panel.histogram()->total(), std::uint64_t{96 * 88 * 32});
+    const QImage before = panel.overlayImage();
+    auto* low = w->channelForm().findChild<QDoubleSpinBox*>("low.value");
+    QVERIFY(low);
+    low->setValue(0.5);
+    QVERIFY(panel.overlayImage() != before);  // redrawn live, no recomputation
+    QVERIFY(!panel.busy());
+    // Another channel: its own histogram, computed in the background.
+    w->session().select(0, 1);
+    QTRY_VERIFY_WITH_TIMEOUT(!panel.busy() && panel.histogram(), 20000);
+    const Volume& v1 = w->session().scene().datasets[0].data->volume(1);
+    QCOMPARE(panel.histogram()->range.max, valueRange(v1).max);
   }
 
   void switchingRenderModes() {
