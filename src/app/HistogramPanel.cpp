@@ -108,7 +108,10 @@ void HistogramPanel::compute() {
   connect(ticker, &QTimer::timeout, this,
           [this] { progress_->setValue(static_cast<int>(task_->progress() * 1000)); });
   ticker->start(50);
-  connect(worker_, &QThread::finished, this, [this] {
+  const std::uint64_t job = ++job_;
+  connect(worker_, &QThread::finished, this, [this, job] {
+    if (job != job_)
+      return;  // a worker replaced (and deleted) before its signal arrived
     Worker* done = worker_;
     worker_ = nullptr;
     progress_->hide();
@@ -119,10 +122,10 @@ void HistogramPanel::compute() {
                                      .project.datasets.at(session_.selectedDataset())
                                      .channels.at(session_.selectedChannel());
       const Image image = histogramImage(*histogram_, s.color);
-      counts_ = QImage(image.rgba.data(), static_cast<int>(image.width),
-                       static_cast<int>(image.height), static_cast<int>(image.width * 4),
-                       QImage::Format_RGBA8888)
-                    .copy();
+      counts_ =
+          QImage(image.rgba.data(), static_cast<int>(image.width), static_cast<int>(image.height),
+                 static_cast<int>(image.width * 4), QImage::Format_RGBA8888)
+              .copy();
     } else {
       volumeId_ = 0;  // cancelled: computed again when asked
     }
@@ -174,8 +177,8 @@ void HistogramPanel::redrawOverlay() {
                                    ? session_.scene().datasets[d].data->spacing()
                                    : glm::dvec3(1.0);
     const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
-    const double g = s.boundary * (s.rangeMax - s.rangeMin) * histogram_->gradientFactor /
-                     minSpacing;
+    const double g =
+        s.boundary * (s.rangeMax - s.rangeMin) * histogram_->gradientFactor / minSpacing;
     const double y = h - std::clamp(g, 0.0, 1.0) * h;
     p.setPen(QPen(QColor(0, 200, 255, 220), 1, Qt::DashLine));
     p.drawLine(QPointF(0, y), QPointF(w, y));
@@ -195,8 +198,9 @@ void HistogramPanel::paintEvent(QPaintEvent*) {
     p.drawImage(0, 0, overlay_);
   p.setPen(Qt::gray);
   p.drawText(rect().adjusted(4, 2, -4, -2), Qt::AlignLeft | Qt::AlignTop,
-             worker_ ? tr("computing the histogram…")
-                     : histogram_ ? tr("intensity → / gradient ↑ (log)") : QString());
+             worker_      ? tr("computing the histogram…")
+             : histogram_ ? tr("intensity → / gradient ↑ (log)")
+                          : QString());
 }
 
 }  // namespace fluxel::app

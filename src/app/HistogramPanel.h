@@ -52,6 +52,7 @@ class HistogramPanel : public QWidget {
   std::unique_ptr<Task> task_;
   class Worker;
   Worker* worker_ = nullptr;
+  std::uint64_t job_ = 0;  // the worker whose result is awaited
   QProgressBar* progress_ = nullptr;
   QPushButton* cancel_ = nullptr;
 };

@@ -12,14 +12,17 @@
 #include <QHeaderView>
 #include <QInputDialog>
 #include <QLabel>
+#include <QLineEdit>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
+#include <QPushButton>
 #include <QScrollArea>
 #include <QSettings>
 #include <QStatusBar>
 #include <QTabWidget>
 #include <QToolBar>
+#include <QToolButton>
 #include <QTreeWidget>
 #include <QVBoxLayout>
 
@@ -29,6 +32,7 @@
 #include "core/Error.h"
 #include "core/Project.h"
 #include "io/PngFile.h"
+#include "io/UserConfig.h"
 #include "render/RayGeometry.h"
 
 namespace fluxel::app {
@@ -108,6 +112,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   auto* channelColumn = new QVBoxLayout(channelPage);
   channelColumn->setContentsMargins(0, 0, 0, 0);
   channelColumn->addWidget(histogram_);
+  channelColumn->addLayout(channelButtons());
   channelColumn->addWidget(scrolled(channelForm_), 1);
   auto* tabs = new QTabWidget(this);
   tabs->addTab(channelPage, tr("Channel"));
@@ -150,6 +155,94 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   resize(1280, 820);
   QSettings settings;
   restoreState(settings.value("window/state").toByteArray());
+}
+
+QHBoxLayout* MainWindow::channelButtons() {
+  auto* row = new QHBoxLayout;
+  auto* reset = new QPushButton(tr("Reset"), this);
+  reset->setObjectName("channelReset");
+  reset->setToolTip(tr("Back to the settings this channel started from"));
+  connect(reset, &QPushButton::clicked, this, [this] {
+    try {
+      const std::size_t d = session_.selectedDataset(), c = session_.selectedChannel();
+      session_.setChannel(d, c, session_.startingSettings(d, c));
+    } catch (const Error& e) {
+      showError(tr("Cannot reset"), QString::fromUtf8(e.what()));
+    }
+  });
+  auto* mine = new QPushButton(tr("Save as My Default"), this);
+  mine->setObjectName("channelSaveDefault");
+  mine->setToolTip(tr("New data start from this look (colour and display range stay the data's)"));
+  connect(mine, &QPushButton::clicked, this, [this] {
+    try {
+      UserDefaults d = readUserDefaults();
+      d.channel = capture(selectedChannelSettings(), channelLookKeys());
+      writeUserDefaults(d);
+      statusBar()->showMessage(tr("Saved as your default for new data"), 5000);
+    } catch (const Error& e) {
+      showError(tr("Cannot save the default"), QString::fromUtf8(e.what()));
+    }
+  });
+  auto* presets = new QToolButton(this);
+  presets->setObjectName("channelPresets");
+  presets->setText(tr("Presets"));
+  presets->setPopupMode(QToolButton::InstantPopup);
+  auto* menu = new QMenu(presets);
+  presets->setMenu(menu);
+  connect(menu, &QMenu::aboutToShow, this, [this, menu] {
+    menu->clear();
+    menu->addAction(tr("Save as Preset…"), this, [this] {
+      bool ok = false;
+      const QString name = QInputDialog::getText(this, tr("Save as Preset"), tr("Preset name"),
+                                                 QLineEdit::Normal, {}, &ok);
+      if (ok && !name.isEmpty())
+        savePreset(name);
+    });
+    menu->addSeparator();
+    for (const std::string& name : listChannelPresets()) {
+      const QString n = QString::fromStdString(name);
+      menu->addAction(n, this, [this, n] { applyPreset(n); });
+    }
+  });
+  row->addWidget(reset);
+  row->addWidget(mine);
+  row->addWidget(presets);
+  row->addStretch(1);
+  return row;
+}
+
+const ChannelSettings& MainWindow::selectedChannelSettings() const {
+  return session_.scene()
+      .project.datasets.at(session_.selectedDataset())
+      .channels.at(session_.selectedChannel());
+}
+
+bool MainWindow::savePreset(const QString& name) {
+  try {
+    const auto& sd = session_.scene().datasets.at(session_.selectedDataset());
+    writeChannelPreset({name.toStdString(), capture(selectedChannelSettings()),
+                        sd.data ? sd.data->type() : VoxelType::UInt8});
+    statusBar()->showMessage(tr("Saved preset %1").arg(name), 5000);
+    return true;
+  } catch (const Error& e) {
+    showError(tr("Cannot save the preset"), QString::fromUtf8(e.what()));
+    return false;
+  }
+}
+
+bool MainWindow::applyPreset(const QString& name) {
+  try {
+    const std::size_t d = session_.selectedDataset(), c = session_.selectedChannel();
+    const auto& sd = session_.scene().datasets.at(d);
+    ChannelSettings s = selectedChannelSettings();
+    fluxel::applyPreset(readChannelPreset(name.toStdString()), s,
+                        sd.data ? sd.data->type() : VoxelType::UInt8, PresetRange::ScaleToType);
+    session_.setChannel(d, c, s);
+    return true;
+  } catch (const Error& e) {
+    showError(tr("Cannot apply the preset"), QString::fromUtf8(e.what()));
+    return false;
+  }
 }
 
 MainWindow::~MainWindow() {

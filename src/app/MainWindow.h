@@ -9,6 +9,7 @@
 class QTreeWidget;
 class QTreeWidgetItem;
 class QLabel;
+class QHBoxLayout;
 
 namespace fluxel::app {
 
@@ -37,6 +38,9 @@ class MainWindow : public QMainWindow {
   // Open files (data, or one .fluxel project); errors appear as messages.
   bool openPaths(const QStringList& paths);
   bool saveProjectAs(const QString& path);
+  // Channel presets by name, for the selected channel.
+  bool savePreset(const QString& name);
+  bool applyPreset(const QString& name);
   // Screen capture: the current view at any size, as a PNG.
   bool captureTo(const QString& path, int width, int height);
 
@@ -47,6 +51,8 @@ class MainWindow : public QMainWindow {
 
  private:
   void buildActions();
+  QHBoxLayout* channelButtons();
+  const ChannelSettings& selectedChannelSettings() const;
   void rebuildViews();
   void rebuildDataPanel();
   void rebuildForms();

@@ -52,7 +52,45 @@ class SetSettingCommand : public QUndoCommand {
   SettingValue before_, after_;
 };
 
+// A whole channel replaced: reset, preset.
+class SetChannelCommand : public QUndoCommand {
+ public:
+  SetChannelCommand(Session& session, std::size_t dataset, std::size_t channel,
+                    ChannelSettings before, ChannelSettings after, const QString& text)
+      : session_(session), dataset_(dataset), channel_(channel), before_(before), after_(after) {
+    setText(text);
+  }
+  void redo() override { session_.applyChannel(dataset_, channel_, after_); }
+  void undo() override { session_.applyChannel(dataset_, channel_, before_); }
+
+ private:
+  Session& session_;
+  std::size_t dataset_, channel_;
+  ChannelSettings before_, after_;
+};
+
 }  // namespace
+
+void Session::setChannel(std::size_t dataset, std::size_t channel,
+                         const ChannelSettings& settings) {
+  const ChannelSettings before = scene_.project.datasets.at(dataset).channels.at(channel);
+  undo_.push(new SetChannelCommand(*this, dataset, channel, before, settings, tr("channel")));
+}
+
+void Session::applyChannel(std::size_t dataset, std::size_t channel,
+                           const ChannelSettings& settings) {
+  scene_.project.datasets.at(dataset).channels.at(channel) = settings;
+  emit settingsChanged();
+}
+
+ChannelSettings Session::startingSettings(std::size_t dataset, std::size_t channel) const {
+  const SceneDataset& sd = scene_.datasets.at(dataset);
+  if (!sd.data)
+    throw Error(ErrorCode::NotFound, sd.problem);
+  return startingChannelSettings(*sd.data, readUserDefaults(),
+                                 scene_.project.datasets[dataset].frame)
+      .at(channel);
+}
 
 Session::Session(QObject* parent) : QObject(parent) {}
 

@@ -52,6 +52,12 @@ class Session : public QObject {
   void setChannelSetting(std::size_t dataset, std::size_t channel, const std::string& key,
                          const SettingValue& value);
   void setViewSetting(std::size_t view, const std::string& key, const SettingValue& value);
+  // A channel's settings all at once (reset, a preset), as one undo step.
+  void setChannel(std::size_t dataset, std::size_t channel, const ChannelSettings& settings);
+  // The settings the channel started from: the data's defaults and the
+  // user's, auto exposure included.
+  ChannelSettings startingSettings(std::size_t dataset, std::size_t channel) const;
+  void applyChannel(std::size_t dataset, std::size_t channel, const ChannelSettings& settings);
   // Camera moves from the mouse: not undo steps, but synchronized views follow.
   void setCamera(std::size_t view, const CameraSettings& camera);
 

@@ -109,14 +109,7 @@ void addPresetCommands(CLI::App& app) {
       ->capture_default_str();
   from->callback([o] {
     const ChannelSettings settings = projectChannel(o->project, o->channel).first;
-    std::vector<std::string_view> keys;
-    for (const auto& s : channelSettingsSchema()) {
-      bool dataDependent = false;
-      for (std::string_view k : dataDependentChannelKeys())
-        dataDependent = dataDependent || k == s.key;
-      if (!dataDependent)
-        keys.push_back(s.key);
-    }
+    const std::vector<std::string_view> keys = channelLookKeys();
     UserDefaults d = readUserDefaults();
     d.channel = capture(settings, keys);
     writeUserDefaults(d);

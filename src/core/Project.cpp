@@ -93,6 +93,16 @@ const std::vector<std::string_view>& dataDependentChannelKeys() {
   return keys;
 }
 
+std::vector<std::string_view> channelLookKeys() {
+  std::vector<std::string_view> keys;
+  const auto& data = dataDependentChannelKeys();
+  for (const auto& s : channelSettingsSchema()) {
+    if (std::find(data.begin(), data.end(), s.key) == data.end())
+      keys.push_back(s.key);
+  }
+  return keys;
+}
+
 double typeFullRange(VoxelType type) {
   switch (type) {
     case VoxelType::UInt8:

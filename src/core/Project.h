@@ -97,6 +97,8 @@ void apply(const SettingsPatch& patch, ViewSettings& settings);
 // Channel keys that describe the data rather than the look: left out of user
 // defaults, which apply to data not yet seen.
 const std::vector<std::string_view>& dataDependentChannelKeys();
+// Every other channel key: a channel's look, as "Save as my default" keeps it.
+std::vector<std::string_view> channelLookKeys();
 
 // A channel's look saved under a name, to be applied to any channel of any
 // dataset. It remembers the voxel type and display range it was made on so

@@ -5,6 +5,7 @@
 #include <QApplication>
 #include <QComboBox>
 #include <QDoubleSpinBox>
+#include <QPushButton>
 #include <QSlider>
 #include <QStatusBar>
 #include <QSurfaceFormat>
@@ -18,6 +19,7 @@
 #include "app/SettingsForm.h"
 #include "io/ImageJWriter.h"
 #include "io/PngFile.h"
+#include "io/UserConfig.h"
 #include "process/SampleGenerator.h"
 #include "render/ImageCompare.h"
 #include "support/TestSupport.h"
@@ -137,6 +139,41 @@ class ViewerTest : public QObject {
     QTRY_VERIFY_WITH_TIMEOUT(!panel.busy() && panel.histogram(), 20000);
     const Volume& v1 = w->session().scene().datasets[0].data->volume(1);
     QCOMPARE(panel.histogram()->range.max, valueRange(v1).max);
+  }
+
+  void resetPresetsAndMyDefault() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    Session& session = w->session();
+    const auto channel = [&](std::size_t c) {
+      return session.scene().project.datasets[0].channels[c];
+    };
+    const ChannelSettings start = channel(0);
+    auto* gamma = w->channelForm().findChild<QDoubleSpinBox*>("gamma.value");
+    gamma->setValue(3.0);
+    QCOMPARE(channel(0).gamma, 3.0f);
+    w->findChild<QPushButton*>("channelReset")->click();
+    QCOMPARE(channel(0).gamma, start.gamma);
+    QCOMPARE(channel(0).luminance, start.luminance);
+    session.undoStack().undo();  // the reset is one undo step
+    QCOMPARE(channel(0).gamma, 3.0f);
+
+    // A preset from channel 0 applied to channel 2: the look, not the colour's data.
+    QVERIFY(w->savePreset("test look"));
+    session.select(0, 2);
+    QVERIFY(w->applyPreset("test look"));
+    QCOMPARE(channel(2).gamma, 3.0f);
+    QCOMPARE(channel(2).color, channel(0).color);
+
+    // "Save as my default": the next data start with this gamma, their own colours.
+    session.select(0, 0);
+    w->findChild<QPushButton*>("channelSaveDefault")->click();
+    auto next = openWindow(sample_);
+    QVERIFY(next);
+    const auto& fresh = next->session().scene().project.datasets[0].channels;
+    QCOMPARE(fresh[1].gamma, 3.0f);
+    QVERIFY(fresh[1].color != fresh[0].color);
+    writeUserDefaults({});  // leave no defaults to the other tests
   }
 
   void switchingRenderModes() {
