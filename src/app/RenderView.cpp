@@ -18,9 +18,9 @@ namespace {
 
 constexpr int kSettleMs = 250;  // rest this long before full quality
 // While moving, the resolution adapts so that a frame takes about this long
-// (10 fps and a little to spare), between these scales of the full size.
-constexpr double kInteractiveFrameMs = 90.0;
-constexpr float kMinScale = 0.1f, kMaxScale = 0.75f;
+// (over 10 fps with the repaint), between these scales of the full size.
+constexpr double kInteractiveFrameMs = 80.0;
+constexpr float kMinScale = 0.08f, kMaxScale = 0.75f;
 
 }  // namespace
 

@@ -4,6 +4,7 @@
 #include <QTimer>
 
 #include <QElapsedTimer>
+#include <QWindow>
 
 #include <algorithm>
 #include <cstdio>
@@ -29,11 +30,15 @@ int bench(int frames, const QString& file) {
   fluxel::app::RenderView view(session, 0);
   view.setFixedSize(1024, 1024);
   view.show();
-  QApplication::processEvents();
-  view.repaint();  // shaders and textures
+  // Frames are drawn only once the window server has shown the window.
+  QElapsedTimer exposed;
+  exposed.start();
+  while ((!view.windowHandle() || !view.windowHandle()->isExposed()) && exposed.elapsed() < 10000)
+    QApplication::processEvents(QEventLoop::AllEvents, 50);
+  view.grabFramebuffer();  // shaders and textures
   std::vector<double> full;
   for (int i = 0; i < 3; ++i) {
-    view.repaint();
+    view.grabFramebuffer();
     full.push_back(view.lastFrameMs());
   }
   std::sort(full.begin(), full.end());
@@ -49,7 +54,7 @@ int bench(int frames, const QString& file) {
     camera.rotation.y += 3.0f;
     view.beginInteraction();
     session.setCamera(0, camera);
-    view.repaint();
+    view.grabFramebuffer();
     if (f >= warmup) {
       scales.push_back(view.interactiveScale());
       renderMs.push_back(view.lastFrameMs());
