@@ -16,6 +16,7 @@
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
+#include <QProgressBar>
 #include <QPushButton>
 #include <QScrollArea>
 #include <QSettings>
@@ -124,6 +125,31 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
   status_ = new QLabel(this);
   statusBar()->addPermanentWidget(status_);
+  // Loading runs in the background, with progress and cancel.
+  loadBar_ = new QProgressBar(this);
+  loadBar_->setObjectName("loadProgress");
+  loadBar_->setRange(0, 1000);
+  loadBar_->setMaximumWidth(200);
+  loadCancel_ = new QPushButton(tr("Cancel"), this);
+  loadCancel_->setObjectName("loadCancel");
+  statusBar()->addPermanentWidget(loadBar_);
+  statusBar()->addPermanentWidget(loadCancel_);
+  loadBar_->hide();
+  loadCancel_->hide();
+  connect(loadCancel_, &QPushButton::clicked, &session_, &Session::cancelLoading);
+  connect(&session_, &Session::loadProgress, this,
+          [this](double f) { loadBar_->setValue(static_cast<int>(f * 1000)); });
+  connect(&session_, &Session::loadFinished, this, [this](const QString& error) {
+    loadBar_->hide();
+    loadCancel_->hide();
+    statusBar()->clearMessage();
+    if (!error.isEmpty()) {
+      showError(tr("Cannot open"), error);
+      return;
+    }
+    for (const QString& p : pendingRecent_)
+      addRecent(p);
+  });
   connect(&session_, &Session::activeViewChanged, this, [this] { viewForm_->refresh(); });
   connect(&session_, &Session::structureChanged, this, [this] {
     rebuildViews();
@@ -445,14 +471,22 @@ bool MainWindow::openPaths(const QStringList& paths) {
           lines << QString::fromStdString(n);
         showError(tr("Opened %1").arg(QFileInfo(paths[0]).fileName()), lines.join("\n"));
       }
+      addRecent(paths[0]);
     } else {
+      if (session_.loading()) {
+        showError(tr("Busy"), tr("Still loading the previous data."));
+        return false;
+      }
       std::vector<std::string> files;
       for (const QString& p : paths)
         files.push_back(p.toStdString());
-      session_.openData(files, files.size() > 1);
+      pendingRecent_ = paths;
+      loadBar_->setValue(0);
+      loadBar_->show();
+      loadCancel_->show();
+      statusBar()->showMessage(tr("Loading %1…").arg(QFileInfo(paths[0]).fileName()));
+      session_.openDataInBackground(files, files.size() > 1);
     }
-    for (const QString& p : paths)
-      addRecent(p);
     return true;
   } catch (const Error& e) {
     showError(tr("Cannot open"), QString::fromUtf8(e.what()));

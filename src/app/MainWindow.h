@@ -10,6 +10,8 @@ class QTreeWidget;
 class QTreeWidgetItem;
 class QLabel;
 class QHBoxLayout;
+class QProgressBar;
+class QPushButton;
 
 namespace fluxel::app {
 
@@ -36,6 +38,7 @@ class MainWindow : public QMainWindow {
   HistogramPanel& histogramPanel() { return *histogram_; }
 
   // Open files (data, or one .fluxel project); errors appear as messages.
+  // Data load in the background (Session::loading()); a project at once.
   bool openPaths(const QStringList& paths);
   bool saveProjectAs(const QString& path);
   // Channel presets by name, for the selected channel.
@@ -71,6 +74,9 @@ class MainWindow : public QMainWindow {
   SettingsForm* viewForm_ = nullptr;
   HistogramPanel* histogram_ = nullptr;
   QLabel* status_ = nullptr;
+  QProgressBar* loadBar_ = nullptr;
+  QPushButton* loadCancel_ = nullptr;
+  QStringList pendingRecent_;
   QMenu* recentMenu_ = nullptr;
 };
 

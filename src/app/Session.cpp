@@ -1,6 +1,10 @@
 #include "app/Session.h"
 
 #include <algorithm>
+#include <atomic>
+#include <optional>
+
+#include <QThread>
 
 #include <QUndoCommand>
 
@@ -92,13 +96,92 @@ ChannelSettings Session::startingSettings(std::size_t dataset, std::size_t chann
       .at(channel);
 }
 
+// Reads data off the UI thread; the result is collected by the session.
+class Session::Loader : public QThread {
+ public:
+  Loader(DataSource source, UserDefaults defaults)
+      : source_(std::move(source)), defaults_(std::move(defaults)) {}
+  void run() override {
+    try {
+      result = prepareDataset(source_, defaults_, [this](double f) {
+        progressed(f);
+        return !cancelled;
+      });
+    } catch (const Error& e) {
+      error = QString::fromUtf8(e.what());
+    }
+  }
+  std::optional<PreparedDataset> result;
+  QString error;
+  std::atomic<bool> cancelled{false};
+  std::function<void(double)> onProgress;
+
+ private:
+  void progressed(double f) {
+    if (onProgress)
+      onProgress(f);
+  }
+  DataSource source_;
+  UserDefaults defaults_;
+};
+
 Session::Session(QObject* parent) : QObject(parent) {}
+
+Session::~Session() {
+  if (loader_) {
+    loader_->cancelled = true;
+    loader_->wait();
+    delete loader_;
+  }
+}
+
+void Session::openDataInBackground(const std::vector<std::string>& paths, bool filesAreChannels) {
+  if (loader_)
+    return;  // one at a time
+  DataSource source;
+  source.paths = paths;
+  source.filesAreChannels = filesAreChannels;
+  loader_ = new Loader(source, readUserDefaults());
+  loader_->onProgress = [this](double f) {
+    QMetaObject::invokeMethod(
+        this, [this, f] { emit loadProgress(f); }, Qt::QueuedConnection);
+  };
+  const std::uint64_t job = ++loadJob_;
+  connect(loader_, &QThread::finished, this, [this, job] {
+    if (job != loadJob_ || !loader_)
+      return;
+    Loader* done = loader_;
+    loader_ = nullptr;
+    QString error = done->error;
+    if (done->cancelled && error.isEmpty())
+      error = tr("Loading was cancelled.");
+    if (error.isEmpty() && done->result) {
+      try {
+        adopt(std::move(*done->result));
+      } catch (const Error& e) {
+        error = QString::fromUtf8(e.what());
+      }
+    }
+    done->deleteLater();
+    emit loadFinished(error);
+  });
+  loader_->start();
+}
+
+void Session::cancelLoading() {
+  if (loader_)
+    loader_->cancelled = true;
+}
 
 void Session::openData(const std::vector<std::string>& paths, bool filesAreChannels) {
   DataSource source;
   source.paths = paths;
   source.filesAreChannels = filesAreChannels;
-  addDataset(scene_, source, readUserDefaults());
+  adopt(prepareDataset(source, readUserDefaults()));
+}
+
+void Session::adopt(PreparedDataset prepared) {
+  addPrepared(scene_, std::move(prepared), readUserDefaults());
   // A dataset opened later joins the first view when it fits there.
   const std::size_t added = scene_.project.datasets.size() - 1;
   ProjectView& first = scene_.project.views.front();

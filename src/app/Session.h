@@ -22,6 +22,7 @@ class Session : public QObject {
 
  public:
   explicit Session(QObject* parent = nullptr);
+  ~Session() override;
 
   const ProjectScene& scene() const { return scene_; }
   const std::filesystem::path& projectPath() const { return projectPath_; }
@@ -30,6 +31,11 @@ class Session : public QObject {
   // Open data as a new dataset (shown in the first view), or replace
   // everything with a project. Throw Error with a readable message.
   void openData(const std::vector<std::string>& paths, bool filesAreChannels = false);
+  // The same on a worker thread: loadProgress while it reads, then
+  // loadFinished with an error message, or empty once the data are in.
+  void openDataInBackground(const std::vector<std::string>& paths, bool filesAreChannels = false);
+  bool loading() const { return loader_ != nullptr; }
+  void cancelLoading();
   // Returns the notes to show: missing data files, newer format.
   std::vector<std::string> openProject(const std::filesystem::path& path);
   void saveProject(const std::filesystem::path& path);
@@ -73,6 +79,8 @@ class Session : public QObject {
   void settingsChanged();   // a value changed: redraw
   void selectionChanged();
   void activeViewChanged();
+  void loadProgress(double fraction);
+  void loadFinished(const QString& error);
 
  private:
   ProjectScene scene_;
@@ -80,6 +88,11 @@ class Session : public QObject {
   QUndoStack undo_;
   std::size_t dataset_ = 0, channel_ = 0;
   std::size_t activeView_ = 0;
+  void adopt(PreparedDataset prepared);
+
+  class Loader;
+  Loader* loader_ = nullptr;
+  std::uint64_t loadJob_ = 0;
 };
 
 }  // namespace fluxel::app

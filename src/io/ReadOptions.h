@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -18,6 +19,10 @@ struct ReadOptions {
   std::size_t memoryLimit = 0;
   // Threads decoding pages; 0 = one per core.
   unsigned threads = 0;
+  // Called with the fraction of planes read so far, from one thread at a
+  // time; returning false stops the read, which then throws
+  // Error(Cancelled). TIFF readers report per plane; others once at the end.
+  std::function<bool(double fraction)> progress;
 };
 
 }  // namespace fluxel

@@ -10,10 +10,9 @@
 
 namespace fluxel {
 
-Dataset openSource(const DataSource& source) {
+Dataset openSource(const DataSource& source, ReadOptions read) {
   if (source.paths.empty())
     throw Error(ErrorCode::InvalidArgument, "a dataset names no files");
-  ReadOptions read;
   read.spacing = source.spacing;
   read.unit = source.unit;
   if (!source.filesAreChannels && source.paths.size() > 1) {
@@ -76,27 +75,40 @@ ProjectScene loadScene(Project project, const UserDefaults& defaults) {
   return scene;
 }
 
-std::size_t addDataset(ProjectScene& scene, DataSource source, const UserDefaults& defaults) {
+PreparedDataset prepareDataset(DataSource source, const UserDefaults& defaults,
+                               std::function<bool(double)> progress) {
   for (std::string& p : source.paths)
     p = std::filesystem::absolute(p).lexically_normal().string();
-  Dataset data = openSource(source);
+  ReadOptions read;
+  read.progress = std::move(progress);
+  PreparedDataset prepared{source, openSource(source, read), {}};
+  prepared.channels = startingChannelSettings(prepared.data, defaults);
+  return prepared;
+}
+
+std::size_t addPrepared(ProjectScene& scene, PreparedDataset prepared,
+                        const UserDefaults& defaults) {
   ProjectDataset ds;
-  ds.name = std::filesystem::path(source.paths.front()).filename().string();
-  ds.source = std::move(source);
-  ds.channels = startingChannelSettings(data, defaults);
+  ds.name = std::filesystem::path(prepared.source.paths.front()).filename().string();
+  ds.source = std::move(prepared.source);
+  ds.channels = std::move(prepared.channels);
   scene.project.datasets.push_back(std::move(ds));
-  scene.datasets.push_back(SceneDataset{std::move(data), {}});
+  scene.datasets.push_back(SceneDataset{std::move(prepared.data), {}});
   const std::size_t index = scene.project.datasets.size() - 1;
   if (scene.project.views.empty()) {
     ProjectView view;
     // Framed on what the data show, unless the user's defaults say otherwise.
-    const SceneDataset& added = scene.datasets.back();
-    view.settings.camera.zoom = framingZoom(*added.data, scene.project.datasets.back().channels);
+    view.settings.camera.zoom =
+        framingZoom(*scene.datasets.back().data, scene.project.datasets.back().channels);
     apply(defaults.view, view.settings);
     view.datasets = {index};
     scene.project.views.push_back(view);
   }
   return index;
+}
+
+std::size_t addDataset(ProjectScene& scene, DataSource source, const UserDefaults& defaults) {
+  return addPrepared(scene, prepareDataset(std::move(source), defaults), defaults);
 }
 
 FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::size_t width,

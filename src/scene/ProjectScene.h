@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -8,6 +9,7 @@
 #include "core/Dataset.h"
 #include "core/Image.h"
 #include "core/Project.h"
+#include "io/ReadOptions.h"
 #include "io/UserConfig.h"
 #include "render/FrameRequest.h"
 
@@ -28,7 +30,7 @@ struct ProjectScene {
 
 // Reads a data source as the project describes it (reader overrides
 // included); throws Error naming the file.
-Dataset openSource(const DataSource& source);
+Dataset openSource(const DataSource& source, ReadOptions read = {});
 
 // The settings a channel of freshly opened data starts from: what the data
 // suggest (auto levels, Fiji colours), then the user's defaults on top.
@@ -48,6 +50,19 @@ void loadDataset(ProjectScene& scene, std::size_t index, const UserDefaults& def
 // Opens data, appends it to the scene as a dataset and, when the scene has
 // no view yet, a view showing it (starting from the user's view defaults).
 std::size_t addDataset(ProjectScene& scene, DataSource source, const UserDefaults& defaults = {});
+
+// addDataset in two halves, so that the slow one (reading, auto levels,
+// exposure) can run on a worker thread while the scene stays with the UI:
+// prepare touches no scene; add is quick.
+struct PreparedDataset {
+  DataSource source;  // paths made absolute
+  Dataset data;
+  std::vector<ChannelSettings> channels;
+};
+PreparedDataset prepareDataset(DataSource source, const UserDefaults& defaults = {},
+                               std::function<bool(double)> progress = {});
+std::size_t addPrepared(ProjectScene& scene, PreparedDataset prepared,
+                        const UserDefaults& defaults = {});
 
 // One frame of a view: the channels of all its datasets (which must share
 // size and spacing). Throws Error naming the missing file or the mismatch.

@@ -65,6 +65,8 @@ class ViewerTest : public QObject {
       return nullptr;
     if (!w->openPaths({path}))
       return nullptr;
+    if (!QTest::qWaitFor([&] { return !w->session().loading(); }, 30000))
+      return nullptr;
     settle(*w);
     return w;
   }
@@ -97,8 +99,10 @@ class ViewerTest : public QObject {
     QVERIFY2(meanBrightness(image) > 2.0, "the view is black");
     // A file that is not a volume: a message, no crash, nothing opened.
     qApp->setProperty("fluxelNoDialogs", true);
-    QVERIFY(!w->openPaths({dir_.filePath("absent.tif")}));
-    QVERIFY(w->statusBar()->currentMessage().contains("absent.tif"));
+    w->openPaths({dir_.filePath("absent.tif")});
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().loading(), 10000);
+    QVERIFY2(w->statusBar()->currentMessage().contains("absent.tif"),
+             qPrintable(w->statusBar()->currentMessage()));
     QCOMPARE(w->session().scene().project.datasets.size(), std::size_t{1});
   }
 

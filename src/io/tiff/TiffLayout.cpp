@@ -1,8 +1,10 @@
 #include "io/tiff/TiffLayout.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -41,7 +43,29 @@ void checkCoverage(const TiffFile& file, const TiffLayout& layout) {
 
 // Reads raw planes that follow each other from a byte offset (ImageJ's layout
 // for large stacks). The data are uncompressed, in the file's byte order.
-void readContiguous(TiffFile& file, const TiffLayout& layout, Dataset& dataset) {
+// Counts planes read on any thread; the first thread reports to the
+// caller's progress callback and stops every thread when it says so.
+class PlaneProgress {
+ public:
+  PlaneProgress(const ReadOptions& options, std::size_t total)
+      : callback_(options.progress), total_(std::max<std::size_t>(total, 1)) {}
+  void planeDone(const TiffFile& file, bool reporter) {
+    const std::size_t n = done_.fetch_add(1) + 1;
+    if (reporter && callback_ && !callback_(static_cast<double>(n) / static_cast<double>(total_)))
+      stopped_ = true;
+    if (stopped_)
+      throw Error(ErrorCode::Cancelled, file.path(), "loading was cancelled");
+  }
+
+ private:
+  const std::function<bool(double)>& callback_;
+  std::size_t total_;
+  std::atomic<std::size_t> done_{0};
+  std::atomic<bool> stopped_{false};
+};
+
+void readContiguous(TiffFile& file, const TiffLayout& layout, Dataset& dataset,
+                    PlaneProgress& progress) {
   const std::size_t planeBytes = layout.extent.x * layout.extent.y * bytesPerVoxel(layout.type);
   const std::uint64_t offset = *layout.contiguousOffset;
   requireFileSize(file.path(), offset + planeBytes * layout.planes.size());
@@ -59,6 +83,7 @@ void readContiguous(TiffFile& file, const TiffLayout& layout, Dataset& dataset) 
     } else if (swap && layout.type == VoxelType::Float32) {
       TIFFSwabArrayOfFloat(reinterpret_cast<float*>(dst), planeBytes / 4);
     }
+    progress.planeDone(file, true);
   }
 }
 
@@ -66,7 +91,7 @@ void readContiguous(TiffFile& file, const TiffLayout& layout, Dataset& dataset) 
 // start inside a page's group of planes only at a page boundary, which the
 // caller ensures by splitting at page changes.
 void readPages(TiffFile& file, const TiffLayout& layout, Dataset& dataset, std::size_t begin,
-               std::size_t end) {
+               std::size_t end, PlaneProgress& progress, bool reporter) {
   const Extent e = layout.extent;
   const std::size_t planeBytes = e.x * e.y * bytesPerVoxel(layout.type);
   // Start at a page boundary: skip planes that share the page of the one before.
@@ -98,6 +123,7 @@ void readPages(TiffFile& file, const TiffLayout& layout, Dataset& dataset, std::
       destinations[p.sample] = dataset.volume(p.channel, p.frame).bytes().data() + p.z * planeBytes;
     }
     readPlanes(file, page, layout.type, destinations);
+    progress.planeDone(file, reporter);
   }
 }
 
@@ -128,8 +154,9 @@ Dataset readLayout(TiffFile& file, const TiffLayout& layout, const ReadOptions& 
   dataset.setReader(layout.flavour);
   dataset.setSource(file.path().string());
 
+  PlaneProgress progress(options, layout.planes.size());
   if (layout.contiguousOffset) {
-    readContiguous(file, layout, dataset);
+    readContiguous(file, layout, dataset, progress);
     return dataset;
   }
 
@@ -141,10 +168,10 @@ Dataset readLayout(TiffFile& file, const TiffLayout& layout, const ReadOptions& 
     const std::size_t begin = layout.planes.size() * part / threads;
     const std::size_t end = layout.planes.size() * (part + 1) / threads;
     if (part == 0) {
-      readPages(file, layout, dataset, begin, end);
+      readPages(file, layout, dataset, begin, end, progress, true);
     } else {
       TiffFile own(file.path(), "rm");
-      readPages(own, layout, dataset, begin, end);
+      readPages(own, layout, dataset, begin, end, progress, false);
     }
   });
   return dataset;
