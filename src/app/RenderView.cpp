@@ -6,6 +6,7 @@
 #include <QImage>
 #include <QMouseEvent>
 #include <QPainter>
+#include <QSurfaceFormat>
 #include <QWheelEvent>
 
 #include "app/Session.h"
@@ -23,6 +24,13 @@ constexpr double kInteractiveFrameMs = 80.0;
 constexpr float kMinScale = 0.08f, kMaxScale = 0.75f;
 
 }  // namespace
+
+void requestRendererOpenGl() {
+  QSurfaceFormat format;
+  format.setVersion(4, 5);
+  format.setProfile(QSurfaceFormat::CoreProfile);
+  QSurfaceFormat::setDefaultFormat(format);
+}
 
 RenderView::RenderView(Session& session, std::size_t view, QWidget* parent)
     : QOpenGLWidget(parent), session_(session), view_(view) {

@@ -17,6 +17,10 @@ namespace fluxel::app {
 
 class Session;
 
+// Asks Qt for the OpenGL the ray caster needs (4.5 core, compute shaders);
+// call before the QApplication is made.
+void requestRendererOpenGl();
+
 // One render view: a QOpenGLWidget that draws a project view through the
 // same GL ray caster as `fluxel render`. Left drag rotates, the wheel zooms,
 // right or middle drag pans. While the mouse moves it draws at half

@@ -1,6 +1,5 @@
 #include <QApplication>
 #include <QStringList>
-#include <QSurfaceFormat>
 #include <QTimer>
 
 #include <QElapsedTimer>
@@ -78,11 +77,7 @@ int bench(int frames, const QString& file) {
 // opening data or a project. --screenshot saves the window once it has
 // drawn, then quits (for the user guide's pictures and smoke tests).
 int main(int argc, char** argv) {
-  // The ray caster needs OpenGL 4.5 core (compute shaders).
-  QSurfaceFormat format;
-  format.setVersion(4, 5);
-  format.setProfile(QSurfaceFormat::CoreProfile);
-  QSurfaceFormat::setDefaultFormat(format);
+  fluxel::app::requestRendererOpenGl();
   QApplication app(argc, argv);
   QApplication::setOrganizationName("fluxel");
   QApplication::setApplicationName("fluxel");

@@ -8,7 +8,6 @@
 #include <QPushButton>
 #include <QSlider>
 #include <QStatusBar>
-#include <QSurfaceFormat>
 #include <QTemporaryDir>
 #include <QTest>
 #include <QWheelEvent>
@@ -36,15 +35,6 @@ Image toImage(const QImage& grabbed) {
                 image.rgba.data() + static_cast<std::size_t>(y) * image.width * 4);
   }
   return image;
-}
-
-double meanBrightness(const Image& image) {
-  double sum = 0;
-  for (std::size_t i = 0; i < image.rgba.size(); ++i) {
-    if (i % 4 != 3)
-      sum += image.rgba[i];
-  }
-  return sum / (3.0 * static_cast<double>(image.width * image.height));
 }
 
 }  // namespace
@@ -96,7 +86,7 @@ class ViewerTest : public QObject {
     QVERIFY2(w->view().problem().isEmpty(), qPrintable(w->view().problem()));
     const Image image = frame(*w);
     QVERIFY(image.width > 100);
-    QVERIFY2(meanBrightness(image) > 2.0, "the view is black");
+    QVERIFY2(test::meanBrightness(image) > 2.0, "the view is black");
     // A file that is not a volume: a message, no crash, nothing opened.
     qApp->setProperty("fluxelNoDialogs", true);
     w->openPaths({dir_.filePath("absent.tif")});
@@ -269,7 +259,7 @@ class ViewerTest : public QObject {
     QCOMPARE(views[1].settings.camera.rotation, second);
     settle(*w);
     for (RenderView* v : w->views())
-      QVERIFY(meanBrightness(toImage(v->grabFramebuffer())) > 2.0);
+      QVERIFY(test::meanBrightness(toImage(v->grabFramebuffer())) > 2.0);
   }
 
   void savingAndReopeningAProject() {
@@ -314,17 +304,14 @@ class ViewerTest : public QObject {
     const test::ImageDiff d = test::compareImages(a, b);
     QVERIFY2(test::withinRenderTolerance(d),
              qPrintable(QString("mean %1, p99 %2").arg(d.mean).arg(d.p99)));
-    QVERIFY(meanBrightness(a) > 2.0);
+    QVERIFY(test::meanBrightness(a) > 2.0);
   }
 };
 
 }  // namespace fluxel::app
 
 int main(int argc, char** argv) {
-  QSurfaceFormat format;
-  format.setVersion(4, 5);
-  format.setProfile(QSurfaceFormat::CoreProfile);
-  QSurfaceFormat::setDefaultFormat(format);
+  fluxel::app::requestRendererOpenGl();
   QApplication app(argc, argv);
   QApplication::setOrganizationName("fluxel-tests");
   QApplication::setApplicationName("fluxel-tests");

@@ -34,15 +34,6 @@ nlohmann::json readJson(const fs::path& p) {
   return nlohmann::json::parse(in);
 }
 
-double meanBrightness(const Image& image) {
-  double sum = 0;
-  for (std::size_t i = 0; i < image.rgba.size(); ++i) {
-    if (i % 4 != 3)
-      sum += image.rgba[i];
-  }
-  return sum / (3.0 * static_cast<double>(image.width * image.height));
-}
-
 class ProjectCli : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -78,7 +69,7 @@ TEST_F(ProjectCli, ASavedProjectRendersTheSamePicture) {
   const Image a = readPng(dir_ / "a.png");
   EXPECT_EQ(a.rgba, readPng(dir_ / "b.png").rgba);
   EXPECT_EQ(a.rgba, readPng(dir_ / "c.png").rgba);
-  EXPECT_GT(meanBrightness(a), 1.0);
+  EXPECT_GT(test::meanBrightness(a), 1.0);
   const nlohmann::json p = readJson(dir_ / "p.fluxel");
   EXPECT_EQ(p["format"], "fluxel-project");
   EXPECT_EQ(p["views"][0]["mode"], "layered");
@@ -170,7 +161,7 @@ TEST_F(ProjectCli, ApplyRendersEverySampleAndASheet) {
   for (const char* name : {"project.png", "spots_2ch.png", "cellfinder_crop.png"}) {
     const Image image = readPng(dir_ / "out" / name);
     EXPECT_EQ(image.width, 80u) << name;
-    EXPECT_GT(meanBrightness(image), 0.05) << name << " is black";
+    EXPECT_GT(test::meanBrightness(image), 0.05) << name << " is black";
   }
 }
 

@@ -25,15 +25,6 @@ std::string fluxel(const std::string& args, int* status) {
   return output;
 }
 
-double meanBrightness(const Image& image) {
-  double sum = 0;
-  for (std::size_t i = 0; i < image.rgba.size(); ++i) {
-    if (i % 4 != 3)
-      sum += image.rgba[i];
-  }
-  return sum / (3.0 * static_cast<double>(image.width * image.height));
-}
-
 class RenderCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -70,8 +61,8 @@ TEST_F(RenderCli, RendersASensibleDefaultPictureWithoutADisplay) {
   EXPECT_EQ(image.height, 80u);
   // Something shows (a sample is mostly dark background, and its dense
   // channel starts transparent), and not everything is saturated.
-  EXPECT_GT(meanBrightness(image), 0.5);
-  EXPECT_LT(meanBrightness(image), 200.0);
+  EXPECT_GT(test::meanBrightness(image), 0.5);
+  EXPECT_LT(test::meanBrightness(image), 200.0);
   int brightest = 0;
   for (std::size_t i = 0; i < image.rgba.size(); ++i) {
     if (i % 4 != 3)
@@ -106,7 +97,8 @@ TEST_F(RenderCli, SetChangesThePictureAndBadKeysAreRefused) {
   fluxel("render " + sample() + " -o " + png("b.png") + " --width 48 --height 48 --set luminance=3",
          &status);
   ASSERT_EQ(status, 0);
-  EXPECT_GT(meanBrightness(readPng(png("b.png"))), meanBrightness(readPng(png("a.png"))) * 1.3);
+  EXPECT_GT(test::meanBrightness(readPng(png("b.png"))),
+            test::meanBrightness(readPng(png("a.png"))) * 1.3);
 
   std::string out =
       fluxel("render " + sample() + " -o " + png("c.png") + " --set no_such=1", &status);

@@ -30,6 +30,15 @@ std::filesystem::path scratchDir(const std::string& name) {
   return dir;
 }
 
+double meanBrightness(const Image& image) {
+  double sum = 0;
+  for (std::size_t i = 0; i < image.rgba.size(); ++i) {
+    if (i % 4 != 3)
+      sum += image.rgba[i];
+  }
+  return sum / (3.0 * static_cast<double>(image.width * image.height));
+}
+
 std::filesystem::path emptyConfigDir() {
   const std::filesystem::path dir = std::filesystem::path(FLUXEL_TEST_OUTPUT) / "empty-config";
   std::filesystem::create_directories(dir);

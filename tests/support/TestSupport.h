@@ -4,7 +4,12 @@
 #include <functional>
 #include <string>
 
+#include "core/Image.h"
+
 namespace fluxel::test {
+
+// Mean of the R, G and B values of every pixel, 0 to 255.
+double meanBrightness(const Image& image);
 
 // ../shared/data beside the checkout: the real microscopy files.
 std::filesystem::path sharedData();
