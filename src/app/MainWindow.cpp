@@ -67,6 +67,29 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   data_->setObjectName("dataPanel");
   data_->setHeaderLabels({tr("Data")});
   data_->header()->setStretchLastSection(true);
+  scenePanel_ = new QTreeWidget(this);
+  scenePanel_->setObjectName("scenePanel");
+  scenePanel_->setHeaderLabels({tr("Views")});
+  connect(scenePanel_, &QTreeWidget::itemChanged, this, [this](QTreeWidgetItem* item, int) {
+    if (!item->parent())
+      return;
+    const std::size_t view = item->data(0, Qt::UserRole).toULongLong();
+    const std::size_t dataset = item->data(0, Qt::UserRole + 1).toULongLong();
+    try {
+      session_.setDatasetShown(view, dataset, item->checkState(0) == Qt::Checked);
+    } catch (const Error& e) {
+      showError(tr("Cannot show the dataset"), QString::fromUtf8(e.what()));
+      rebuildScenePanel();
+    }
+  });
+  connect(scenePanel_, &QTreeWidget::currentItemChanged, this, [this](QTreeWidgetItem* item) {
+    if (item)
+      session_.setActiveView(item->data(0, Qt::UserRole).toULongLong());
+  });
+  auto* sceneDock = new QDockWidget(tr("Scene"), this);
+  sceneDock->setObjectName("sceneDock");
+  sceneDock->setWidget(scenePanel_);
+  addDockWidget(Qt::LeftDockWidgetArea, sceneDock);
   auto* dataDock = new QDockWidget(tr("Data"), this);
   dataDock->setObjectName("dataDock");
   dataDock->setWidget(data_);
@@ -153,6 +176,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(&session_, &Session::activeViewChanged, this, [this] { viewForm_->refresh(); });
   connect(&session_, &Session::structureChanged, this, [this] {
     rebuildViews();
+    rebuildScenePanel();
     rebuildDataPanel();
     rebuildForms();
     updateTitle();
@@ -544,6 +568,27 @@ void MainWindow::rebuildDataPanel() {
       item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
       item->setCheckState(0, p.datasets[d].channels[c].visible ? Qt::Checked : Qt::Unchecked);
       item->setIcon(0, swatch(p.datasets[d].channels[c].color));
+    }
+    top->setExpanded(true);
+  }
+}
+
+void MainWindow::rebuildScenePanel() {
+  // Each view with every dataset, checked where the view shows it.
+  const QSignalBlocker block(scenePanel_);
+  scenePanel_->clear();
+  const Project& p = session_.scene().project;
+  for (std::size_t v = 0; v < p.views.size(); ++v) {
+    auto* top = new QTreeWidgetItem(scenePanel_, {tr("View %1").arg(v + 1)});
+    top->setData(0, Qt::UserRole, static_cast<qulonglong>(v));
+    for (std::size_t d = 0; d < p.datasets.size(); ++d) {
+      auto* item = new QTreeWidgetItem(top, {QString::fromStdString(p.datasets[d].name)});
+      item->setData(0, Qt::UserRole, static_cast<qulonglong>(v));
+      item->setData(0, Qt::UserRole + 1, static_cast<qulonglong>(d));
+      item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
+      const auto& shown = p.views[v].datasets;
+      item->setCheckState(
+          0, std::find(shown.begin(), shown.end(), d) != shown.end() ? Qt::Checked : Qt::Unchecked);
     }
     top->setExpanded(true);
   }

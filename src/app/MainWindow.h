@@ -19,8 +19,9 @@ class HistogramPanel;
 class RenderView;
 class SettingsForm;
 
-// The workspace of the paper's Fig. 9: the data panel (datasets and their
-// channels) on the left, the render view in the middle, the channel's and
+// The workspace of the paper's Fig. 9: the scene panel (the views and the
+// datasets each shows) and the data panel (datasets and their channels) on
+// the left, the render view in the middle, the channel's and
 // the view's properties on the right, a toolbar and menus on top.
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -58,6 +59,7 @@ class MainWindow : public QMainWindow {
   const ChannelSettings& selectedChannelSettings() const;
   void rebuildViews();
   void rebuildDataPanel();
+  void rebuildScenePanel();
   void rebuildForms();
   void showError(const QString& what, const QString& message);
   void addRecent(const QString& path);
@@ -70,6 +72,7 @@ class MainWindow : public QMainWindow {
   QAction* syncAction_ = nullptr;
   QAction* newViewAction_ = nullptr;
   QTreeWidget* data_ = nullptr;
+  QTreeWidget* scenePanel_ = nullptr;
   SettingsForm* channelForm_ = nullptr;
   SettingsForm* viewForm_ = nullptr;
   HistogramPanel* histogram_ = nullptr;

@@ -240,6 +240,34 @@ void Session::addView() {
   emit settingsChanged();
 }
 
+void Session::setDatasetShown(std::size_t view, std::size_t dataset, bool shown) {
+  ProjectView& v = scene_.project.views.at(view);
+  auto& list = v.datasets;
+  const auto at = std::find(list.begin(), list.end(), dataset);
+  if (shown == (at != list.end()))
+    return;
+  if (!shown) {
+    list.erase(at);
+  } else {
+    const SceneDataset& added = scene_.datasets.at(dataset);
+    for (std::size_t d : list) {
+      const SceneDataset& other = scene_.datasets.at(d);
+      if (added.data && other.data &&
+          (added.data->extent() != other.data->extent() ||
+           added.data->spacing() != other.data->spacing())) {
+        throw Error(ErrorCode::Unsupported,
+                    "'" + scene_.project.datasets[dataset].name + "' is not the size of '" +
+                        scene_.project.datasets[d].name +
+                        "': one view draws data of one size; show it in another view");
+      }
+    }
+    list.push_back(dataset);
+    std::sort(list.begin(), list.end());
+  }
+  emit structureChanged();
+  emit settingsChanged();
+}
+
 void Session::setSynchronized(bool on) {
   Project& p = scene_.project;
   for (ProjectView& v : p.views)

@@ -46,6 +46,9 @@ class Session : public QObject {
   void setActiveView(std::size_t view);
   void addView();
   void setSynchronized(bool on);
+  // Shows or hides a dataset in a view; throws Error when its size does not
+  // match the datasets the view shows already.
+  void setDatasetShown(std::size_t view, std::size_t dataset, bool shown);
   bool synchronized() const;
 
   // The channel the property panel edits.

@@ -10,6 +10,7 @@
 #include <QStatusBar>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QTreeWidget>
 #include <QWheelEvent>
 
 #include "app/HistogramPanel.h"
@@ -260,6 +261,37 @@ class ViewerTest : public QObject {
     settle(*w);
     for (RenderView* v : w->views())
       QVERIFY(test::meanBrightness(toImage(v->grabFramebuffer())) > 2.0);
+  }
+
+  void theScenePanelAddsAndRemovesDatasetsOfAView() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    QVERIFY(w->openPaths({sample_}));  // the same size: joins the first view
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().loading(), 30000);
+    const auto& view = w->session().scene().project.views[0];
+    QCOMPARE(view.datasets, (std::vector<std::size_t>{0, 1}));
+    QCOMPARE(w->session().request(0, 32, 32).channels.size(), std::size_t{6});
+    auto* panel = w->findChild<QTreeWidget*>("scenePanel");
+    QVERIFY(panel);
+    QTreeWidgetItem* second = panel->topLevelItem(0)->child(1);
+    second->setCheckState(0, Qt::Unchecked);
+    QCOMPARE(view.datasets, (std::vector<std::size_t>{0}));
+    QCOMPARE(w->session().request(0, 32, 32).channels.size(), std::size_t{3});
+    panel->topLevelItem(0)->child(1)->setCheckState(0, Qt::Checked);
+    QCOMPARE(view.datasets, (std::vector<std::size_t>{0, 1}));
+    // Data of another size cannot join: a message, and the view is unchanged.
+    SampleOptions o;
+    o.size = {40, 30, 10};
+    const QString small = dir_.filePath("small.tif");
+    writeImageJHyperstack(generateSample(o), small.toStdString());
+    QVERIFY(w->openPaths({small}));
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().loading(), 30000);
+    QCOMPARE(w->session().scene().project.datasets.size(), std::size_t{3});
+    QCOMPARE(view.datasets, (std::vector<std::size_t>{0, 1}));
+    panel->topLevelItem(0)->child(2)->setCheckState(0, Qt::Checked);
+    QCOMPARE(view.datasets, (std::vector<std::size_t>{0, 1}));
+    QVERIFY(w->statusBar()->currentMessage().contains("one size"));
+    QCOMPARE(panel->topLevelItem(0)->child(2)->checkState(0), Qt::Unchecked);
   }
 
   void savingAndReopeningAProject() {
