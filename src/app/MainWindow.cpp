@@ -79,7 +79,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
       session_.setDatasetShown(view, dataset, item->checkState(0) == Qt::Checked);
     } catch (const Error& e) {
       showError(tr("Cannot show the dataset"), QString::fromUtf8(e.what()));
-      rebuildScenePanel();
+      // Later, not now: the item that changed is still inside its setter.
+      QMetaObject::invokeMethod(this, &MainWindow::rebuildScenePanel, Qt::QueuedConnection);
     }
   });
   connect(scenePanel_, &QTreeWidget::currentItemChanged, this, [this](QTreeWidgetItem* item) {
@@ -176,7 +177,9 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(&session_, &Session::activeViewChanged, this, [this] { viewForm_->refresh(); });
   connect(&session_, &Session::structureChanged, this, [this] {
     rebuildViews();
-    rebuildScenePanel();
+    // Queued: a tick in the scene panel changes the structure from inside
+    // the item's own setter, which must not see the item deleted.
+    QMetaObject::invokeMethod(this, &MainWindow::rebuildScenePanel, Qt::QueuedConnection);
     rebuildDataPanel();
     rebuildForms();
     updateTitle();

@@ -273,12 +273,14 @@ class ViewerTest : public QObject {
     QCOMPARE(w->session().request(0, 32, 32).channels.size(), std::size_t{6});
     auto* panel = w->findChild<QTreeWidget*>("scenePanel");
     QVERIFY(panel);
-    QTreeWidgetItem* second = panel->topLevelItem(0)->child(1);
-    second->setCheckState(0, Qt::Unchecked);
+    QApplication::processEvents();  // the panel is rebuilt after a change
+    panel->topLevelItem(0)->child(1)->setCheckState(0, Qt::Unchecked);
     QCOMPARE(view.datasets, (std::vector<std::size_t>{0}));
+    QApplication::processEvents();
     QCOMPARE(w->session().request(0, 32, 32).channels.size(), std::size_t{3});
     panel->topLevelItem(0)->child(1)->setCheckState(0, Qt::Checked);
     QCOMPARE(view.datasets, (std::vector<std::size_t>{0, 1}));
+    QApplication::processEvents();
     // Data of another size cannot join: a message, and the view is unchanged.
     SampleOptions o;
     o.size = {40, 30, 10};
@@ -288,10 +290,11 @@ class ViewerTest : public QObject {
     QTRY_VERIFY_WITH_TIMEOUT(!w->session().loading(), 30000);
     QCOMPARE(w->session().scene().project.datasets.size(), std::size_t{3});
     QCOMPARE(view.datasets, (std::vector<std::size_t>{0, 1}));
+    QApplication::processEvents();
     panel->topLevelItem(0)->child(2)->setCheckState(0, Qt::Checked);
     QCOMPARE(view.datasets, (std::vector<std::size_t>{0, 1}));
     QVERIFY(w->statusBar()->currentMessage().contains("one size"));
-    QCOMPARE(panel->topLevelItem(0)->child(2)->checkState(0), Qt::Unchecked);
+    QTRY_COMPARE(panel->topLevelItem(0)->child(2)->checkState(0), Qt::Unchecked);
   }
 
   void savingAndReopeningAProject() {
