@@ -7,6 +7,7 @@ add_library(fluxel_app
   RenderView.cpp
   SettingsForm.cpp
   MainWindow.cpp
+  MainWindowPanels.cpp
   HistogramPanel.cpp
 )
 target_include_directories(fluxel_app PUBLIC ${CMAKE_SOURCE_DIR}/src)

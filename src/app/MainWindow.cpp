@@ -40,12 +40,6 @@ namespace fluxel::app {
 
 namespace {
 
-QIcon swatch(glm::vec3 c) {
-  QPixmap p(14, 14);
-  p.fill(QColor::fromRgbF(c.r, c.g, c.b));
-  return QIcon(p);
-}
-
 QScrollArea* scrolled(QWidget* w) {
   auto* area = new QScrollArea;
   area->setWidget(w);
@@ -188,16 +182,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(&session_, &Session::settingsChanged, this, [this] {
     channelForm_->refresh();
     viewForm_->refresh();
-    // Swatches and check boxes of the data panel.
-    const QSignalBlocker block(data_);
-    for (int d = 0; d < data_->topLevelItemCount(); ++d) {
-      QTreeWidgetItem* top = data_->topLevelItem(d);
-      for (int c = 0; c < top->childCount(); ++c) {
-        const auto& s = session_.scene().project.datasets.at(d).channels.at(c);
-        top->child(c)->setIcon(0, swatch(s.color));
-        top->child(c)->setCheckState(0, s.visible ? Qt::Checked : Qt::Unchecked);
-      }
-    }
+    refreshDataPanel();
     updateTitle();
   });
   connect(&session_.undoStack(), &QUndoStack::cleanChanged, this, &MainWindow::updateTitle);
@@ -208,94 +193,6 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   resize(1280, 820);
   QSettings settings;
   restoreState(settings.value("window/state").toByteArray());
-}
-
-QHBoxLayout* MainWindow::channelButtons() {
-  auto* row = new QHBoxLayout;
-  auto* reset = new QPushButton(tr("Reset"), this);
-  reset->setObjectName("channelReset");
-  reset->setToolTip(tr("Back to the settings this channel started from"));
-  connect(reset, &QPushButton::clicked, this, [this] {
-    try {
-      const std::size_t d = session_.selectedDataset(), c = session_.selectedChannel();
-      session_.setChannel(d, c, session_.startingSettings(d, c));
-    } catch (const Error& e) {
-      showError(tr("Cannot reset"), QString::fromUtf8(e.what()));
-    }
-  });
-  auto* mine = new QPushButton(tr("Save as My Default"), this);
-  mine->setObjectName("channelSaveDefault");
-  mine->setToolTip(tr("New data start from this look (colour and display range stay the data's)"));
-  connect(mine, &QPushButton::clicked, this, [this] {
-    try {
-      UserDefaults d = readUserDefaults();
-      d.channel = capture(selectedChannelSettings(), channelLookKeys());
-      writeUserDefaults(d);
-      statusBar()->showMessage(tr("Saved as your default for new data"), 5000);
-    } catch (const Error& e) {
-      showError(tr("Cannot save the default"), QString::fromUtf8(e.what()));
-    }
-  });
-  auto* presets = new QToolButton(this);
-  presets->setObjectName("channelPresets");
-  presets->setText(tr("Presets"));
-  presets->setPopupMode(QToolButton::InstantPopup);
-  auto* menu = new QMenu(presets);
-  presets->setMenu(menu);
-  connect(menu, &QMenu::aboutToShow, this, [this, menu] {
-    menu->clear();
-    menu->addAction(tr("Save as Preset…"), this, [this] {
-      bool ok = false;
-      const QString name = QInputDialog::getText(this, tr("Save as Preset"), tr("Preset name"),
-                                                 QLineEdit::Normal, {}, &ok);
-      if (ok && !name.isEmpty())
-        savePreset(name);
-    });
-    menu->addSeparator();
-    for (const std::string& name : listChannelPresets()) {
-      const QString n = QString::fromStdString(name);
-      menu->addAction(n, this, [this, n] { applyPreset(n); });
-    }
-  });
-  row->addWidget(reset);
-  row->addWidget(mine);
-  row->addWidget(presets);
-  row->addStretch(1);
-  return row;
-}
-
-const ChannelSettings& MainWindow::selectedChannelSettings() const {
-  return session_.scene()
-      .project.datasets.at(session_.selectedDataset())
-      .channels.at(session_.selectedChannel());
-}
-
-bool MainWindow::savePreset(const QString& name) {
-  try {
-    const auto& sd = session_.scene().datasets.at(session_.selectedDataset());
-    writeChannelPreset({name.toStdString(), capture(selectedChannelSettings()),
-                        sd.data ? sd.data->type() : VoxelType::UInt8});
-    statusBar()->showMessage(tr("Saved preset %1").arg(name), 5000);
-    return true;
-  } catch (const Error& e) {
-    showError(tr("Cannot save the preset"), QString::fromUtf8(e.what()));
-    return false;
-  }
-}
-
-bool MainWindow::applyPreset(const QString& name) {
-  try {
-    const std::size_t d = session_.selectedDataset(), c = session_.selectedChannel();
-    const auto& sd = session_.scene().datasets.at(d);
-    ChannelSettings s = selectedChannelSettings();
-    fluxel::applyPreset(readChannelPreset(name.toStdString()), s,
-                        sd.data ? sd.data->type() : VoxelType::UInt8, PresetRange::ScaleToType);
-    session_.setChannel(d, c, s);
-    return true;
-  } catch (const Error& e) {
-    showError(tr("Cannot apply the preset"), QString::fromUtf8(e.what()));
-    return false;
-  }
 }
 
 MainWindow::~MainWindow() {
@@ -550,66 +447,6 @@ void MainWindow::showError(const QString& what, const QString& message) {
   if (qApp->property("fluxelNoDialogs").toBool())
     return;  // tests read the status bar instead of waiting on a dialog
   QMessageBox::warning(this, what, message);
-}
-
-void MainWindow::rebuildDataPanel() {
-  const QSignalBlocker block(data_);
-  data_->clear();
-  const Project& p = session_.scene().project;
-  for (std::size_t d = 0; d < p.datasets.size(); ++d) {
-    auto* top = new QTreeWidgetItem(data_, {QString::fromStdString(p.datasets[d].name)});
-    if (!session_.scene().datasets[d].data)
-      top->setToolTip(0, QString::fromStdString(session_.scene().datasets[d].problem));
-    const auto& info = session_.scene().datasets[d].data;
-    for (std::size_t c = 0; c < p.datasets[d].channels.size(); ++c) {
-      QString name = tr("Channel %1").arg(c + 1);
-      if (info && c < info->channelCount() && !info->channels()[c].name.empty())
-        name = QString::fromStdString(info->channels()[c].name);
-      auto* item = new QTreeWidgetItem(top, {name});
-      item->setData(0, Qt::UserRole, static_cast<qulonglong>(d));
-      item->setData(0, Qt::UserRole + 1, static_cast<qulonglong>(c));
-      item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
-      item->setCheckState(0, p.datasets[d].channels[c].visible ? Qt::Checked : Qt::Unchecked);
-      item->setIcon(0, swatch(p.datasets[d].channels[c].color));
-    }
-    top->setExpanded(true);
-  }
-}
-
-void MainWindow::rebuildScenePanel() {
-  // Each view with every dataset, checked where the view shows it.
-  const QSignalBlocker block(scenePanel_);
-  scenePanel_->clear();
-  const Project& p = session_.scene().project;
-  for (std::size_t v = 0; v < p.views.size(); ++v) {
-    auto* top = new QTreeWidgetItem(scenePanel_, {tr("View %1").arg(v + 1)});
-    top->setData(0, Qt::UserRole, static_cast<qulonglong>(v));
-    for (std::size_t d = 0; d < p.datasets.size(); ++d) {
-      auto* item = new QTreeWidgetItem(top, {QString::fromStdString(p.datasets[d].name)});
-      item->setData(0, Qt::UserRole, static_cast<qulonglong>(v));
-      item->setData(0, Qt::UserRole + 1, static_cast<qulonglong>(d));
-      item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
-      const auto& shown = p.views[v].datasets;
-      item->setCheckState(
-          0, std::find(shown.begin(), shown.end(), d) != shown.end() ? Qt::Checked : Qt::Unchecked);
-    }
-    top->setExpanded(true);
-  }
-}
-
-void MainWindow::rebuildForms() {
-  const bool hasChannel = session_.selectedDataset() < session_.scene().project.datasets.size();
-  channelForm_->setEnabled(hasChannel);
-  viewForm_->setEnabled(!session_.scene().project.views.empty());
-  if (hasChannel) {
-    // The display range slider spans the data's voxel values.
-    const auto& sd = session_.scene().datasets[session_.selectedDataset()];
-    const double top = sd.data ? typeFullRange(sd.data->type()) : 65535.0;
-    channelForm_->setFieldRange("range_min", 0.0, top);
-    channelForm_->setFieldRange("range_max", 0.0, top);
-  }
-  channelForm_->refresh();
-  viewForm_->refresh();
 }
 
 void MainWindow::addRecent(const QString& path) {

@@ -60,6 +60,7 @@ class MainWindow : public QMainWindow {
   void rebuildViews();
   void rebuildDataPanel();
   void rebuildScenePanel();
+  void refreshDataPanel();
   void rebuildForms();
   void showError(const QString& what, const QString& message);
   void addRecent(const QString& path);

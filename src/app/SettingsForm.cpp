@@ -214,11 +214,9 @@ void SettingsForm::build() {
         auto* edit = new QLineEdit(this);
         edit->setObjectName(name + ".list");
         edit->setPlaceholderText("e.g. 2,0,1");
-        connect(edit, &QLineEdit::editingFinished, this, [this, key, edit, f] {
+        connect(edit, &QLineEdit::editingFinished, this, [this, key, edit, parse = f.parse] {
           try {
-            const Setting<ViewSettings>* s = findSetting(viewSettingsSchema(), key);
-            if (s)
-              report(key, parseSetting(*s, edit->text().toStdString()));
+            report(key, parse(edit->text().toStdString()));
           } catch (const Error&) {
             refresh();
           }

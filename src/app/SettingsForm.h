@@ -20,6 +20,8 @@ struct FormField {
   std::string doc;
   double min = 0, max = 0;  // the slider's range (Float, Vector)
   std::vector<std::string> choices;
+  // Text to a checked value, as the schema reads it (the list field).
+  std::function<SettingValue(std::string_view)> parse;
 };
 
 // A form generated from a settings schema: a linked slider and number
@@ -44,7 +46,13 @@ class SettingsForm : public QWidget {
                                          const std::function<void(FormField&)>& adjust = {}) {
     std::vector<FormField> fields;
     for (const Setting<Owner>& s : schema) {
-      FormField f{std::string(s.key), s.type, std::string(s.doc), s.min, s.max, {}};
+      FormField f{std::string(s.key),
+                  s.type,
+                  std::string(s.doc),
+                  s.min,
+                  s.max,
+                  {},
+                  [s](std::string_view text) { return parseSetting(s, text); }};
       for (std::string_view c : s.choices)
         f.choices.emplace_back(c);
       if (adjust)

@@ -25,17 +25,10 @@ std::pair<ChannelSettings, VoxelType> projectChannel(const std::string& project,
   o.inputs = {project};
   o.noUserDefaults = true;
   const ProjectScene scene = buildScene(o);
-  std::size_t total = 0;
-  for (std::size_t d = 0; d < scene.project.datasets.size(); ++d) {
-    const auto& channels = scene.project.datasets[d].channels;
-    if (n < total + channels.size()) {
-      const auto& loaded = scene.datasets[d];
-      return {channels[n - total], loaded.data ? loaded.data->type() : VoxelType::UInt8};
-    }
-    total += channels.size();
-  }
-  throw Error(ErrorCode::InvalidArgument, project,
-              "no channel " + std::to_string(n) + " (it has " + std::to_string(total) + ")");
+  const auto [d, c] = channelAt(scene, n, project + ": --channel " + std::to_string(n));
+  const auto& loaded = scene.datasets[d];
+  return {scene.project.datasets[d].channels[c],
+          loaded.data ? loaded.data->type() : VoxelType::UInt8};
 }
 
 struct PresetOptions {

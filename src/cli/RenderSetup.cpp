@@ -49,12 +49,6 @@ void addSceneOptions(CLI::App& cmd, SceneOptions& o) {
                "Ignore the settings saved with `fluxel defaults`");
 }
 
-bool isProjectFile(const std::string& path) {
-  return std::filesystem::path(path).extension() == ".fluxel";
-}
-
-namespace {
-
 // Channel N counted across the datasets: (dataset, channel).
 std::pair<std::size_t, std::size_t> channelAt(const ProjectScene& scene, std::size_t n,
                                               const std::string& what) {
@@ -68,6 +62,12 @@ std::pair<std::size_t, std::size_t> channelAt(const ProjectScene& scene, std::si
   throw Error(ErrorCode::InvalidArgument,
               what + ": no such channel (there are " + std::to_string(total) + ", counted from 0)");
 }
+
+bool isProjectFile(const std::string& path) {
+  return std::filesystem::path(path).extension() == ".fluxel";
+}
+
+namespace {
 
 template <typename Fn>
 void forChannels(ProjectScene& scene, std::optional<std::size_t> only, const std::string& what,

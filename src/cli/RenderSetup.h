@@ -32,6 +32,11 @@ void addSceneOptions(CLI::App& cmd, SceneOptions& options);
 
 bool isProjectFile(const std::string& path);
 
+// Channel N counted across the scene's datasets: (dataset, channel); throws
+// Error(InvalidArgument) beginning with `what` when there is no such channel.
+std::pair<std::size_t, std::size_t> channelAt(const ProjectScene& scene, std::size_t n,
+                                              const std::string& what);
+
 // A project (one .fluxel input) or data (files, folders, patterns) as a
 // scene: data start from their own defaults and the user's, then the named
 // options, presets and every --set apply in order, to every view and channel.
