@@ -175,7 +175,8 @@ Image CpuRenderer::render(const FrameRequest& request) {
   checkRequest(request);
   const RayGeometry geo = makeRayGeometry(request);
   const std::vector<RenderPass> passes = planPasses(request);
-  const std::size_t W = request.width, H = request.height;
+  const FrameRequest::Region region = drawnRegion(request);
+  const std::size_t W = region.width, H = region.height;
   std::vector<vec4> accum(W * H, vec4(0.0f));
   const Context ctx{request, geo};
 
@@ -188,7 +189,7 @@ Image CpuRenderer::render(const FrameRequest& request) {
             {Sampler(*rc.volume), valueMap(*rc.volume, rc.settings), channelTf(rc.settings)});
       }
       for (std::size_t x = 0; x < W; ++x) {
-        const vec4 src = castRay(ctx, pass, channels, x, y);
+        const vec4 src = castRay(ctx, pass, channels, region.x + x, region.y + y);
         vec4& dst = accum[y * W + x];
         if (pass.blend == PassBlend::Over) {
           dst = src + (1.0f - src.a) * dst;

@@ -29,7 +29,17 @@ struct FrameRequest {
   std::uint32_t frameIndex = 0;  // varies the jitter pattern between frames
   // Multiplies every channel's sample rate (below 1 while interacting).
   float sampleRateScale = 1.0f;
+  // Draw only this rectangle of the width × height frame (in pixels, y
+  // down): the image returned is the rectangle, with exactly the pixels the
+  // whole frame has there. Empty (the default) draws the whole frame. Lets
+  // a viewer refine a frame tile by tile between events.
+  struct Region {
+    std::size_t x = 0, y = 0, width = 0, height = 0;
+  } region;
 };
+
+// The part of the frame a request draws: its region, or the whole frame.
+FrameRequest::Region drawnRegion(const FrameRequest& request);
 
 class Renderer {
  public:

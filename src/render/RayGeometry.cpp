@@ -16,6 +16,13 @@ void checkRequest(const FrameRequest& request) {
       request.height > 16384) {
     throw Error(ErrorCode::InvalidArgument, "image size must be between 1 and 16384 pixels");
   }
+  const FrameRequest::Region& r = request.region;
+  if (r.width != 0 || r.height != 0) {
+    if (r.width == 0 || r.height == 0 || r.x >= request.width || r.y >= request.height ||
+        r.width > request.width - r.x || r.height > request.height - r.y) {
+      throw Error(ErrorCode::InvalidArgument, "the region to draw is not inside the frame");
+    }
+  }
   if (request.channels.empty())
     throw Error(ErrorCode::InvalidArgument, "nothing to render");
   const Volume* first = request.channels[0].volume;
@@ -30,6 +37,12 @@ void checkRequest(const FrameRequest& request) {
       throw Error(ErrorCode::InvalidArgument, "a channel's display range is empty");
     }
   }
+}
+
+FrameRequest::Region drawnRegion(const FrameRequest& request) {
+  if (request.region.width == 0 || request.region.height == 0)
+    return {0, 0, request.width, request.height};
+  return request.region;
 }
 
 RayGeometry makeRayGeometry(const FrameRequest& request) {

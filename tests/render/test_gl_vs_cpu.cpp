@@ -7,6 +7,7 @@
 #include <functional>
 #include <string>
 
+#include "core/Error.h"
 #include "process/SampleGenerator.h"
 #include "render/CpuRenderer.h"
 #include "render/ImageCompare.h"
@@ -246,6 +247,51 @@ TEST(GlRenderer, JitterVariesWithTheFrameButStaysClose) {
   const test::ImageDiff d = test::compareImages(a, b);
   EXPECT_GT(d.max, 0);
   EXPECT_LT(d.mean, 3.0);
+}
+
+// A region of the frame holds exactly the pixels the whole frame has there,
+// for both renderers and every mode, so tiles drawn one by one join
+// seamlessly.
+Image crop(const Image& image, const FrameRequest::Region& r) {
+  Image out;
+  out.width = r.width;
+  out.height = r.height;
+  for (std::size_t y = 0; y < r.height; ++y) {
+    const auto row =
+        image.rgba.begin() + static_cast<std::ptrdiff_t>(((r.y + y) * image.width + r.x) * 4);
+    out.rgba.insert(out.rgba.end(), row, row + static_cast<std::ptrdiff_t>(r.width * 4));
+  }
+  return out;
+}
+
+TEST(Renderers, ARegionHasThePixelsOfTheWholeFrame) {
+  test::glContext();
+  for (RenderMode mode : {RenderMode::DepthSorted, RenderMode::Layered, RenderMode::Composite}) {
+    FrameRequest r = baseRequest();
+    r.view.mode = mode;
+    r.channels[1].settings.mip = true;
+    const Image glWhole = test::glRenderer().render(r);
+    const Image cpuWhole = CpuRenderer().render(r);
+    for (const FrameRequest::Region region :
+         {FrameRequest::Region{0, 0, 64, 56}, FrameRequest::Region{13, 7, 21, 30},
+          FrameRequest::Region{40, 50, 24, 6}}) {
+      r.region = region;
+      const Image gl = test::glRenderer().render(r);
+      ASSERT_EQ(gl.width, region.width);
+      ASSERT_EQ(gl.height, region.height);
+      EXPECT_EQ(gl.rgba, crop(glWhole, region).rgba)
+          << static_cast<int>(mode) << " at " << region.x;
+      EXPECT_EQ(CpuRenderer().render(r).rgba, crop(cpuWhole, region).rgba);
+    }
+  }
+}
+
+TEST(Renderers, ARegionOutsideTheFrameIsRefused) {
+  FrameRequest r = baseRequest();
+  r.region = {60, 0, 8, 8};  // 60 + 8 > 64
+  EXPECT_THROW(CpuRenderer().render(r), Error);
+  r.region = {0, 0, 0, 8};
+  EXPECT_THROW(CpuRenderer().render(r), Error);
 }
 
 }  // namespace

@@ -283,7 +283,10 @@ Image GlRenderer::render(const FrameRequest& request) {
   Impl& m = *impl_;
   ++m.frame;
   m.evictUnused();
-  const std::size_t W = request.width, H = request.height;
+  // The slots and the frame cover only the region drawn; rays are those of
+  // the whole frame's pixels there.
+  const FrameRequest::Region region = drawnRegion(request);
+  const std::size_t W = region.width, H = region.height;
   if (passes.empty())
     return finishFrame(std::vector<glm::vec4>(W * H, glm::vec4(0.0f)), W, H,
                        request.view.background);
@@ -325,6 +328,8 @@ Image GlRenderer::render(const FrameRequest& request) {
     rc.set("jitterOn", request.jitter ? 1 : 0);
     rc.set("frameIndex", static_cast<unsigned>(request.frameIndex));
     rc.set("imageSize", glm::ivec2(W, H));
+    rc.set("pixelOffset", glm::ivec2(region.x, region.y));
+    rc.set("frameSize", glm::ivec2(request.width, request.height));
     rc.set("volume", 0);
     rc.set("occupancy", 1);
     rc.set("slotBase", static_cast<int>(march.slotBase));

@@ -43,7 +43,9 @@ uniform float depthCueScale;
 uniform vec3 background;
 uniform int jitterOn;
 uniform uint frameIndex;
-uniform ivec2 imageSize;
+uniform ivec2 imageSize;    // the slots: the region of the frame drawn
+uniform ivec2 pixelOffset;  // where that region starts in the frame
+uniform ivec2 frameSize;    // the whole frame, which the rays are of
 
 // The brick being drawn: its region in whole-volume texture coordinates,
 // and the affine map from those coordinates to the brick texture's.
@@ -117,8 +119,9 @@ void main() {
     }
   }
   if (allOpaque()) return;  // nearer bricks already hid the rest
-  vec2 ndc = vec2((float(pixel.x) + 0.5f) / float(imageSize.x) * 2.0f - 1.0f,
-                  1.0f - (float(pixel.y) + 0.5f) / float(imageSize.y) * 2.0f);
+  ivec2 framePixel = pixel + pixelOffset;
+  vec2 ndc = vec2((float(framePixel.x) + 0.5f) / float(frameSize.x) * 2.0f - 1.0f,
+                  1.0f - (float(framePixel.y) + 0.5f) / float(frameSize.y) * 2.0f);
   vec4 p0 = inverseViewProjection * vec4(ndc, -1.0f, 1.0f);
   vec4 p1 = inverseViewProjection * vec4(ndc, 1.0f, 1.0f);
   vec3 origin = p0.xyz / p0.w;
@@ -153,7 +156,7 @@ void main() {
 
   float stepLength = voxelStep(dir, spacing) / sampleRate;
   float exponent = stepLength / minSpacing;
-  float jitter = jitterOn != 0 ? pixelJitter(uint(pixel.x), uint(pixel.y), frameIndex) : 0.5f;
+  float jitter = jitterOn != 0 ? pixelJitter(uint(framePixel.x), uint(framePixel.y), frameIndex) : 0.5f;
   float k = max(ceil((segNear - tNear) / stepLength - jitter), 0.0f);
   vec3 texStep = 1.0f / extent;
   // Texture coordinates are affine in t: tc = tcOrigin + t · tcDir.
