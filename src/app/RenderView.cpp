@@ -22,6 +22,9 @@ constexpr int kSettleMs = 250;  // rest this long before full quality
 // (over 10 fps with the repaint), between these scales of the full size.
 constexpr double kInteractiveFrameMs = 80.0;
 constexpr float kMinScale = 0.08f, kMaxScale = 0.75f;
+// At rest, full quality is drawn in tiles of this many pixels a side, as
+// many per paint as fit in the refinement budget (100 ms).
+constexpr int kTile = 128;
 
 }  // namespace
 
@@ -41,8 +44,8 @@ RenderView::RenderView(Session& session, std::size_t view, QWidget* parent)
     interactive_ = false;
     update();
   });
-  connect(&session_, &Session::settingsChanged, this, qOverload<>(&QWidget::update));
-  connect(&session_, &Session::structureChanged, this, qOverload<>(&QWidget::update));
+  connect(&session_, &Session::settingsChanged, this, &RenderView::invalidate);
+  connect(&session_, &Session::structureChanged, this, &RenderView::invalidate);
 }
 
 RenderView::~RenderView() {
@@ -59,48 +62,144 @@ void RenderView::initializeGL() {
   }
 }
 
+namespace {
+
+QImage toQImage(const Image& image) {
+  return QImage(image.rgba.data(), static_cast<int>(image.width), static_cast<int>(image.height),
+                static_cast<int>(image.width * 4), QImage::Format_RGBA8888)
+      .copy();
+}
+
+std::size_t scaled(std::size_t full, float scale) {
+  return static_cast<std::size_t>(std::max(1.0, std::round(static_cast<double>(full) * scale)));
+}
+
+}  // namespace
+
+void RenderView::invalidate() {
+  canvas_ = Canvas::Stale;
+  previewCurrent_ = false;
+  tiles_.clear();
+  update();
+}
+
 void RenderView::paintGL() {
   const qreal dpr = devicePixelRatioF();
-  const float scale = interactive_ ? interactiveScale_ : 1.0f;
-  const auto w = static_cast<std::size_t>(std::max(1.0, std::round(width() * dpr * scale)));
-  const auto h = static_cast<std::size_t>(std::max(1.0, std::round(height() * dpr * scale)));
-  Image image;
+  const auto fullW = static_cast<std::size_t>(std::max(1.0, std::round(width() * dpr)));
+  const auto fullH = static_cast<std::size_t>(std::max(1.0, std::round(height() * dpr)));
   QColor background(Qt::black);
-  if (renderer_ && view_ < session_.scene().project.views.size()) {
+  const bool hasView = renderer_ && view_ < session_.scene().project.views.size();
+  if (hasView) {
     const glm::vec3 bg = session_.scene().project.views[view_].settings.background;
     background = QColor::fromRgbF(bg.r, bg.g, bg.b);
-    try {
-      FrameRequest request = session_.request(view_, w, h);
-      request.sampleRateScale = interactive_ ? std::max(0.5f, scale) : 1.0f;
+  }
+  QImage shown;
+  bool smooth = false;
+  try {
+    if (!hasView) {
+      canvas_ = Canvas::Done;
+    } else if (interactive_) {
+      FrameRequest request = session_.request(view_, scaled(fullW, interactiveScale_),
+                                              scaled(fullH, interactiveScale_));
+      request.sampleRateScale = std::max(0.5f, interactiveScale_);
       request.frameIndex = frame_++;
       QElapsedTimer timer;
       timer.start();
-      image = renderer_->render(request);
+      preview_ = toQImage(renderer_->render(request));
+      previewCurrent_ = true;
       lastFrameMs_ = static_cast<double>(timer.nsecsElapsed()) / 1e6;
-      problem_.clear();
-      if (interactive_ && lastFrameMs_ > 0.0) {
+      if (lastFrameMs_ > 0.0) {
         // Pixels cost linearly: the scale goes as the square root of time.
         const double adjust = std::sqrt(kInteractiveFrameMs / lastFrameMs_);
         interactiveScale_ =
             static_cast<float>(std::clamp(interactiveScale_ * std::clamp(adjust, 0.5, 1.5),
                                           double{kMinScale}, double{kMaxScale}));
       }
-    } catch (const Error& e) {
-      problem_ = QString::fromUtf8(e.what());
+      canvas_ = Canvas::Stale;
+      shown = preview_;
+      smooth = true;
+    } else {
+      if (canvas_ == Canvas::Stale || full_.width() != static_cast<int>(fullW) ||
+          full_.height() != static_cast<int>(fullH))
+        startRefinement(fullW, fullH);
+      if (canvas_ == Canvas::Refining)
+        refineTiles(fullW, fullH);
+      shown = full_;
     }
+    problem_.clear();
+  } catch (const Error& e) {
+    problem_ = QString::fromUtf8(e.what());
+    canvas_ = Canvas::Done;
+    shown = QImage();
   }
   QPainter painter(this);
   painter.fillRect(rect(), background);
-  if (!image.rgba.empty()) {
-    const QImage frame(image.rgba.data(), static_cast<int>(image.width),
-                       static_cast<int>(image.height), static_cast<int>(image.width * 4),
-                       QImage::Format_RGBA8888);
-    painter.setRenderHint(QPainter::SmoothPixmapTransform, interactive_);
-    painter.drawImage(rect(), frame);
+  if (!shown.isNull() && problem_.isEmpty()) {
+    painter.setRenderHint(QPainter::SmoothPixmapTransform, smooth);
+    painter.drawImage(rect(), shown);
   } else if (!problem_.isEmpty() || session_.scene().project.views.empty()) {
     painter.setPen(Qt::lightGray);
     painter.drawText(rect().adjusted(20, 20, -20, -20), Qt::AlignCenter | Qt::TextWordWrap,
                      problem_.isEmpty() ? tr("Open a volume or a project to begin.") : problem_);
+  }
+}
+
+void RenderView::startRefinement(std::size_t width, std::size_t height) {
+  const int w = static_cast<int>(width), h = static_cast<int>(height);
+  // Start from a quick picture of this state, scaled up: the last
+  // interactive frame, or a new one after an outside change.
+  if (!previewCurrent_ || preview_.isNull()) {
+    FrameRequest request = session_.request(view_, scaled(width, interactiveScale_),
+                                            scaled(height, interactiveScale_));
+    request.sampleRateScale = std::max(0.5f, interactiveScale_);
+    request.frameIndex = frame_;
+    preview_ = toQImage(renderer_->render(request));
+    previewCurrent_ = true;
+  }
+  full_ = preview_.scaled(w, h, Qt::IgnoreAspectRatio, Qt::SmoothTransformation)
+              .convertToFormat(QImage::Format_RGBA8888);
+  // Tiles from the centre out: what the user looks at sharpens first.
+  tiles_.clear();
+  for (int y = 0; y < h; y += kTile) {
+    for (int x = 0; x < w; x += kTile)
+      tiles_.emplace_back(x, y, std::min(kTile, w - x), std::min(kTile, h - y));
+  }
+  const QPointF centre(w / 2.0, h / 2.0);
+  std::sort(tiles_.begin(), tiles_.end(), [&](const QRect& a, const QRect& b) {
+    const QPointF da = QRectF(a).center() - centre, db = QRectF(b).center() - centre;
+    return QPointF::dotProduct(da, da) > QPointF::dotProduct(db, db);  // nearest last
+  });
+  refineFrame_ = frame_++;
+  refineMs_ = 0.0;
+  canvas_ = Canvas::Refining;
+}
+
+void RenderView::refineTiles(std::size_t width, std::size_t height) {
+  QElapsedTimer budget;
+  budget.start();
+  FrameRequest request = session_.request(view_, width, height);
+  request.frameIndex = refineFrame_;
+  while (!tiles_.empty()) {
+    const QRect t = tiles_.back();
+    request.region = {static_cast<std::size_t>(t.x()), static_cast<std::size_t>(t.y()),
+                      static_cast<std::size_t>(t.width()), static_cast<std::size_t>(t.height())};
+    QElapsedTimer timer;
+    timer.start();
+    const Image tile = renderer_->render(request);
+    refineMs_ += static_cast<double>(timer.nsecsElapsed()) / 1e6;
+    tiles_.pop_back();
+    for (int y = 0; y < t.height(); ++y) {
+      std::copy_n(tile.rgba.data() + static_cast<std::size_t>(y) * tile.width * 4, tile.width * 4,
+                  full_.scanLine(t.y() + y) + static_cast<std::size_t>(t.x()) * 4);
+    }
+    if (budget.elapsed() >= refineBudgetMs_)
+      break;
+  }
+  if (tiles_.empty()) {
+    canvas_ = Canvas::Done;
+    fullQualityMs_ = refineMs_;
+  } else {
+    QTimer::singleShot(0, this, qOverload<>(&QWidget::update));  // the next tiles
   }
 }
 
@@ -115,6 +214,8 @@ Image RenderView::capture(std::size_t width, std::size_t height) {
 
 void RenderView::interacting() {
   interactive_ = true;
+  canvas_ = Canvas::Stale;
+  tiles_.clear();
   settle_.start(kSettleMs);
 }
 

@@ -2,9 +2,13 @@
 
 #include <memory>
 
+#include <vector>
+
 #include <QElapsedTimer>
+#include <QImage>
 #include <QOpenGLWidget>
 #include <QPoint>
+#include <QRect>
 #include <QTimer>
 
 #include "core/Image.h"
@@ -23,8 +27,11 @@ void requestRendererOpenGl();
 
 // One render view: a QOpenGLWidget that draws a project view through the
 // same GL ray caster as `fluxel render`. Left drag rotates, the wheel zooms,
-// right or middle drag pans. While the mouse moves it draws at half
-// resolution and half the sample rate, and at full quality once it rests.
+// right or middle drag pans. While the mouse moves it draws at a resolution
+// that keeps the frame rate (and half the sample rate). Once the mouse
+// rests it refines: the last quick frame, scaled up, is replaced tile by
+// tile with full-quality pixels, a few tiles per paint, so the window stays
+// responsive and a new drag interrupts the refinement at once.
 class RenderView : public QOpenGLWidget {
   Q_OBJECT
 
@@ -41,8 +48,18 @@ class RenderView : public QOpenGLWidget {
   // As if the user were dragging: the next frames draw at interactive
   // quality until the view rests (for benchmarks and tests).
   void beginInteraction() { interacting(); }
-  // Milliseconds the last frame took to render.
+  // Milliseconds the last interactive frame took to render.
   double lastFrameMs() const { return lastFrameMs_; }
+  // True until the full-quality picture of the current state is complete.
+  bool refining() const { return canvas_ != Canvas::Done; }
+  // Milliseconds the last complete refinement spent rendering, in all.
+  double lastFullQualityMs() const { return fullQualityMs_; }
+  // Draw the full-quality picture again (after outside changes).
+  void invalidate();
+  // Tiles of the refinement still to draw, and how long a paint may spend
+  // drawing them (0: one tile per paint).
+  std::size_t pendingTiles() const { return tiles_.size(); }
+  void setRefineBudgetMs(int ms) { refineBudgetMs_ = ms; }
   // The message shown instead of a picture (missing data…); empty if none.
   const QString& problem() const { return problem_; }
 
@@ -56,6 +73,8 @@ class RenderView : public QOpenGLWidget {
 
  private:
   void interacting();
+  void startRefinement(std::size_t width, std::size_t height);
+  void refineTiles(std::size_t width, std::size_t height);
 
   Session& session_;
   std::size_t view_;
@@ -68,6 +87,18 @@ class RenderView : public QOpenGLWidget {
   double lastFrameMs_ = 0.0;
   QString problem_;
   std::uint32_t frame_ = 0;
+
+  // The full-quality picture being refined, its tiles still to draw and the
+  // quick frame it starts from.
+  enum class Canvas { Stale, Refining, Done };
+  Canvas canvas_ = Canvas::Stale;
+  QImage full_;
+  QImage preview_;
+  bool previewCurrent_ = false;  // preview_ shows the current state
+  std::vector<QRect> tiles_;
+  std::uint32_t refineFrame_ = 0;
+  double refineMs_ = 0.0, fullQualityMs_ = 0.0;
+  int refineBudgetMs_ = 100;
 };
 
 }  // namespace fluxel::app

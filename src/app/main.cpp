@@ -34,13 +34,25 @@ int bench(int frames, const QString& file) {
   exposed.start();
   while ((!view.windowHandle() || !view.windowHandle()->isExposed()) && exposed.elapsed() < 10000)
     QApplication::processEvents(QEventLoop::AllEvents, 50);
-  view.grabFramebuffer();  // shaders and textures
-  std::vector<double> full;
+  // Full quality at rest, as the view refines it tile by tile: rendering
+  // time of all tiles, and the wall time until the picture is complete.
+  auto refine = [&view] {
+    view.invalidate();
+    QElapsedTimer wall;
+    wall.start();
+    do {
+      view.grabFramebuffer();
+    } while (view.refining());
+    return static_cast<double>(wall.nsecsElapsed()) / 1e6;
+  };
+  refine();  // shaders and textures
+  std::vector<double> full, fullWall;
   for (int i = 0; i < 3; ++i) {
-    view.grabFramebuffer();
-    full.push_back(view.lastFrameMs());
+    fullWall.push_back(refine());
+    full.push_back(view.lastFullQualityMs());
   }
   std::sort(full.begin(), full.end());
+  std::sort(fullWall.begin(), fullWall.end());
   fluxel::CameraSettings camera = session.scene().project.views[0].settings.camera;
   QElapsedTimer timer;
   std::vector<double> scales, renderMs;
@@ -65,8 +77,9 @@ int bench(int frames, const QString& file) {
   std::printf(
       "{\"benchmark\": \"viewer\", \"width\": 1024, \"height\": 1024, \"frames\": %d, "
       "\"interactive_fps\": %.2f, \"interactive_ms\": %.1f, \"interactive_render_ms\": %.1f, "
-      "\"interactive_scale\": %.3f, \"full_quality_ms\": %.1f}\n",
-      frames, 1000.0 / ms, ms, renderMs[renderMs.size() / 2], scales[scales.size() / 2], full[1]);
+      "\"interactive_scale\": %.3f, \"full_quality_ms\": %.1f, \"full_quality_wall_ms\": %.1f}\n",
+      frames, 1000.0 / ms, ms, renderMs[renderMs.size() / 2], scales[scales.size() / 2], full[1],
+      fullWall[1]);
   return 0;
 }
 
@@ -96,10 +109,23 @@ int main(int argc, char** argv) {
   if (!files.isEmpty())
     window.openPaths(files);
   if (!screenshot.isEmpty()) {
-    QTimer::singleShot(1500, &window, [&window, screenshot] {
+    // Once the data are in and every view has its full-quality picture.
+    auto* poll = new QTimer(&window);
+    QElapsedTimer waited;
+    waited.start();
+    QObject::connect(poll, &QTimer::timeout, &window, [&window, screenshot, poll, waited] {
+      const auto& views = window.views();
+      const bool done =
+          !window.session().loading() &&
+          std::none_of(views.begin(), views.end(),
+                       [](const fluxel::app::RenderView* v) { return v->refining(); });
+      if (!done && waited.elapsed() < 120000)
+        return;
+      poll->stop();
       window.grab().save(screenshot);
       QApplication::quit();
     });
+    poll->start(200);
   }
   return QApplication::exec();
 }

@@ -5,6 +5,7 @@
 #include <QApplication>
 #include <QComboBox>
 #include <QDoubleSpinBox>
+#include <QElapsedTimer>
 #include <QPushButton>
 #include <QSlider>
 #include <QStatusBar>
@@ -65,11 +66,24 @@ class ViewerTest : public QObject {
   // Waits until the view is back at full quality and has drawn.
   static void settle(MainWindow& w) {
     QTest::qWait(50);
-    QTRY_VERIFY_WITH_TIMEOUT(!w.view().interactive(), 5000);
+    QTRY_VERIFY_WITH_TIMEOUT(!w.view().interactive() && !w.view().refining(), 10000);
     QApplication::processEvents();
   }
 
-  static Image frame(MainWindow& w) { return toImage(w.view().grabFramebuffer()); }
+  // The view's picture once its refinement is complete (each grab paints,
+  // so draws more tiles).
+  static Image finished(RenderView& view) {
+    QElapsedTimer timer;
+    timer.start();
+    QImage grabbed = view.grabFramebuffer();
+    while ((view.interactive() || view.refining()) && timer.elapsed() < 30000) {
+      QTest::qWait(5);
+      grabbed = view.grabFramebuffer();
+    }
+    return toImage(grabbed);
+  }
+
+  static Image frame(MainWindow& w) { return finished(w.view()); }
 
  private slots:
   void initTestCase() {
@@ -211,6 +225,45 @@ class ViewerTest : public QObject {
     QCOMPARE(static_cast<float>(y->value()), std::round(after.y * 10.0f) / 10.0f);
   }
 
+  void atRestTheViewRefinesTileByTileToTheFullFrame() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    RenderView& view = w->view();
+    const Image whole = frame(*w);
+    // The refined picture is the whole frame drawn at once, up to jitter.
+    const qreal dpr = view.devicePixelRatioF();
+    const Image captured = view.capture(static_cast<std::size_t>(std::round(view.width() * dpr)),
+                                        static_cast<std::size_t>(std::round(view.height() * dpr)));
+    const test::ImageDiff d = test::compareImages(whole, captured);
+    QVERIFY2(test::withinRenderTolerance(d),
+             qPrintable(QString("mean %1, p99 %2").arg(d.mean).arg(d.p99)));
+    QVERIFY(view.lastFullQualityMs() > 0.0);
+
+    // One tile per paint: an outside change starts over, each paint adds a
+    // tile, and the mouse interrupts at once.
+    view.setRefineBudgetMs(0);
+    auto* gamma = w->channelForm().findChild<QDoubleSpinBox*>("gamma.value");
+    gamma->setValue(1.7);
+    QVERIFY(view.refining());
+    view.grabFramebuffer();
+    const std::size_t left = view.pendingTiles();
+    QVERIFY2(left >= 3, qPrintable(QString("%1 tiles left").arg(left)));
+    view.grabFramebuffer();
+    QCOMPARE(view.pendingTiles(), left - 1);
+    const QPoint c = view.rect().center();
+    QTest::mousePress(&view, Qt::LeftButton, {}, c);
+    QMouseEvent move(QEvent::MouseMove, QPointF(c + QPoint(20, 0)),
+                     view.mapToGlobal(QPointF(c + QPoint(20, 0))), Qt::NoButton, Qt::LeftButton,
+                     Qt::NoModifier);
+    QApplication::sendEvent(&view, &move);
+    QTest::mouseRelease(&view, Qt::LeftButton, {}, c + QPoint(20, 0));
+    QVERIFY(view.interactive());
+    QCOMPARE(view.pendingTiles(), std::size_t{0});
+    view.setRefineBudgetMs(100);
+    QVERIFY(test::meanBrightness(frame(*w)) > 2.0);
+    QVERIFY(!view.refining());
+  }
+
   void aSecondViewFollowsTheRotationWhenSynchronized() {
     auto w = openWindow(sample_);
     QVERIFY(w);
@@ -260,7 +313,7 @@ class ViewerTest : public QObject {
     QCOMPARE(views[1].settings.camera.rotation, second);
     settle(*w);
     for (RenderView* v : w->views())
-      QVERIFY(test::meanBrightness(toImage(v->grabFramebuffer())) > 2.0);
+      QVERIFY(test::meanBrightness(finished(*v)) > 2.0);
   }
 
   void theScenePanelAddsAndRemovesDatasetsOfAView() {
