@@ -28,6 +28,7 @@
 #include <QVBoxLayout>
 
 #include "app/HistogramPanel.h"
+#include "app/LayerOrderEditor.h"
 #include "app/RenderView.h"
 #include "app/SettingsForm.h"
 #include "core/Error.h"
@@ -116,7 +117,22 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
       });
   channelForm_->setObjectName("channelForm");
   viewForm_ = new SettingsForm(
-      SettingsForm::fieldsOf(viewSettingsSchema()),
+      SettingsForm::fieldsOf(viewSettingsSchema(),
+                             [this](FormField& f) {
+                               if (f.key != "layer_order")
+                                 return;
+                               f.editor = [this](SettingsForm& form, FormField::Show& show) {
+                                 auto* editor = new LayerOrderEditor(session_, &form);
+                                 connect(editor, &LayerOrderEditor::orderChanged, &form,
+                                         [&form](const std::vector<std::size_t>& order) {
+                                           form.edit("layer_order", SettingValue(order));
+                                         });
+                                 show = [editor](const SettingValue& v) {
+                                   editor->showOrder(std::get<std::vector<std::size_t>>(v));
+                                 };
+                                 return editor;
+                               };
+                             }),
       [this](const std::string& key) {
         return findSetting(viewSettingsSchema(), key)
             ->get(session_.scene().project.views.at(session_.activeView()).settings);

@@ -125,12 +125,8 @@ void MainWindow::rebuildDataPanel() {
     auto* top = new QTreeWidgetItem(data_, {QString::fromStdString(p.datasets[d].name)});
     if (!session_.scene().datasets[d].data)
       top->setToolTip(0, QString::fromStdString(session_.scene().datasets[d].problem));
-    const auto& info = session_.scene().datasets[d].data;
     for (std::size_t c = 0; c < p.datasets[d].channels.size(); ++c) {
-      QString name = tr("Channel %1").arg(c + 1);
-      if (info && c < info->channelCount() && !info->channels()[c].name.empty())
-        name = QString::fromStdString(info->channels()[c].name);
-      auto* item = new QTreeWidgetItem(top, {name});
+      auto* item = new QTreeWidgetItem(top, {session_.channelName(d, c)});
       item->setData(0, Qt::UserRole, static_cast<qulonglong>(d));
       item->setData(0, Qt::UserRole + 1, static_cast<qulonglong>(c));
       item->setFlags(item->flags() | Qt::ItemIsUserCheckable);

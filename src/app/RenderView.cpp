@@ -169,7 +169,9 @@ void RenderView::startRefinement(std::size_t width, std::size_t height) {
     const QPointF da = QRectF(a).center() - centre, db = QRectF(b).center() - centre;
     return QPointF::dotProduct(da, da) > QPointF::dotProduct(db, db);  // nearest last
   });
-  refineFrame_ = frame_++;
+  // The picture at rest has the jitter of `fluxel render`: one state, one
+  // picture, whatever the view went through.
+  refineFrame_ = 0;
   refineMs_ = 0.0;
   canvas_ = Canvas::Refining;
 }

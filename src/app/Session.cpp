@@ -16,7 +16,8 @@ namespace fluxel::app {
 
 namespace {
 
-// One settings change; merges with the next change of the same key.
+// One settings change; merges with the next change of the same key when the
+// value is continuous.
 class SetSettingCommand : public QUndoCommand {
  public:
   enum Target { Channel, View };
@@ -37,6 +38,10 @@ class SetSettingCommand : public QUndoCommand {
   bool mergeWith(const QUndoCommand* other) override {
     const auto* o = dynamic_cast<const SetSettingCommand*>(other);
     if (!o || o->target_ != target_ || o->a_ != a_ || o->b_ != b_ || o->key_ != key_)
+      return false;
+    // Only continuous values merge (a slider or spin box being dragged);
+    // each pick of a choice, a flag or a layer order is its own step.
+    if (!std::holds_alternative<double>(after_) && !std::holds_alternative<glm::vec3>(after_))
       return false;
     after_ = o->after_;
     return true;
@@ -333,6 +338,30 @@ void Session::setCamera(std::size_t view, const CameraSettings& camera) {
   scene_.project.views.at(view).settings.camera = camera;
   synchronizeViews(scene_.project, view);
   emit settingsChanged();
+}
+
+QString Session::channelName(std::size_t dataset, std::size_t channel) const {
+  const auto& info = scene_.datasets.at(dataset).data;
+  if (info && channel < info->channelCount() && !info->channels()[channel].name.empty())
+    return QString::fromStdString(info->channels()[channel].name);
+  return tr("Channel %1").arg(channel + 1);
+}
+
+std::vector<ViewChannel> Session::viewChannels(std::size_t view) const {
+  std::vector<ViewChannel> channels;
+  if (view >= scene_.project.views.size())
+    return channels;
+  const auto& shown = scene_.project.views[view].datasets;
+  for (std::size_t d : shown) {
+    const ProjectDataset& ds = scene_.project.datasets.at(d);
+    for (std::size_t c = 0; c < ds.channels.size(); ++c) {
+      QString name = channelName(d, c);
+      if (shown.size() > 1)
+        name = QString::fromStdString(ds.name) + " · " + name;
+      channels.push_back({d, c, name, ds.channels[c].color});
+    }
+  }
+  return channels;
 }
 
 FrameRequest Session::request(std::size_t view, std::size_t width, std::size_t height) const {

@@ -14,6 +14,14 @@
 
 namespace fluxel::app {
 
+// A channel as a view shows it: in the view's order (the order layer_order
+// counts in), with the name and colour the panels show.
+struct ViewChannel {
+  std::size_t dataset = 0, channel = 0;
+  QString name;
+  glm::vec3 color{1.0f};
+};
+
 // The viewer's model: the project with its data, the file it came from, the
 // selection, and undo for every parameter change. Widgets read it and change
 // it only through these functions, which emit the signals views redraw on.
@@ -51,13 +59,18 @@ class Session : public QObject {
   void setDatasetShown(std::size_t view, std::size_t dataset, bool shown);
   bool synchronized() const;
 
+  // The name a channel is shown by: its name in the file, or "Channel N".
+  QString channelName(std::size_t dataset, std::size_t channel) const;
+  // The channels of a view's datasets, in the view's order.
+  std::vector<ViewChannel> viewChannels(std::size_t view) const;
+
   // The channel the property panel edits.
   std::size_t selectedDataset() const { return dataset_; }
   std::size_t selectedChannel() const { return channel_; }
   void select(std::size_t dataset, std::size_t channel);
 
-  // Settings changes, undoable. Consecutive changes of one key (a slider
-  // being dragged) merge into one undo step.
+  // Settings changes, undoable. Consecutive changes of one continuous key
+  // (a slider being dragged) merge into one undo step.
   void setChannelSetting(std::size_t dataset, std::size_t channel, const std::string& key,
                          const SettingValue& value);
   void setViewSetting(std::size_t view, const std::string& key, const SettingValue& value);

@@ -50,7 +50,7 @@ SettingsForm::SettingsForm(std::vector<FormField> fields, Getter get, Setter set
   refresh();
 }
 
-void SettingsForm::report(const std::string& key, const SettingValue& value) {
+void SettingsForm::edit(const std::string& key, const SettingValue& value) {
   if (refreshing_)
     return;
   try {
@@ -83,6 +83,12 @@ void SettingsForm::build() {
     const std::string key = f.key;
     const QString name = QString::fromStdString(key);
     QWidget* row = nullptr;
+    if (f.editor) {
+      row = f.editor(*this, show_[key]);
+      row->setToolTip(QString::fromStdString(f.doc));
+      layout_->addRow(label(key), row);
+      continue;
+    }
     switch (f.type) {
       case SettingType::Float: {
         row = new QWidget(this);
@@ -120,14 +126,14 @@ void SettingsForm::build() {
             const QSignalBlocker block(spin);
             spin->setValue(v);
           }
-          report(key, SettingValue(v));
+          edit(key, SettingValue(v));
         });
         connect(spin, &QDoubleSpinBox::valueChanged, this, [this, key, slider, toPos](double v) {
           {
             const QSignalBlocker block(slider);
             slider->setValue(toPos(v));
           }
-          report(key, SettingValue(v));
+          edit(key, SettingValue(v));
         });
         show_[key] = [slider, spin, toPos](const SettingValue& v) {
           const double d = std::get<double>(v);
@@ -141,7 +147,7 @@ void SettingsForm::build() {
         auto* check = new QCheckBox(this);
         check->setObjectName(name + ".check");
         connect(check, &QCheckBox::toggled, this,
-                [this, key](bool on) { report(key, SettingValue(on)); });
+                [this, key](bool on) { edit(key, SettingValue(on)); });
         show_[key] = [check](const SettingValue& v) {
           const QSignalBlocker block(check);
           check->setChecked(std::get<bool>(v));
@@ -157,9 +163,9 @@ void SettingsForm::build() {
           const QColor chosen =
               QColorDialog::getColor(QColor::fromRgbF(c.x(), c.y(), c.z()), this, label(key));
           if (chosen.isValid()) {
-            report(key, SettingValue(glm::vec3(static_cast<float>(chosen.redF()),
-                                               static_cast<float>(chosen.greenF()),
-                                               static_cast<float>(chosen.blueF()))));
+            edit(key, SettingValue(glm::vec3(static_cast<float>(chosen.redF()),
+                                             static_cast<float>(chosen.greenF()),
+                                             static_cast<float>(chosen.blueF()))));
           }
         });
         show_[key] = [button](const SettingValue& v) { setSwatch(button, std::get<glm::vec3>(v)); };
@@ -182,9 +188,9 @@ void SettingsForm::build() {
         for (int i = 0; i < 3; ++i) {
           connect(spins[i], &QDoubleSpinBox::valueChanged, this,
                   [this, key, s0 = spins[0], s1 = spins[1], s2 = spins[2]] {
-                    report(key, SettingValue(glm::vec3(static_cast<float>(s0->value()),
-                                                       static_cast<float>(s1->value()),
-                                                       static_cast<float>(s2->value()))));
+                    edit(key, SettingValue(glm::vec3(static_cast<float>(s0->value()),
+                                                     static_cast<float>(s1->value()),
+                                                     static_cast<float>(s2->value()))));
                   });
         }
         show_[key] = [s0 = spins[0], s1 = spins[1], s2 = spins[2]](const SettingValue& v) {
@@ -202,7 +208,7 @@ void SettingsForm::build() {
         for (const std::string& c : f.choices)
           box->addItem(QString::fromStdString(c));
         connect(box, &QComboBox::currentTextChanged, this,
-                [this, key](const QString& t) { report(key, SettingValue(t.toStdString())); });
+                [this, key](const QString& t) { edit(key, SettingValue(t.toStdString())); });
         show_[key] = [box](const SettingValue& v) {
           const QSignalBlocker block(box);
           box->setCurrentText(QString::fromStdString(std::get<std::string>(v)));
@@ -211,21 +217,21 @@ void SettingsForm::build() {
         break;
       }
       case SettingType::IndexList: {
-        auto* edit = new QLineEdit(this);
-        edit->setObjectName(name + ".list");
-        edit->setPlaceholderText("e.g. 2,0,1");
-        connect(edit, &QLineEdit::editingFinished, this, [this, key, edit, parse = f.parse] {
+        auto* line = new QLineEdit(this);
+        line->setObjectName(name + ".list");
+        line->setPlaceholderText("e.g. 2,0,1");
+        connect(line, &QLineEdit::editingFinished, this, [this, key, line, parse = f.parse] {
           try {
-            report(key, parse(edit->text().toStdString()));
+            edit(key, parse(line->text().toStdString()));
           } catch (const Error&) {
             refresh();
           }
         });
-        show_[key] = [edit](const SettingValue& v) {
-          const QSignalBlocker block(edit);
-          edit->setText(QString::fromStdString(formatSetting(v)));
+        show_[key] = [line](const SettingValue& v) {
+          const QSignalBlocker block(line);
+          line->setText(QString::fromStdString(formatSetting(v)));
         };
-        row = edit;
+        row = line;
         break;
       }
     }

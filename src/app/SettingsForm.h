@@ -22,6 +22,10 @@ struct FormField {
   std::vector<std::string> choices;
   // Text to a checked value, as the schema reads it (the list field).
   std::function<SettingValue(std::string_view)> parse;
+  // A purpose-made editor instead of the generated widget: it returns the
+  // widget and sets `show` to display a value; edits go to form.edit().
+  using Show = std::function<void(const SettingValue&)>;
+  std::function<QWidget*(class SettingsForm& form, Show& show)> editor;
 };
 
 // A form generated from a settings schema: a linked slider and number
@@ -52,7 +56,8 @@ class SettingsForm : public QWidget {
                   s.min,
                   s.max,
                   {},
-                  [s](std::string_view text) { return parseSetting(s, text); }};
+                  [s](std::string_view text) { return parseSetting(s, text); },
+                  {}};
       for (std::string_view c : s.choices)
         f.choices.emplace_back(c);
       if (adjust)
@@ -63,13 +68,14 @@ class SettingsForm : public QWidget {
   }
 
   void setFieldRange(const std::string& key, double min, double max);
+  // An edit of `key` to the model (what the widgets, and custom editors, call).
+  void edit(const std::string& key, const SettingValue& value);
 
  public slots:
   void refresh();
 
  private:
   void build();
-  void report(const std::string& key, const SettingValue& value);
 
   std::vector<FormField> fields_;
   Getter get_;

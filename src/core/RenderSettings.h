@@ -53,4 +53,23 @@ struct ViewSettings {
   CameraSettings camera;
 };
 
+// The layers from bottom to top, each of `channels` once: those a layer
+// order lists (valid and first mentions only), then the rest by index.
+inline std::vector<std::size_t> layerStack(const std::vector<std::size_t>& order,
+                                           std::size_t channels) {
+  std::vector<std::size_t> stack;
+  std::vector<bool> placed(channels, false);
+  for (std::size_t c : order) {
+    if (c < channels && !placed[c]) {
+      stack.push_back(c);
+      placed[c] = true;
+    }
+  }
+  for (std::size_t c = 0; c < channels; ++c) {
+    if (!placed[c])
+      stack.push_back(c);
+  }
+  return stack;
+}
+
 }  // namespace fluxel

@@ -36,16 +36,7 @@ std::vector<RenderPass> planPasses(const FrameRequest& request) {
       break;
     }
     case RenderMode::Layered: {
-      std::vector<std::size_t> order;
-      for (std::size_t c : request.view.layerOrder) {
-        if (c < n && std::find(order.begin(), order.end(), c) == order.end())
-          order.push_back(c);
-      }
-      for (std::size_t c = 0; c < n; ++c) {
-        if (std::find(order.begin(), order.end(), c) == order.end())
-          order.push_back(c);
-      }
-      for (std::size_t c : order) {
+      for (std::size_t c : layerStack(request.view.layerOrder, n)) {
         if (visible(c))
           passes.push_back(single(c, PassBlend::Over));
       }

@@ -6,6 +6,7 @@
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QElapsedTimer>
+#include <QListWidget>
 #include <QPushButton>
 #include <QSlider>
 #include <QStatusBar>
@@ -199,6 +200,37 @@ class ViewerTest : public QObject {
     QCOMPARE(w->session().scene().project.views[0].settings.mode, RenderMode::Layered);
   }
 
+  void theLayerListReordersTheLayers() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    Session& session = w->session();
+    w->viewForm().findChild<QComboBox*>("mode.choice")->setCurrentText("layered");
+    for (std::size_t c = 0; c < 3; ++c)
+      session.setChannelSetting(0, c, "alpha", 1.0);  // opaque layers: the order shows
+    auto* layers = w->viewForm().findChild<QListWidget*>("layer_order.layers");
+    auto* down = w->viewForm().findChild<QPushButton*>("layer_order.down");
+    QVERIFY(layers && down);
+    // Top first: with no order set, the last channel is on top.
+    QCOMPARE(layers->count(), 3);
+    QCOMPARE(layers->item(0)->text(), session.channelName(0, 2));
+    settle(*w);
+    const Image before = frame(*w);
+    layers->setCurrentRow(0);
+    down->click();  // channel 3 goes under channel 2
+    const auto order = [&] { return session.scene().project.views[0].settings.layerOrder; };
+    QCOMPARE(order(), (std::vector<std::size_t>{0, 2, 1}));
+    QCOMPARE(layers->item(0)->text(), session.channelName(0, 1));
+    QCOMPARE(layers->currentRow(), 1);  // the moved channel stays selected
+    settle(*w);
+    QVERIFY2(test::compareImages(before, frame(*w)).mean > 0.2, "the order did not show");
+    // A drag in the list moves a row the same way.
+    layers->model()->moveRow({}, 2, {}, 0);  // channel 1 to the top
+    QTRY_COMPARE(order(), (std::vector<std::size_t>{2, 1, 0}));
+    session.undoStack().undo();
+    QCOMPARE(order(), (std::vector<std::size_t>{0, 2, 1}));
+    QCOMPARE(layers->item(2)->text(), session.channelName(0, 0));
+  }
+
   void draggingRotates() {
     auto w = openWindow(sample_);
     QVERIFY(w);
@@ -230,13 +262,13 @@ class ViewerTest : public QObject {
     QVERIFY(w);
     RenderView& view = w->view();
     const Image whole = frame(*w);
-    // The refined picture is the whole frame drawn at once, up to jitter.
+    // The refined picture is the whole frame drawn at once, pixel for pixel
+    // (tiles are regions of one frame, with the jitter of `fluxel render`).
     const qreal dpr = view.devicePixelRatioF();
     const Image captured = view.capture(static_cast<std::size_t>(std::round(view.width() * dpr)),
                                         static_cast<std::size_t>(std::round(view.height() * dpr)));
     const test::ImageDiff d = test::compareImages(whole, captured);
-    QVERIFY2(test::withinRenderTolerance(d),
-             qPrintable(QString("mean %1, p99 %2").arg(d.mean).arg(d.p99)));
+    QVERIFY2(d.max == 0, qPrintable(QString("max %1, mean %2").arg(d.max).arg(d.mean)));
     QVERIFY(view.lastFullQualityMs() > 0.0);
 
     // One tile per paint: an outside change starts over, each paint adds a
