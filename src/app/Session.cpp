@@ -78,6 +78,22 @@ class SetChannelCommand : public QUndoCommand {
   ChannelSettings before_, after_;
 };
 
+// A dataset shown in or taken out of a view.
+class ShowDatasetCommand : public QUndoCommand {
+ public:
+  ShowDatasetCommand(Session& session, std::size_t view, std::size_t dataset, bool shown)
+      : session_(session), view_(view), dataset_(dataset), shown_(shown) {
+    setText(shown ? Session::tr("show dataset") : Session::tr("hide dataset"));
+  }
+  void redo() override { session_.applyDatasetShown(view_, dataset_, shown_); }
+  void undo() override { session_.applyDatasetShown(view_, dataset_, !shown_); }
+
+ private:
+  Session& session_;
+  std::size_t view_, dataset_;
+  bool shown_;
+};
+
 }  // namespace
 
 void Session::setChannel(std::size_t dataset, std::size_t channel,
@@ -246,14 +262,10 @@ void Session::addView() {
 }
 
 void Session::setDatasetShown(std::size_t view, std::size_t dataset, bool shown) {
-  ProjectView& v = scene_.project.views.at(view);
-  auto& list = v.datasets;
-  const auto at = std::find(list.begin(), list.end(), dataset);
-  if (shown == (at != list.end()))
+  const auto& list = scene_.project.views.at(view).datasets;
+  if (shown == (std::find(list.begin(), list.end(), dataset) != list.end()))
     return;
-  if (!shown) {
-    list.erase(at);
-  } else {
+  if (shown) {
     const SceneDataset& added = scene_.datasets.at(dataset);
     for (std::size_t d : list) {
       const SceneDataset& other = scene_.datasets.at(d);
@@ -266,8 +278,20 @@ void Session::setDatasetShown(std::size_t view, std::size_t dataset, bool shown)
                         "': one view draws data of one size; show it in another view");
       }
     }
+  }
+  undo_.push(new ShowDatasetCommand(*this, view, dataset, shown));
+}
+
+void Session::applyDatasetShown(std::size_t view, std::size_t dataset, bool shown) {
+  auto& list = scene_.project.views.at(view).datasets;
+  const auto at = std::find(list.begin(), list.end(), dataset);
+  if (shown == (at != list.end()))
+    return;
+  if (shown) {
     list.push_back(dataset);
     std::sort(list.begin(), list.end());
+  } else {
+    list.erase(at);
   }
   emit structureChanged();
   emit settingsChanged();

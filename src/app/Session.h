@@ -54,8 +54,8 @@ class Session : public QObject {
   void setActiveView(std::size_t view);
   void addView();
   void setSynchronized(bool on);
-  // Shows or hides a dataset in a view; throws Error when its size does not
-  // match the datasets the view shows already.
+  // Shows or hides a dataset in a view, as an undo step; throws Error when
+  // its size does not match the datasets the view shows already.
   void setDatasetShown(std::size_t view, std::size_t dataset, bool shown);
   bool synchronized() const;
 
@@ -89,6 +89,7 @@ class Session : public QObject {
   void applyChannelSetting(std::size_t dataset, std::size_t channel, const std::string& key,
                            const SettingValue& value);
   void applyViewSetting(std::size_t view, const std::string& key, const SettingValue& value);
+  void applyDatasetShown(std::size_t view, std::size_t dataset, bool shown);
 
  signals:
   void structureChanged();  // datasets, channels or views added or replaced

@@ -89,6 +89,7 @@ class ViewerTest : public QObject {
  private slots:
   void initTestCase() {
     QVERIFY(dir_.isValid());
+    qApp->setProperty("fluxelNoDialogs", true);  // messages go to the status bar
     SampleOptions o;
     o.size = {96, 88, 32};
     sample_ = dir_.filePath("sample.tif");
@@ -104,7 +105,6 @@ class ViewerTest : public QObject {
     QVERIFY(image.width > 100);
     QVERIFY2(test::meanBrightness(image) > 2.0, "the view is black");
     // A file that is not a volume: a message, no crash, nothing opened.
-    qApp->setProperty("fluxelNoDialogs", true);
     w->openPaths({dir_.filePath("absent.tif")});
     QTRY_VERIFY_WITH_TIMEOUT(!w->session().loading(), 10000);
     QVERIFY2(w->statusBar()->currentMessage().contains("absent.tif"),
@@ -366,6 +366,13 @@ class ViewerTest : public QObject {
     panel->topLevelItem(0)->child(1)->setCheckState(0, Qt::Checked);
     QCOMPARE(view.datasets, (std::vector<std::size_t>{0, 1}));
     QApplication::processEvents();
+    // Each tick is an undo step, and the panel follows.
+    w->session().undoStack().undo();
+    QCOMPARE(view.datasets, (std::vector<std::size_t>{0}));
+    QTRY_COMPARE(panel->topLevelItem(0)->child(1)->checkState(0), Qt::Unchecked);
+    w->session().undoStack().redo();
+    QCOMPARE(view.datasets, (std::vector<std::size_t>{0, 1}));
+    QTRY_COMPARE(panel->topLevelItem(0)->child(1)->checkState(0), Qt::Checked);
     // Data of another size cannot join: a message, and the view is unchanged.
     SampleOptions o;
     o.size = {40, 30, 10};
