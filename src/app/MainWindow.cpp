@@ -176,13 +176,18 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(&session_, &Session::loadFinished, this, [this](const QString& error) {
     loadBar_->hide();
     loadCancel_->hide();
-    statusBar()->clearMessage();
+    if (statusBar()->currentMessage() == loadingMessage_)  // not a note just shown
+      statusBar()->clearMessage();
     if (!error.isEmpty()) {
       showError(tr("Cannot open"), error);
       return;
     }
     for (const QString& p : pendingRecent_)
       addRecent(p);
+  });
+  connect(&session_, &Session::projectOpened, this, [this](const QStringList& notes) {
+    if (!notes.isEmpty() && !pendingRecent_.isEmpty())
+      showError(tr("Opened %1").arg(QFileInfo(pendingRecent_[0]).fileName()), notes.join("\n"));
   });
   connect(&session_, &Session::activeViewChanged, this, [this] { viewForm_->refresh(); });
   connect(&session_, &Session::structureChanged, this, [this] {
@@ -402,33 +407,31 @@ void MainWindow::rebuildViews() {
 }
 
 bool MainWindow::openPaths(const QStringList& paths) {
+  if (paths.isEmpty())
+    return false;
+  if (session_.loading()) {
+    showError(tr("Busy"), tr("Still loading the previous data."));
+    return false;
+  }
   try {
+    pendingRecent_ = paths;
+    loadBar_->setValue(0);
+    loadBar_->show();
+    loadCancel_->show();
+    loadingMessage_ = tr("Loading %1…").arg(QFileInfo(paths[0]).fileName());
+    statusBar()->showMessage(loadingMessage_);
     if (paths.size() == 1 && paths[0].endsWith(".fluxel")) {
-      const std::vector<std::string> notes = session_.openProject(paths[0].toStdString());
-      if (!notes.empty()) {
-        QStringList lines;
-        for (const std::string& n : notes)
-          lines << QString::fromStdString(n);
-        showError(tr("Opened %1").arg(QFileInfo(paths[0]).fileName()), lines.join("\n"));
-      }
-      addRecent(paths[0]);
+      session_.openProjectInBackground(paths[0].toStdString());
     } else {
-      if (session_.loading()) {
-        showError(tr("Busy"), tr("Still loading the previous data."));
-        return false;
-      }
       std::vector<std::string> files;
       for (const QString& p : paths)
         files.push_back(p.toStdString());
-      pendingRecent_ = paths;
-      loadBar_->setValue(0);
-      loadBar_->show();
-      loadCancel_->show();
-      statusBar()->showMessage(tr("Loading %1…").arg(QFileInfo(paths[0]).fileName()));
       session_.openDataInBackground(files, files.size() > 1);
     }
     return true;
   } catch (const Error& e) {
+    loadBar_->hide();
+    loadCancel_->hide();
     showError(tr("Cannot open"), QString::fromUtf8(e.what()));
     return false;
   }

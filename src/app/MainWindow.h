@@ -1,6 +1,7 @@
 #pragma once
 
 #include <QMainWindow>
+#include <QString>
 #include <QStringList>
 #include <vector>
 
@@ -39,7 +40,7 @@ class MainWindow : public QMainWindow {
   HistogramPanel& histogramPanel() { return *histogram_; }
 
   // Open files (data, or one .fluxel project); errors appear as messages.
-  // Data load in the background (Session::loading()); a project at once.
+  // Data and projects load in the background (Session::loading()).
   bool openPaths(const QStringList& paths);
   bool saveProjectAs(const QString& path);
   // Channel presets by name, for the selected channel.
@@ -81,6 +82,7 @@ class MainWindow : public QMainWindow {
   QProgressBar* loadBar_ = nullptr;
   QPushButton* loadCancel_ = nullptr;
   QStringList pendingRecent_;
+  QString loadingMessage_;
   QMenu* recentMenu_ = nullptr;
 };
 

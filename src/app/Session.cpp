@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <memory>
 #include <optional>
 
 #include <QThread>
@@ -117,33 +118,29 @@ ChannelSettings Session::startingSettings(std::size_t dataset, std::size_t chann
       .at(channel);
 }
 
-// Reads data off the UI thread; the result is collected by the session.
+// Reads data off the UI thread: `work` runs on the worker with a progress
+// callback; the session then adopts what it produced on the UI thread.
 class Session::Loader : public QThread {
  public:
-  Loader(DataSource source, UserDefaults defaults)
-      : source_(std::move(source)), defaults_(std::move(defaults)) {}
+  using Progress = std::function<bool(double)>;
+  explicit Loader(std::function<void(const Progress&)> work) : work_(std::move(work)) {}
   void run() override {
     try {
-      result = prepareDataset(source_, defaults_, [this](double f) {
-        progressed(f);
+      work_([this](double f) {
+        if (onProgress)
+          onProgress(f);
         return !cancelled;
       });
     } catch (const Error& e) {
       error = QString::fromUtf8(e.what());
     }
   }
-  std::optional<PreparedDataset> result;
   QString error;
   std::atomic<bool> cancelled{false};
   std::function<void(double)> onProgress;
 
  private:
-  void progressed(double f) {
-    if (onProgress)
-      onProgress(f);
-  }
-  DataSource source_;
-  UserDefaults defaults_;
+  std::function<void(const Progress&)> work_;
 };
 
 Session::Session(QObject* parent) : QObject(parent) {}
@@ -156,29 +153,27 @@ Session::~Session() {
   }
 }
 
-void Session::openDataInBackground(const std::vector<std::string>& paths, bool filesAreChannels) {
+bool Session::startLoading(std::function<void(const std::function<bool(double)>&)> work,
+                           std::function<void()> adoptResult) {
   if (loader_)
-    return;  // one at a time
-  DataSource source;
-  source.paths = paths;
-  source.filesAreChannels = filesAreChannels;
-  loader_ = new Loader(source, readUserDefaults());
+    return false;  // one at a time
+  loader_ = new Loader(std::move(work));
   loader_->onProgress = [this](double f) {
     QMetaObject::invokeMethod(
         this, [this, f] { emit loadProgress(f); }, Qt::QueuedConnection);
   };
   const std::uint64_t job = ++loadJob_;
-  connect(loader_, &QThread::finished, this, [this, job] {
+  connect(loader_, &QThread::finished, this, [this, job, adoptResult = std::move(adoptResult)] {
     if (job != loadJob_ || !loader_)
       return;
     Loader* done = loader_;
     loader_ = nullptr;
     QString error = done->error;
-    if (done->cancelled && error.isEmpty())
+    if (done->cancelled)
       error = tr("Loading was cancelled.");
-    if (error.isEmpty() && done->result) {
+    if (error.isEmpty()) {
       try {
-        adopt(std::move(*done->result));
+        adoptResult();
       } catch (const Error& e) {
         error = QString::fromUtf8(e.what());
       }
@@ -187,6 +182,40 @@ void Session::openDataInBackground(const std::vector<std::string>& paths, bool f
     emit loadFinished(error);
   });
   loader_->start();
+  return true;
+}
+
+void Session::openDataInBackground(const std::vector<std::string>& paths, bool filesAreChannels) {
+  DataSource source;
+  source.paths = paths;
+  source.filesAreChannels = filesAreChannels;
+  auto result = std::make_shared<std::optional<PreparedDataset>>();
+  startLoading(
+      [source, defaults = readUserDefaults(), result](const std::function<bool(double)>& progress) {
+        *result = prepareDataset(source, defaults, progress);
+      },
+      [this, result] { adopt(std::move(**result)); });
+}
+
+void Session::openProjectInBackground(const std::filesystem::path& path) {
+  struct Opened {
+    ProjectScene scene;
+    QStringList notes;
+  };
+  auto result = std::make_shared<Opened>();
+  startLoading(
+      [path, defaults = readUserDefaults(), result](const std::function<bool(double)>& progress) {
+        OpenedProject opened = readProject(path);
+        for (const std::string& n : opened.notes)
+          result->notes << QString::fromStdString(n);
+        for (const MissingData& m : opened.missing)
+          result->notes << tr("Data file missing: %1").arg(QString::fromStdString(m.path));
+        result->scene = loadScene(std::move(opened.project), defaults, progress);
+      },
+      [this, path, result] {
+        adoptScene(std::move(result->scene), path);
+        emit projectOpened(result->notes);
+      });
 }
 
 void Session::cancelLoading() {
@@ -225,7 +254,12 @@ std::vector<std::string> Session::openProject(const std::filesystem::path& path)
   std::vector<std::string> notes = opened.notes;
   for (const MissingData& m : opened.missing)
     notes.push_back("Data file missing: " + m.path);
-  scene_ = loadScene(std::move(opened.project), readUserDefaults());
+  adoptScene(loadScene(std::move(opened.project), readUserDefaults()), path);
+  return notes;
+}
+
+void Session::adoptScene(ProjectScene scene, const std::filesystem::path& path) {
+  scene_ = std::move(scene);
   projectPath_ = path;
   undo_.clear();
   dataset_ = channel_ = 0;
@@ -233,7 +267,6 @@ std::vector<std::string> Session::openProject(const std::filesystem::path& path)
   emit structureChanged();
   emit selectionChanged();
   emit settingsChanged();
-  return notes;
 }
 
 void Session::saveProject(const std::filesystem::path& path) {

@@ -1,11 +1,13 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <QObject>
+#include <QStringList>
 #include <QUndoStack>
 
 #include "core/SettingsSchema.h"
@@ -39,13 +41,15 @@ class Session : public QObject {
   // Open data as a new dataset (shown in the first view), or replace
   // everything with a project. Throw Error with a readable message.
   void openData(const std::vector<std::string>& paths, bool filesAreChannels = false);
-  // The same on a worker thread: loadProgress while it reads, then
-  // loadFinished with an error message, or empty once the data are in.
-  void openDataInBackground(const std::vector<std::string>& paths, bool filesAreChannels = false);
-  bool loading() const { return loader_ != nullptr; }
-  void cancelLoading();
   // Returns the notes to show: missing data files, newer format.
   std::vector<std::string> openProject(const std::filesystem::path& path);
+  // The same on a worker thread, one load at a time: loadProgress while it
+  // reads, then loadFinished with an error message, or empty once the data
+  // are in (a project first sends projectOpened with its notes).
+  void openDataInBackground(const std::vector<std::string>& paths, bool filesAreChannels = false);
+  void openProjectInBackground(const std::filesystem::path& path);
+  bool loading() const { return loader_ != nullptr; }
+  void cancelLoading();
   void saveProject(const std::filesystem::path& path);
 
   // Views: the one the view form edits, a new one (a copy of the active
@@ -98,6 +102,7 @@ class Session : public QObject {
   void activeViewChanged();
   void loadProgress(double fraction);
   void loadFinished(const QString& error);
+  void projectOpened(const QStringList& notes);
 
  private:
   ProjectScene scene_;
@@ -106,6 +111,11 @@ class Session : public QObject {
   std::size_t dataset_ = 0, channel_ = 0;
   std::size_t activeView_ = 0;
   void adopt(PreparedDataset prepared);
+  void adoptScene(ProjectScene scene, const std::filesystem::path& path);
+  // Runs `work` on the loader thread, then `adoptResult` here; false when a
+  // load is already running.
+  bool startLoading(std::function<void(const std::function<bool(double)>&)> work,
+                    std::function<void()> adoptResult);
 
   class Loader;
   Loader* loader_ = nullptr;

@@ -40,11 +40,14 @@ std::vector<ChannelSettings> startingChannelSettings(const Dataset& data,
   return channels;
 }
 
-void loadDataset(ProjectScene& scene, std::size_t index, const UserDefaults& defaults) {
+void loadDataset(ProjectScene& scene, std::size_t index, const UserDefaults& defaults,
+                 std::function<bool(double)> progress) {
   ProjectDataset& ds = scene.project.datasets[index];
   SceneDataset& loaded = scene.datasets[index];
   try {
-    Dataset data = openSource(ds.source);
+    ReadOptions read;
+    read.progress = std::move(progress);
+    Dataset data = openSource(ds.source, read);
     if (ds.frame >= data.frameCount()) {
       throw Error(ErrorCode::Inconsistent, ds.source.paths.front(),
                   "the project shows time point " + std::to_string(ds.frame) + " of " +
@@ -61,17 +64,28 @@ void loadDataset(ProjectScene& scene, std::size_t index, const UserDefaults& def
     loaded.data = std::move(data);
     loaded.problem.clear();
   } catch (const Error& e) {
+    if (e.code() == ErrorCode::Cancelled)
+      throw;
     loaded.data.reset();
     loaded.problem = e.what();
   }
 }
 
-ProjectScene loadScene(Project project, const UserDefaults& defaults) {
+ProjectScene loadScene(Project project, const UserDefaults& defaults,
+                       const std::function<bool(double)>& progress) {
   ProjectScene scene;
   scene.project = std::move(project);
   scene.datasets.resize(scene.project.datasets.size());
-  for (std::size_t i = 0; i < scene.datasets.size(); ++i)
-    loadDataset(scene, i, defaults);
+  const double n = static_cast<double>(scene.datasets.size());
+  for (std::size_t i = 0; i < scene.datasets.size(); ++i) {
+    std::function<bool(double)> part;
+    if (progress) {
+      if (!progress(static_cast<double>(i) / n))
+        throw Error(ErrorCode::Cancelled, "loading the project was cancelled");
+      part = [&progress, i, n](double f) { return progress((static_cast<double>(i) + f) / n); };
+    }
+    loadDataset(scene, i, defaults, part);
+  }
   return scene;
 }
 

@@ -41,11 +41,15 @@ std::vector<ChannelSettings> startingChannelSettings(const Dataset& data,
 // Loads every dataset of the project; missing or unreadable data are noted
 // in SceneDataset::problem, not thrown. Channel settings are completed when
 // the data have more channels than the project describes (with the
-// starting settings) and are never dropped when it has fewer.
-ProjectScene loadScene(Project project, const UserDefaults& defaults = {});
+// starting settings) and are never dropped when it has fewer. `progress`
+// hears the fraction read of all datasets; returning false stops the load
+// with Error(Cancelled), the one error thrown.
+ProjectScene loadScene(Project project, const UserDefaults& defaults = {},
+                       const std::function<bool(double)>& progress = {});
 
 // (Re)loads dataset `index` of the scene's project, as loadScene does.
-void loadDataset(ProjectScene& scene, std::size_t index, const UserDefaults& defaults = {});
+void loadDataset(ProjectScene& scene, std::size_t index, const UserDefaults& defaults = {},
+                 std::function<bool(double)> progress = {});
 
 // Opens data, appends it to the scene as a dataset and, when the scene has
 // no view yet, a view showing it (starting from the user's view defaults).

@@ -6,6 +6,7 @@
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QElapsedTimer>
+#include <QFile>
 #include <QListWidget>
 #include <QPushButton>
 #include <QSlider>
@@ -409,6 +410,43 @@ class ViewerTest : public QObject {
     QCOMPARE(again->session().scene().project.views[0].settings.mode, RenderMode::Layered);
     const test::ImageDiff d = test::compareImages(before, frame(*again));
     QVERIFY2(d.mean < 1.0, qPrintable(QString("mean difference %1").arg(d.mean)));
+  }
+
+  void aProjectLoadsInTheBackgroundAndCanBeCancelled() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    w->session().setChannelSetting(0, 0, "gamma", 1.8);
+    const QString project = dir_.filePath("background.fluxel");
+    QVERIFY(w->saveProjectAs(project));
+    w->session().setChannelSetting(0, 0, "gamma", 1.0);
+    // Cancelled: the window keeps what it had.
+    QVERIFY(w->openPaths({project}));
+    QVERIFY(w->session().loading());
+    QVERIFY(!w->openPaths({project}));  // one load at a time
+    w->findChild<QPushButton*>("loadCancel")->click();
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().loading(), 30000);
+    QVERIFY(w->statusBar()->currentMessage().contains("cancelled"));
+    QCOMPARE(w->session().scene().project.datasets[0].channels[0].gamma, 1.0f);
+    // Let through, it replaces the scene; missing data are noted.
+    QVERIFY(w->openPaths({project}));
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().loading(), 30000);
+    QCOMPARE(w->session().scene().project.datasets[0].channels[0].gamma, 1.8f);
+    QCOMPARE(w->session().projectPath().string(), project.toStdString());
+    const QString moved = dir_.filePath("moved.fluxel");
+    {
+      QFile in(project);
+      QVERIFY(in.open(QIODevice::ReadOnly));
+      QByteArray text = in.readAll();
+      text.replace("sample.tif", "nowhere.tif");
+      QFile out(moved);
+      QVERIFY(out.open(QIODevice::WriteOnly));
+      out.write(text);
+    }
+    QVERIFY(w->openPaths({moved}));
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().loading(), 30000);
+    QVERIFY2(w->statusBar()->currentMessage().contains("nowhere.tif"),
+             qPrintable(w->statusBar()->currentMessage()));
+    QVERIFY(!w->session().scene().datasets[0].data);
   }
 
   void aScreenCaptureMatchesTheHeadlessRender() {

@@ -462,4 +462,30 @@ TEST(Layout, ViewsTileTheImage) {
 }
 
 }  // namespace
+TEST(ProjectScene, LoadingReportsProgressOverAllDatasetsAndCancels) {
+  const fs::path dir = test::scratchDir("scene-progress");
+  ProjectScene scene;
+  addDataset(scene, DataSource{{writeSample(dir, "a.tif").string()}, false, {}, {}});
+  addDataset(scene, DataSource{{writeSample(dir, "b.tif", 4).string()}, false, {}, {}});
+  std::vector<double> heard;
+  const ProjectScene loaded = loadScene(scene.project, {}, [&](double f) {
+    heard.push_back(f);
+    return true;
+  });
+  ASSERT_TRUE(loaded.datasets[0].data && loaded.datasets[1].data);
+  ASSERT_GT(heard.size(), 4u);
+  EXPECT_TRUE(std::is_sorted(heard.begin(), heard.end()));
+  EXPECT_EQ(heard.front(), 0.0);
+  EXPECT_GE(heard.back(), 0.9);
+  EXPECT_LE(heard.back(), 1.0);
+  // Half-way through the second dataset the load stops with Cancelled,
+  // not a missing dataset.
+  try {
+    loadScene(scene.project, {}, [](double f) { return f < 0.75; });
+    FAIL() << "not cancelled";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::Cancelled);
+  }
+}
+
 }  // namespace fluxel
