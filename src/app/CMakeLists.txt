@@ -10,6 +10,7 @@ add_library(fluxel_app
   MainWindowPanels.cpp
   HistogramPanel.cpp
   LayerOrderEditor.cpp
+  ViewerDefaults.cpp
 )
 target_include_directories(fluxel_app PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(fluxel_app PUBLIC fluxel_scene fluxel_process Qt6::Widgets Qt6::OpenGLWidgets)

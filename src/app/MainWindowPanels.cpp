@@ -13,6 +13,7 @@
 
 #include "app/MainWindow.h"
 #include "app/SettingsForm.h"
+#include "app/ViewerDefaults.h"
 #include "core/Error.h"
 #include "core/Project.h"
 #include "io/UserConfig.h"
@@ -47,9 +48,9 @@ QHBoxLayout* MainWindow::channelButtons() {
   mine->setToolTip(tr("New data start from this look (colour and display range stay the data's)"));
   connect(mine, &QPushButton::clicked, this, [this] {
     try {
-      UserDefaults d = readUserDefaults();
+      UserDefaults d = readViewerDefaults();
       d.channel = capture(selectedChannelSettings(), channelLookKeys());
-      writeUserDefaults(d);
+      writeViewerDefaults(d);
       statusBar()->showMessage(tr("Saved as your default for new data"), 5000);
     } catch (const Error& e) {
       showError(tr("Cannot save the default"), QString::fromUtf8(e.what()));

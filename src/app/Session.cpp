@@ -9,6 +9,7 @@
 
 #include <QUndoCommand>
 
+#include "app/ViewerDefaults.h"
 #include "core/Error.h"
 #include "io/ProjectFile.h"
 #include "io/UserConfig.h"
@@ -113,7 +114,7 @@ ChannelSettings Session::startingSettings(std::size_t dataset, std::size_t chann
   const SceneDataset& sd = scene_.datasets.at(dataset);
   if (!sd.data)
     throw Error(ErrorCode::NotFound, sd.problem);
-  return startingChannelSettings(*sd.data, readUserDefaults(),
+  return startingChannelSettings(*sd.data, readViewerDefaults(),
                                  scene_.project.datasets[dataset].frame)
       .at(channel);
 }
@@ -191,7 +192,8 @@ void Session::openDataInBackground(const std::vector<std::string>& paths, bool f
   source.filesAreChannels = filesAreChannels;
   auto result = std::make_shared<std::optional<PreparedDataset>>();
   startLoading(
-      [source, defaults = readUserDefaults(), result](const std::function<bool(double)>& progress) {
+      [source, defaults = readViewerDefaults(),
+       result](const std::function<bool(double)>& progress) {
         *result = prepareDataset(source, defaults, progress);
       },
       [this, result] { adopt(std::move(**result)); });
@@ -204,7 +206,7 @@ void Session::openProjectInBackground(const std::filesystem::path& path) {
   };
   auto result = std::make_shared<Opened>();
   startLoading(
-      [path, defaults = readUserDefaults(), result](const std::function<bool(double)>& progress) {
+      [path, defaults = readViewerDefaults(), result](const std::function<bool(double)>& progress) {
         OpenedProject opened = readProject(path);
         for (const std::string& n : opened.notes)
           result->notes << QString::fromStdString(n);
@@ -227,11 +229,11 @@ void Session::openData(const std::vector<std::string>& paths, bool filesAreChann
   DataSource source;
   source.paths = paths;
   source.filesAreChannels = filesAreChannels;
-  adopt(prepareDataset(source, readUserDefaults()));
+  adopt(prepareDataset(source, readViewerDefaults()));
 }
 
 void Session::adopt(PreparedDataset prepared) {
-  addPrepared(scene_, std::move(prepared), readUserDefaults());
+  addPrepared(scene_, std::move(prepared), readViewerDefaults());
   // A dataset opened later joins the first view when it fits there.
   const std::size_t added = scene_.project.datasets.size() - 1;
   ProjectView& first = scene_.project.views.front();
@@ -254,7 +256,7 @@ std::vector<std::string> Session::openProject(const std::filesystem::path& path)
   std::vector<std::string> notes = opened.notes;
   for (const MissingData& m : opened.missing)
     notes.push_back("Data file missing: " + m.path);
-  adoptScene(loadScene(std::move(opened.project), readUserDefaults()), path);
+  adoptScene(loadScene(std::move(opened.project), readViewerDefaults()), path);
   return notes;
 }
 

@@ -65,12 +65,11 @@ fs::path userConfigDir() {
   return fs::current_path() / ".fluxel";
 }
 
-UserDefaults readUserDefaults(const fs::path& dir) {
-  const fs::path file = dir / "defaults.json";
-  std::error_code ec;
-  if (!fs::exists(file, ec))
-    return {};
-  const json doc = readJsonFile(file);
+fs::path userDefaultsFile(const fs::path& dir) {
+  return dir / "defaults.json";
+}
+
+UserDefaults userDefaultsFromJson(const json& doc, const fs::path& file) {
   UserDefaults d;
   try {
     if (!doc.is_object())
@@ -85,12 +84,23 @@ UserDefaults readUserDefaults(const fs::path& dir) {
   return d;
 }
 
+json userDefaultsToJson(const UserDefaults& d) {
+  return {{"format", "fluxel-defaults"},
+          {"version", 1},
+          {"channel", settingsjson::patchToJson(d.channel)},
+          {"view", settingsjson::patchToJson(d.view)}};
+}
+
+UserDefaults readUserDefaults(const fs::path& dir) {
+  const fs::path file = userDefaultsFile(dir);
+  std::error_code ec;
+  if (!fs::exists(file, ec))
+    return {};
+  return userDefaultsFromJson(readJsonFile(file), file);
+}
+
 void writeUserDefaults(const UserDefaults& d, const fs::path& dir) {
-  writeJsonFile({{"format", "fluxel-defaults"},
-                 {"version", 1},
-                 {"channel", settingsjson::patchToJson(d.channel)},
-                 {"view", settingsjson::patchToJson(d.view)}},
-                dir / "defaults.json");
+  writeJsonFile(userDefaultsToJson(d), userDefaultsFile(dir));
 }
 
 ChannelPreset readChannelPresetFile(const fs::path& file) {

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "core/Project.h"
 
 namespace fluxel {
@@ -25,6 +27,14 @@ struct UserDefaults {
 UserDefaults readUserDefaults(const std::filesystem::path& dir = userConfigDir());
 void writeUserDefaults(const UserDefaults& defaults,
                        const std::filesystem::path& dir = userConfigDir());
+
+// The defaults file, and its document both ways, for a front end that
+// reads and writes the same file its own way (the viewer, via QSettings).
+std::filesystem::path userDefaultsFile(const std::filesystem::path& dir = userConfigDir());
+nlohmann::ordered_json userDefaultsToJson(const UserDefaults& defaults);
+// Error naming `file` for an unknown or invalid setting.
+UserDefaults userDefaultsFromJson(const nlohmann::ordered_json& doc,
+                                  const std::filesystem::path& file);
 
 // Channel presets, one JSON file each in <dir>/presets, named by the preset.
 void writeChannelPreset(const ChannelPreset& preset,

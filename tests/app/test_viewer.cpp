@@ -1,6 +1,8 @@
 // The viewer, driven through its real widgets under Xvfb: open a file, move
 // a slider, switch modes, drag, undo, save and reopen, and a screen capture
 // against the headless render of the same project.
+#include <algorithm>
+
 #include <QAction>
 #include <QApplication>
 #include <QComboBox>
@@ -20,6 +22,8 @@
 #include "app/MainWindow.h"
 #include "app/RenderView.h"
 #include "app/SettingsForm.h"
+#include "app/ViewerDefaults.h"
+#include "core/Error.h"
 #include "io/ImageJWriter.h"
 #include "io/PngFile.h"
 #include "io/UserConfig.h"
@@ -184,6 +188,33 @@ class ViewerTest : public QObject {
     const auto& fresh = next->session().scene().project.datasets[0].channels;
     QCOMPARE(fresh[1].gamma, 3.0f);
     QVERIFY(fresh[1].color != fresh[0].color);
+
+    // The viewer's QSettings and `fluxel defaults` share one file.
+    const UserDefaults cli = readUserDefaults();
+    QVERIFY(std::any_of(cli.channel.values.begin(), cli.channel.values.end(),
+                        [](const auto& kv) { return kv.first == "gamma"; }));
+    UserDefaults fromCli;
+    fromCli.view.values.emplace_back("background", SettingValue(glm::vec3(0.1f, 0.2f, 0.3f)));
+    fromCli.view.values.emplace_back("layer_order", SettingValue(std::vector<std::size_t>{2, 0}));
+    writeUserDefaults(fromCli);
+    const UserDefaults viewer = readViewerDefaults();
+    QCOMPARE(viewer.view.values.size(), std::size_t{2});
+    QCOMPARE(std::get<glm::vec3>(viewer.view.values[0].second), glm::vec3(0.1f, 0.2f, 0.3f));
+    QCOMPARE(QString::fromStdString(formatSetting(viewer.view.values[1].second)), QString("2,0"));
+    writeViewerDefaults(viewer);
+    QCOMPARE(readUserDefaults().view.values.size(), std::size_t{2});
+    // A damaged file is an error naming it, not a crash or silent loss.
+    {
+      QFile broken(QString::fromStdString(userDefaultsFile().string()));
+      QVERIFY(broken.open(QIODevice::WriteOnly | QIODevice::Truncate));
+      broken.write("{ not json");
+    }
+    try {
+      readViewerDefaults();
+      QFAIL("a damaged defaults file was read");
+    } catch (const Error& e) {
+      QVERIFY2(QString(e.what()).contains("defaults.json"), e.what());
+    }
     writeUserDefaults({});  // leave no defaults to the other tests
   }
 
