@@ -20,6 +20,7 @@
 #include <QPushButton>
 #include <QScrollArea>
 #include <QSettings>
+#include <QSignalBlocker>
 #include <QStatusBar>
 #include <QTabWidget>
 #include <QToolBar>
@@ -367,11 +368,25 @@ void MainWindow::buildActions() {
       viewMenu, tr("&Sync Rotation"), QKeySequence(),
       [this](bool on) { session_.setSynchronized(on); }, true);
   syncAction_->setCheckable(true);
+  // Synchronized views may also share zoom and pan.
+  syncZoomAction_ = add(
+      viewMenu, tr("Sync &Zoom Too"), QKeySequence(),
+      [this](bool on) { session_.setSyncShares(on, session_.scene().project.sync.pan); }, true);
+  syncZoomAction_->setCheckable(true);
+  syncPanAction_ = add(
+      viewMenu, tr("Sync &Pan Too"), QKeySequence(),
+      [this](bool on) { session_.setSyncShares(session_.scene().project.sync.zoom, on); }, true);
+  syncPanAction_->setCheckable(true);
   auto updateViewActions = [this] {
     const auto& views = session_.scene().project.views;
     newViewAction_->setEnabled(!views.empty() && views.size() < 4);
     syncAction_->setEnabled(views.size() > 1);
     syncAction_->setChecked(session_.synchronized());
+    for (QAction* a : {syncZoomAction_, syncPanAction_})
+      a->setEnabled(session_.synchronized());
+    const QSignalBlocker b1(syncZoomAction_), b2(syncPanAction_);
+    syncZoomAction_->setChecked(session_.scene().project.sync.zoom);
+    syncPanAction_->setChecked(session_.scene().project.sync.pan);
   };
   connect(&session_, &Session::structureChanged, this, updateViewActions);
   connect(&session_, &Session::settingsChanged, this, updateViewActions);

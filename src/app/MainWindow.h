@@ -72,6 +72,8 @@ class MainWindow : public QMainWindow {
   std::vector<RenderView*> views_;
   QWidget* grid_ = nullptr;
   QAction* syncAction_ = nullptr;
+  QAction* syncZoomAction_ = nullptr;
+  QAction* syncPanAction_ = nullptr;
   QAction* newViewAction_ = nullptr;
   QTreeWidget* data_ = nullptr;
   QTreeWidget* scenePanel_ = nullptr;

@@ -341,6 +341,14 @@ void Session::setSynchronized(bool on) {
   emit settingsChanged();
 }
 
+void Session::setSyncShares(bool zoom, bool pan) {
+  Project& p = scene_.project;
+  p.sync.zoom = zoom;
+  p.sync.pan = pan;
+  synchronizeViews(p, activeView_);
+  emit settingsChanged();
+}
+
 bool Session::synchronized() const {
   const auto& views = scene_.project.views;
   return views.size() > 1 && std::all_of(views.begin(), views.end(),

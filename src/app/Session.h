@@ -58,6 +58,8 @@ class Session : public QObject {
   void setActiveView(std::size_t view);
   void addView();
   void setSynchronized(bool on);
+  // What synchronized views share besides rotation.
+  void setSyncShares(bool zoom, bool pan);
   // Shows or hides a dataset in a view, as an undo step; throws Error when
   // its size does not match the datasets the view shows already.
   void setDatasetShown(std::size_t view, std::size_t dataset, bool shown);

@@ -370,6 +370,14 @@ class ViewerTest : public QObject {
       QApplication::sendEvent(second, &wheel);
     }
     QVERIFY(views[1].settings.camera.zoom != views[0].settings.camera.zoom);
+    // Zoom can be shared too, on request.
+    QAction* syncZoom = action("Sync &Zoom Too");
+    QVERIFY(syncZoom && syncZoom->isEnabled() && !syncZoom->isChecked());
+    syncZoom->trigger();
+    QVERIFY(w->session().scene().project.sync.zoom);
+    QCOMPARE(views[1].settings.camera.zoom, views[0].settings.camera.zoom);
+    syncZoom->trigger();
+    QVERIFY(!w->session().scene().project.sync.zoom);
     // Unsynchronized, the views turn on their own.
     sync->trigger();
     const glm::vec3 second = views[1].settings.camera.rotation;
