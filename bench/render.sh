@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Render benchmark: the 512×512×160×3 sample at 1024² in each mode at full
 # quality, beside VTK 9.1's GPU and fixed-point CPU ray-cast mappers at the
-# same image size, transfer function and sample distance (see
+# same image size, framing, transfer function and sample distance (see
 # vtk_render.py). fluxel runs twice: with the matched transfer function (the
 # comparison) and with its own defaults (what a user sees first). VTK is
 # installed by ./dev bench for this only and never linked into fluxel; it
@@ -12,7 +12,11 @@ SAMPLE=${1:?sample tif}
 SIZE=${RENDER_SIZE:-1024}
 FRAMES=${RENDER_FRAMES:-6}
 
-MATCHED=(--set range_min=0 range_max=255 low=0.0784 offset=1 high=1 alpha=0.5 luminance=1)
+# camera.zoom=1 frames the volume's bounding sphere in the 30° field of view,
+# as VTK's ResetCamera does (fluxel's own default zooms onto the foreground,
+# which puts more rays on the volume).
+MATCHED=(--set range_min=0 range_max=255 low=0.0784 offset=1 high=1 alpha=0.5 luminance=1
+  camera.zoom=1)
 median() { /usr/bin/python3 -c 'import json,sys; print("%.1f" % json.load(sys.stdin)["median_ms"])'; }
 
 echo "== render: $SAMPLE at ${SIZE}², median of $FRAMES orbiting frames"

@@ -92,5 +92,6 @@ import json, sys
 j = json.load(sys.stdin)
 print("  %-34s %9.2f fps (%.0f ms; %.0f%% of the resolution)" % ("dragging, interactive quality",
       j["interactive_fps"], j["interactive_ms"], 100 * j["interactive_scale"]))
-print("  %-34s %9.1f ms" % ("at rest, full quality", j["full_quality_ms"]))
+print("  %-34s %9.1f ms (rendering all tiles; %.0f ms until complete)" % ("at rest, full quality",
+      j["full_quality_ms"], j["full_quality_wall_ms"]))
 print("  target >= 10 fps while dragging: %s" % ("met" if j["interactive_fps"] >= 10 else "not met"))'
