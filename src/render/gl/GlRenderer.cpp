@@ -132,8 +132,14 @@ struct GlRenderer::Impl {
       shade |= (tf.shading && !isMip ? 1u : 0u) << i;
       boundary |= (tf.boundary > 0.0f && !isMip ? 1u : 0u) << i;
       gamma |= (tf.gammaInv != 1.0f ? 1u : 0u) << i;
-      slotTable += (i ? "," : "") + std::to_string(march.slotOf[i]);
-      compTable += (i ? "," : "") + std::to_string(c % kMaxChannels);
+      // Appended piece by piece: `"," + std::to_string()` trips GCC 12's
+      // -Wrestrict false positive at -O3.
+      if (i) {
+        slotTable += ',';
+        compTable += ',';
+      }
+      slotTable += std::to_string(march.slotOf[i]);
+      compTable += std::to_string(c % kMaxChannels);
     }
     // Which slots hide which: a slot blended over (not added to) what lies
     // below, later in the blend order, hides every earlier slot.
@@ -152,8 +158,11 @@ struct GlRenderer::Impl {
       }
     }
     std::string hiderTable;
-    for (std::size_t i = 0; i < hiders.size(); ++i)
-      hiderTable += (i ? "u," : "") + std::to_string(hiders[i]);
+    for (std::size_t i = 0; i < hiders.size(); ++i) {
+      if (i)
+        hiderTable += "u,";
+      hiderTable += std::to_string(hiders[i]);
+    }
     const std::string n = std::to_string(march.channels.size());
     const std::string defines =
         "#define CHANNELS " + n + "\n#define SLOTS " + std::to_string(march.slots) +
