@@ -11,6 +11,7 @@
 
 #include "app/Session.h"
 #include "core/Error.h"
+#include "render/RayGeometry.h"
 #include "render/gl/GlRenderer.h"
 
 namespace fluxel::app {
@@ -236,10 +237,11 @@ void RenderView::mouseMoveEvent(QMouseEvent* event) {
   last_ = p;
   CameraSettings camera = session_.scene().project.views[view_].settings.camera;
   if (dragging_ == Qt::LeftButton) {
-    // Horizontal drag turns about the vertical axis, vertical drag tilts.
+    // A trackball: the volume turns about the screen axis across the drag,
+    // half a turn per view height.
     const float degreesPerPixel = 180.0f / static_cast<float>(std::max(100, height()));
-    camera.rotation.y = std::remainder(camera.rotation.y + dx * degreesPerPixel, 360.0f);
-    camera.rotation.x = std::clamp(camera.rotation.x + dy * degreesPerPixel, -360.0f, 360.0f);
+    camera.rotation =
+        trackballRotation(camera.rotation, dx, dy, degreesPerPixel * std::sqrt(dx * dx + dy * dy));
   } else {
     const float perPixel = 1.0f / (static_cast<float>(std::max(1, height())) * camera.zoom);
     camera.panX = std::clamp(camera.panX + dx * perPixel, -100.0f, 100.0f);

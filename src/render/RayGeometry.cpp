@@ -45,6 +45,39 @@ FrameRequest::Region drawnRegion(const FrameRequest& request) {
   return request.region;
 }
 
+glm::mat4 cameraRotation(const glm::vec3& degrees) {
+  glm::mat4 rotation(1.0f);
+  rotation = glm::rotate(rotation, glm::radians(degrees.z), glm::vec3(0, 0, 1));
+  rotation = glm::rotate(rotation, glm::radians(degrees.y), glm::vec3(0, 1, 0));
+  rotation = glm::rotate(rotation, glm::radians(degrees.x), glm::vec3(1, 0, 0));
+  return rotation;
+}
+
+glm::vec3 rotationAngles(const glm::mat4& r) {
+  // R = Rz(c) Ry(b) Rx(a): R[0][2] (column 0, row 2) is -sin b.
+  const float b = std::asin(std::clamp(-r[0][2], -1.0f, 1.0f));
+  float a = 0.0f, c = 0.0f;
+  if (std::abs(r[0][2]) < 0.99999f) {
+    a = std::atan2(r[1][2], r[2][2]);
+    c = std::atan2(r[0][1], r[0][0]);
+  } else {
+    // Looking straight along ±y: only a - c (or a + c) is defined; put it in a.
+    a = std::atan2(-r[2][1], r[1][1]);
+  }
+  return glm::degrees(glm::vec3(a, b, c));
+}
+
+glm::vec3 trackballRotation(const glm::vec3& degrees, float dx, float dy, float angleDegrees) {
+  const float length = std::sqrt(dx * dx + dy * dy);
+  if (length <= 0.0f || angleDegrees == 0.0f)
+    return degrees;
+  // Screen x right and y up are view-space axes; a drag right turns about
+  // +y, a drag down about +x, applied after (in front of) the current turn.
+  const glm::vec3 axis(dy / length, dx / length, 0.0f);
+  const glm::mat4 turn = glm::rotate(glm::mat4(1.0f), glm::radians(angleDegrees), axis);
+  return rotationAngles(turn * cameraRotation(degrees));
+}
+
 RayGeometry makeRayGeometry(const FrameRequest& request) {
   const Volume& v = *request.channels.at(0).volume;
   RayGeometry g;
@@ -65,10 +98,7 @@ RayGeometry makeRayGeometry(const FrameRequest& request) {
   const float distance = ortho ? 3.0f * radius : radius / std::sin(halfFov);
   const float halfHeight = ortho ? radius / zoom : distance * std::tan(halfFov) / zoom;
 
-  glm::mat4 rotation(1.0f);
-  rotation = glm::rotate(rotation, glm::radians(cam.rotation.z), glm::vec3(0, 0, 1));
-  rotation = glm::rotate(rotation, glm::radians(cam.rotation.y), glm::vec3(0, 1, 0));
-  rotation = glm::rotate(rotation, glm::radians(cam.rotation.x), glm::vec3(1, 0, 0));
+  const glm::mat4 rotation = cameraRotation(cam.rotation);
   const glm::vec3 pan(-2.0f * cam.panX * halfHeight, -2.0f * cam.panY * halfHeight, -distance);
   g.view = glm::translate(glm::mat4(1.0f), pan) * rotation;
 

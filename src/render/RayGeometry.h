@@ -27,6 +27,18 @@ RayGeometry makeRayGeometry(const FrameRequest& request);
 // image size and sane settings; throws Error(InvalidArgument) otherwise.
 void checkRequest(const FrameRequest& request);
 
+// The camera's rotation from its angles (degrees about x, then y, then z:
+// Rz · Ry · Rx), and the angles of a rotation (x and z in (-180, 180], y in
+// [-90, 90]) such that cameraRotation(rotationAngles(R)) == R.
+glm::mat4 cameraRotation(const glm::vec3& degrees);
+glm::vec3 rotationAngles(const glm::mat4& rotation);
+
+// The rotation after a trackball drag of (dx, dy) on the screen (x right,
+// y down), turning the volume about the screen axis perpendicular to the
+// drag by `degrees`: what is in front follows the mouse, whatever the
+// current orientation.
+glm::vec3 trackballRotation(const glm::vec3& degrees, float dx, float dy, float angleDegrees);
+
 // Rotation angles (degrees) that look at the volume from +x, -x, +y, -y, +z
 // or -z; nullopt-like false return for an unknown name.
 bool viewPresetRotation(const char* name, glm::vec3& rotation);
