@@ -364,6 +364,8 @@ void MainWindow::buildActions() {
   newViewAction_ = add(
       viewMenu, tr("&New View"), QKeySequence(tr("Ctrl+Shift+N")), [this] { session_.addView(); },
       true);
+  closeViewAction_ = add(
+      viewMenu, tr("&Close View"), QKeySequence(), [this] { session_.closeView(); }, true);
   syncAction_ = add(
       viewMenu, tr("&Sync Rotation"), QKeySequence(),
       [this](bool on) { session_.setSynchronized(on); }, true);
@@ -380,6 +382,7 @@ void MainWindow::buildActions() {
   auto updateViewActions = [this] {
     const auto& views = session_.scene().project.views;
     newViewAction_->setEnabled(!views.empty() && views.size() < 4);
+    closeViewAction_->setEnabled(views.size() > 1);
     syncAction_->setEnabled(views.size() > 1);
     syncAction_->setChecked(session_.synchronized());
     for (QAction* a : {syncZoomAction_, syncPanAction_})

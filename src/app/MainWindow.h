@@ -75,6 +75,7 @@ class MainWindow : public QMainWindow {
   QAction* syncZoomAction_ = nullptr;
   QAction* syncPanAction_ = nullptr;
   QAction* newViewAction_ = nullptr;
+  QAction* closeViewAction_ = nullptr;
   QTreeWidget* data_ = nullptr;
   QTreeWidget* scenePanel_ = nullptr;
   SettingsForm* channelForm_ = nullptr;

@@ -296,6 +296,22 @@ void Session::addView() {
   emit settingsChanged();
 }
 
+void Session::closeView() {
+  Project& p = scene_.project;
+  if (p.views.size() <= 1)
+    return;
+  p.views.erase(p.views.begin() + static_cast<std::ptrdiff_t>(activeView_));
+  p.layout = p.views.size() == 1   ? ViewLayout::Single
+             : p.views.size() == 2 ? ViewLayout::SideBySide
+                                   : ViewLayout::Grid;
+  activeView_ = std::min(activeView_, p.views.size() - 1);
+  // Undo steps name views by index: those of a closed view no longer apply.
+  undo_.clear();
+  emit structureChanged();
+  emit activeViewChanged();
+  emit settingsChanged();
+}
+
 void Session::setDatasetShown(std::size_t view, std::size_t dataset, bool shown) {
   const auto& list = scene_.project.views.at(view).datasets;
   if (shown == (std::find(list.begin(), list.end(), dataset) != list.end()))

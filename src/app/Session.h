@@ -57,6 +57,8 @@ class Session : public QObject {
   std::size_t activeView() const { return activeView_; }
   void setActiveView(std::size_t view);
   void addView();
+  // Closes the active view (never the last one); the layout follows.
+  void closeView();
   void setSynchronized(bool on);
   // What synchronized views share besides rotation.
   void setSyncShares(bool zoom, bool pan);

@@ -386,6 +386,17 @@ class ViewerTest : public QObject {
     settle(*w);
     for (RenderView* v : w->views())
       QVERIFY(test::meanBrightness(finished(*v)) > 2.0);
+    // Closing the active view leaves one, laid out alone; the last stays.
+    QAction* close = action("&Close View");
+    QVERIFY(close && close->isEnabled());
+    w->session().setActiveView(0);
+    close->trigger();
+    QCOMPARE(w->session().scene().project.views.size(), std::size_t{1});
+    QCOMPARE(w->session().scene().project.layout, ViewLayout::Single);
+    QCOMPARE(w->views().size(), std::size_t{1});
+    QCOMPARE(views[0].settings.camera.rotation, second);  // the second view remains
+    QVERIFY(!close->isEnabled());
+    QVERIFY(test::meanBrightness(finished(*w->views()[0])) > 2.0);
   }
 
   void theScenePanelAddsAndRemovesDatasetsOfAView() {

@@ -16,8 +16,9 @@ void expectSameRotation(const glm::mat4& a, const glm::mat4& b) {
 }
 
 TEST(Camera, AnglesAndRotationsConvertBothWays) {
-  for (const glm::vec3 angles : {glm::vec3(0, 0, 0), glm::vec3(25, -35, 10), glm::vec3(170, 80, -120),
-                                 glm::vec3(-60, 90, 0), glm::vec3(30, -90, 45)}) {
+  for (const glm::vec3 angles :
+       {glm::vec3(0, 0, 0), glm::vec3(25, -35, 10), glm::vec3(170, 80, -120), glm::vec3(-60, 90, 0),
+        glm::vec3(30, -90, 45)}) {
     const glm::mat4 r = cameraRotation(angles);
     const glm::vec3 back = rotationAngles(r);
     EXPECT_GE(back.y, -90.0f);
@@ -35,8 +36,8 @@ TEST(Camera, TrackballTurnsAboutTheScreenAxisAcrossTheDrag) {
   // Tilted 90° about x, a horizontal drag still turns about the screen's
   // vertical (not the volume's own y axis, which now points at the viewer).
   const glm::vec3 tilted(90, 0, 0);
-  const glm::mat4 expected =
-      glm::rotate(glm::mat4(1.0f), glm::radians(30.0f), glm::vec3(0, 1, 0)) * cameraRotation(tilted);
+  const glm::mat4 expected = glm::rotate(glm::mat4(1.0f), glm::radians(30.0f), glm::vec3(0, 1, 0)) *
+                             cameraRotation(tilted);
   expectSameRotation(cameraRotation(trackballRotation(tilted, 40, 0, 30)), expected);
   // A diagonal drag turns about the diagonal axis across it.
   const glm::mat4 diagonal =
