@@ -80,6 +80,24 @@ class SetChannelCommand : public QUndoCommand {
   ChannelSettings before_, after_;
 };
 
+// Views added or closed: the views, their layout and the active one, before
+// and after. Later steps name views by index, and undo takes them back in
+// order, so the indices they hold are right again when they are undone.
+class ViewsCommand : public QUndoCommand {
+ public:
+  ViewsCommand(Session& session, Session::ViewsState before, Session::ViewsState after,
+               const QString& text)
+      : session_(session), before_(std::move(before)), after_(std::move(after)) {
+    setText(text);
+  }
+  void redo() override { session_.applyViews(after_); }
+  void undo() override { session_.applyViews(before_); }
+
+ private:
+  Session& session_;
+  Session::ViewsState before_, after_;
+};
+
 // A dataset shown in or taken out of a view.
 class ShowDatasetCommand : public QUndoCommand {
  public:
@@ -284,29 +302,44 @@ void Session::setActiveView(std::size_t view) {
   emit activeViewChanged();
 }
 
+namespace {
+
+ViewLayout layoutFor(std::size_t views) {
+  return views <= 1 ? ViewLayout::Single : views == 2 ? ViewLayout::SideBySide : ViewLayout::Grid;
+}
+
+}  // namespace
+
 void Session::addView() {
-  Project& p = scene_.project;
+  const Project& p = scene_.project;
   if (p.views.empty() || p.views.size() >= 4)
     return;
-  p.views.push_back(p.views[activeView_]);
-  p.layout = p.views.size() == 2 ? ViewLayout::SideBySide : ViewLayout::Grid;
-  activeView_ = p.views.size() - 1;
-  emit structureChanged();
-  emit activeViewChanged();
-  emit settingsChanged();
+  ViewsState after{p.views, {}, 0};
+  after.views.push_back(p.views[activeView_]);
+  after.layout = layoutFor(after.views.size());
+  after.active = after.views.size() - 1;
+  undo_.push(new ViewsCommand(*this, viewsState(), after, tr("new view")));
 }
 
 void Session::closeView() {
-  Project& p = scene_.project;
+  const Project& p = scene_.project;
   if (p.views.size() <= 1)
     return;
-  p.views.erase(p.views.begin() + static_cast<std::ptrdiff_t>(activeView_));
-  p.layout = p.views.size() == 1   ? ViewLayout::Single
-             : p.views.size() == 2 ? ViewLayout::SideBySide
-                                   : ViewLayout::Grid;
-  activeView_ = std::min(activeView_, p.views.size() - 1);
-  // Undo steps name views by index: those of a closed view no longer apply.
-  undo_.clear();
+  ViewsState after{p.views, {}, 0};
+  after.views.erase(after.views.begin() + static_cast<std::ptrdiff_t>(activeView_));
+  after.layout = layoutFor(after.views.size());
+  after.active = std::min(activeView_, after.views.size() - 1);
+  undo_.push(new ViewsCommand(*this, viewsState(), after, tr("close view")));
+}
+
+Session::ViewsState Session::viewsState() const {
+  return {scene_.project.views, scene_.project.layout, activeView_};
+}
+
+void Session::applyViews(const ViewsState& state) {
+  scene_.project.views = state.views;
+  scene_.project.layout = state.layout;
+  activeView_ = state.active;
   emit structureChanged();
   emit activeViewChanged();
   emit settingsChanged();

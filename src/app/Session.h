@@ -56,6 +56,7 @@ class Session : public QObject {
   // one, up to four; the layout follows), and synchronized rotation.
   std::size_t activeView() const { return activeView_; }
   void setActiveView(std::size_t view);
+  // Both are undo steps.
   void addView();
   // Closes the active view (never the last one); the layout follows.
   void closeView();
@@ -98,6 +99,13 @@ class Session : public QObject {
                            const SettingValue& value);
   void applyViewSetting(std::size_t view, const std::string& key, const SettingValue& value);
   void applyDatasetShown(std::size_t view, std::size_t dataset, bool shown);
+  struct ViewsState {
+    std::vector<ProjectView> views;
+    ViewLayout layout = ViewLayout::Single;
+    std::size_t active = 0;
+  };
+  ViewsState viewsState() const;
+  void applyViews(const ViewsState& state);
 
  signals:
   void structureChanged();  // datasets, channels or views added or replaced

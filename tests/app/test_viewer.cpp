@@ -397,6 +397,15 @@ class ViewerTest : public QObject {
     QCOMPARE(views[0].settings.camera.rotation, second);  // the second view remains
     QVERIFY(!close->isEnabled());
     QVERIFY(test::meanBrightness(finished(*w->views()[0])) > 2.0);
+    // Closing (and adding) a view is an undo step, the view's own settings kept.
+    w->session().undoStack().undo();
+    QCOMPARE(views.size(), std::size_t{2});
+    QCOMPARE(w->session().scene().project.layout, ViewLayout::SideBySide);
+    QCOMPARE(w->views().size(), std::size_t{2});
+    QCOMPARE(views[1].settings.camera.rotation, second);
+    QCOMPARE(w->session().activeView(), std::size_t{0});
+    w->session().undoStack().redo();
+    QCOMPARE(views.size(), std::size_t{1});
   }
 
   void theScenePanelAddsAndRemovesDatasetsOfAView() {
