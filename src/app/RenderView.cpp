@@ -100,14 +100,9 @@ void RenderView::paintGL() {
     if (!hasView) {
       canvas_ = Canvas::Done;
     } else if (interactive_) {
-      FrameRequest request = session_.request(view_, scaled(fullW, interactiveScale_),
-                                              scaled(fullH, interactiveScale_));
-      request.sampleRateScale = std::max(0.5f, interactiveScale_);
-      request.frameIndex = frame_++;
       QElapsedTimer timer;
       timer.start();
-      preview_ = toQImage(renderer_->render(request));
-      previewCurrent_ = true;
+      renderPreview(fullW, fullH, frame_++);
       lastFrameMs_ = static_cast<double>(timer.nsecsElapsed()) / 1e6;
       if (lastFrameMs_ > 0.0) {
         // Pixels cost linearly: the scale goes as the square root of time.
@@ -145,18 +140,21 @@ void RenderView::paintGL() {
   }
 }
 
+void RenderView::renderPreview(std::size_t width, std::size_t height, std::uint32_t frameIndex) {
+  FrameRequest request =
+      session_.request(view_, scaled(width, interactiveScale_), scaled(height, interactiveScale_));
+  request.sampleRateScale = std::max(0.5f, interactiveScale_);
+  request.frameIndex = frameIndex;
+  preview_ = toQImage(renderer_->render(request));
+  previewCurrent_ = true;
+}
+
 void RenderView::startRefinement(std::size_t width, std::size_t height) {
   const int w = static_cast<int>(width), h = static_cast<int>(height);
   // Start from a quick picture of this state, scaled up: the last
   // interactive frame, or a new one after an outside change.
-  if (!previewCurrent_ || preview_.isNull()) {
-    FrameRequest request = session_.request(view_, scaled(width, interactiveScale_),
-                                            scaled(height, interactiveScale_));
-    request.sampleRateScale = std::max(0.5f, interactiveScale_);
-    request.frameIndex = frame_;
-    preview_ = toQImage(renderer_->render(request));
-    previewCurrent_ = true;
-  }
+  if (!previewCurrent_ || preview_.isNull())
+    renderPreview(width, height, frame_);
   full_ = preview_.scaled(w, h, Qt::IgnoreAspectRatio, Qt::SmoothTransformation)
               .convertToFormat(QImage::Format_RGBA8888);
   // Tiles from the centre out: what the user looks at sharpens first.

@@ -73,6 +73,8 @@ class RenderView : public QOpenGLWidget {
 
  private:
   void interacting();
+  // The quick picture: interactive resolution and sample rate, into preview_.
+  void renderPreview(std::size_t width, std::size_t height, std::uint32_t frameIndex);
   void startRefinement(std::size_t width, std::size_t height);
   void refineTiles(std::size_t width, std::size_t height);
 
