@@ -9,8 +9,7 @@
 
 #include "cli/Commands.h"
 #include "cli/RenderSetup.h"
-#include "render/gl/GlContext.h"
-#include "render/gl/GlRenderer.h"
+#include "render/RenderEngine.h"
 
 namespace fluxel::cli {
 
@@ -19,6 +18,8 @@ namespace {
 struct RenderBenchOptions {
   SceneOptions scene;
   int frames = 12;
+  std::string renderer = "auto";
+  unsigned threads = 0;
 };
 
 // Orbits the camera once around the volume, one frame per step, and reports
@@ -26,8 +27,8 @@ struct RenderBenchOptions {
 // is timed separately.
 void run(const RenderBenchOptions& o) {
   ProjectScene scene = buildScene(o.scene);
-  GlContext context;
-  GlRenderer renderer;
+  RenderEngine engine = makeRenderEngine(parseEngineChoice(o.renderer), o.threads);
+  Renderer& renderer = *engine.renderer;
   FrameRequest request = frameRequest(scene, o.scene.width, o.scene.height);
   const glm::vec3 start = request.view.camera.rotation;
   auto clock = [] { return std::chrono::steady_clock::now(); };
@@ -51,7 +52,7 @@ void run(const RenderBenchOptions& o) {
                             : 0.5 * (times[times.size() / 2 - 1] + times[times.size() / 2]);
   const char* modes[] = {"layered", "depth", "composite"};
   const nlohmann::json out{{"benchmark", "render"},
-                           {"renderer", context.renderer()},
+                           {"renderer", engine.description},
                            {"mode", modes[static_cast<int>(request.view.mode)]},
                            {"width", o.scene.width},
                            {"height", o.scene.height},
@@ -67,10 +68,16 @@ void run(const RenderBenchOptions& o) {
 
 void addBenchRenderCommand(CLI::App& bench) {
   auto options = std::make_shared<RenderBenchOptions>();
-  CLI::App* cmd = bench.add_subcommand("render", "Time frames of an orbiting camera (GL)");
+  CLI::App* cmd = bench.add_subcommand("render", "Time frames of an orbiting camera");
   addSceneOptions(*cmd, options->scene);
   cmd->add_option("--frames", options->frames, "Timed frames")
       ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  cmd->add_option("--renderer", options->renderer,
+                  "auto, gl, cpu or reference (see fluxel render --help)")
+      ->check(CLI::IsMember({"auto", "gl", "cpu", "reference"}))
+      ->capture_default_str();
+  cmd->add_option("--threads", options->threads, "CPU renderers' threads (0: all)")
       ->capture_default_str();
   cmd->callback([options] { run(*options); });
 }

@@ -8,9 +8,7 @@
 #include "core/Error.h"
 #include "io/PngFile.h"
 #include "io/ProjectFile.h"
-#include "render/CpuRenderer.h"
-#include "render/gl/GlContext.h"
-#include "render/gl/GlRenderer.h"
+#include "render/RenderEngine.h"
 
 namespace fluxel::cli {
 
@@ -19,7 +17,7 @@ namespace {
 struct RenderCliOptions {
   SceneOptions scene;
   std::string output;
-  std::string renderer = "gl";
+  std::string renderer = "auto";
   std::optional<std::size_t> viewIndex;
   std::string saveProject;
 };
@@ -36,15 +34,8 @@ void run(const RenderCliOptions& o) {
     writeProject(scene.project, o.saveProject);
     std::printf("wrote %s\n", o.saveProject.c_str());
   }
-  Image image;
-  if (o.renderer == "cpu") {
-    CpuRenderer renderer;
-    image = draw(renderer, scene, o);
-  } else {
-    GlContext context;
-    GlRenderer renderer;
-    image = draw(renderer, scene, o);
-  }
+  RenderEngine engine = makeRenderEngine(parseEngineChoice(o.renderer));
+  const Image image = draw(*engine.renderer, scene, o);
   writePng(image, o.output);
   std::printf("wrote %s (%zu × %zu)\n", o.output.c_str(), image.width, image.height);
 }
@@ -58,8 +49,10 @@ void addRenderCommand(CLI::App& app) {
   addSceneOptions(*cmd, options->scene);
   cmd->add_option("-o,--output", options->output, "Output PNG")->required();
   cmd->add_option("--renderer", options->renderer,
-                  "gl: the OpenGL ray caster; cpu: the reference renderer (slow)")
-      ->check(CLI::IsMember({"gl", "cpu"}))
+                  "auto: gl on a GPU, cpu on a software rasterizer or without GL; gl: the "
+                  "OpenGL ray caster; cpu: the CPU ray caster; reference: the reference "
+                  "renderer (slow)")
+      ->check(CLI::IsMember({"auto", "gl", "cpu", "reference"}))
       ->capture_default_str();
   cmd->add_option("--view-index", options->viewIndex,
                   "Render one view of a project (from 0); without it, the whole layout");

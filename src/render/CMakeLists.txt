@@ -25,7 +25,11 @@ add_library(fluxel_render
   PassPlan.cpp
   RayGeometry.cpp
   DefaultSettings.cpp
+  BlockRanges.cpp
   CpuRenderer.cpp
+  RenderEngine.cpp
+  cpu/MarchVolume.cpp
+  cpu/CpuRayCaster.cpp
   gl/GlContext.cpp
   gl/GlProgram.cpp
   gl/VolumeBricks.cpp

@@ -52,6 +52,70 @@ std::vector<RenderPass> planPasses(const FrameRequest& request) {
   return passes;
 }
 
+void planMarches(const FrameRequest& request, const std::vector<RenderPass>& passes,
+                 std::vector<March>& marches, std::vector<SlotBlend>& blends) {
+  auto marchFor = [&](std::size_t channel, float rate) -> std::size_t {
+    const std::size_t texture = channel / kChannelsPerMarch;
+    for (std::size_t i = 0; i < marches.size(); ++i) {
+      if (marches[i].texture == texture && marches[i].sampleRate == rate)
+        return i;
+    }
+    marches.push_back(March{texture, rate, {}, {}, 0, -1, 0});
+    return marches.size() - 1;
+  };
+  for (const RenderPass& pass : passes) {
+    const bool mixed = !pass.mip && request.view.mode == RenderMode::DepthSorted;
+    std::vector<std::size_t> used;  // marches this pass has a slot in
+    for (std::size_t c : pass.channels) {
+      const std::size_t mi = marchFor(c, pass.sampleRate);
+      March& m = marches[mi];
+      int slot = -1;
+      if (mixed && m.mixedSlot >= 0) {
+        slot = m.mixedSlot;
+      } else {
+        slot = m.slotCount++;
+        if (mixed)
+          m.mixedSlot = slot;
+        blends.push_back(
+            SlotBlend{mi, slot, c, pass.mip, pass.blend == PassBlend::Add || !used.empty()});
+        used.push_back(mi);
+      }
+      m.channels.push_back(c);
+      m.slotOf.push_back(slot);
+    }
+  }
+  std::size_t base = 0;
+  for (March& m : marches) {
+    m.slotBase = base;
+    base += static_cast<std::size_t>(m.slotCount);
+  }
+}
+
+unsigned marchMipSlots(const std::vector<SlotBlend>& blends, std::size_t march) {
+  unsigned mip = 0;
+  for (const SlotBlend& b : blends) {
+    if (b.mip && b.march == march)
+      mip |= 1u << b.slot;
+  }
+  return mip;
+}
+
+std::vector<unsigned> slotHiders(const std::vector<SlotBlend>& blends, std::size_t march,
+                                 int slotCount) {
+  // A slot blended over (not added to) what lies below, later in the blend
+  // order, hides every earlier slot.
+  std::vector<unsigned> hiders(static_cast<std::size_t>(slotCount), 0);
+  for (std::size_t i = 0; i < blends.size(); ++i) {
+    if (blends[i].march != march || blends[i].mip || blends[i].add)
+      continue;
+    for (std::size_t j = 0; j < i; ++j) {
+      if (blends[j].march == march)
+        hiders[static_cast<std::size_t>(blends[j].slot)] |= 1u << blends[i].slot;
+    }
+  }
+  return hiders;
+}
+
 shader::ChannelTf channelTf(const ChannelSettings& s) {
   shader::ChannelTf tf{};
   tf.color = s.color * s.luminance;

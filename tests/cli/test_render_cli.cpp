@@ -6,8 +6,11 @@
 #include <sstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "core/SettingsSchema.h"
 #include "io/PngFile.h"
+#include "render/RenderEngine.h"
 #include "support/TestSupport.h"
 
 namespace fluxel {
@@ -112,18 +115,45 @@ TEST_F(RenderCli, SetChangesThePictureAndBadKeysAreRefused) {
   EXPECT_EQ(status, 1);
 }
 
-TEST_F(RenderCli, CpuAndGlRenderersAgree) {
+TEST_F(RenderCli, EveryRendererGivesThePictureOfTheReference) {
   int status = -1;
-  fluxel("render " + sample() + " -o " + png("gl.png") + " --width 40 --height 40", &status);
-  ASSERT_EQ(status, 0);
-  fluxel("render " + sample() + " -o " + png("cpu.png") + " --width 40 --height 40 --renderer cpu",
+  fluxel("render " + sample() + " -o " + png("reference.png") +
+             " --width 40 --height 40 --renderer reference",
          &status);
   ASSERT_EQ(status, 0);
-  const Image a = readPng(png("gl.png")), b = readPng(png("cpu.png"));
-  double diff = 0;
-  for (std::size_t i = 0; i < a.rgba.size(); ++i)
-    diff += std::abs(int(a.rgba[i]) - int(b.rgba[i]));
-  EXPECT_LT(diff / static_cast<double>(a.rgba.size()), 2.0);
+  const Image reference = readPng(png("reference.png"));
+  for (const char* renderer : {"gl", "cpu", "auto"}) {
+    const std::string out = png(std::string(renderer) + ".png");
+    fluxel("render " + sample() + " -o " + out + " --width 40 --height 40 --renderer " + renderer,
+           &status);
+    ASSERT_EQ(status, 0) << renderer;
+    const Image b = readPng(out);
+    double diff = 0;
+    for (std::size_t i = 0; i < reference.rgba.size(); ++i)
+      diff += std::abs(int(reference.rgba[i]) - int(b.rgba[i]));
+    EXPECT_LT(diff / static_cast<double>(reference.rgba.size()), 2.0) << renderer;
+  }
+  const std::string out =
+      fluxel("render " + sample() + " -o " + png("x.png") + " --renderer vulkan", &status);
+  EXPECT_NE(status, 0);
+  EXPECT_NE(out.find("vulkan"), std::string::npos) << out;
+}
+
+// On a software rasterizer (llvmpipe here) auto draws with the CPU ray
+// caster; the benchmark says which renderer it timed.
+TEST_F(RenderCli, BenchRenderNamesItsRenderer) {
+  int status = -1;
+  const std::string gl = fluxel(
+      "bench render " + sample() + " --width 32 --height 32 --frames 1 --renderer gl", &status);
+  ASSERT_EQ(status, 0) << gl;
+  const auto json = nlohmann::json::parse(gl.substr(gl.find('{')));
+  const std::string glName = json["renderer"];
+  EXPECT_EQ(glName.rfind("gl: ", 0), 0u) << glName;
+  const std::string autoOut = fluxel(
+      "bench render " + sample() + " --width 32 --height 32 --frames 1 --threads 2", &status);
+  ASSERT_EQ(status, 0) << autoOut;
+  const std::string autoName = nlohmann::json::parse(autoOut.substr(autoOut.find('{')))["renderer"];
+  EXPECT_EQ(autoName, isSoftwareRasterizer(glName) ? "cpu: 2 threads" : glName);
 }
 
 TEST(SettingsDocs, CliDocumentsEverySettingOfTheSchema) {

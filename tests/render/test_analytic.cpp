@@ -11,6 +11,7 @@
 #include "render/CpuRenderer.h"
 #include "render/ImageCompare.h"
 #include "render/RenderTestSupport.h"
+#include "render/cpu/CpuRayCaster.h"
 
 namespace fluxel {
 namespace {
@@ -51,11 +52,19 @@ FrameRequest axisAligned(const Volume& v) {
   return r;
 }
 
-class Analytic : public ::testing::TestWithParam<bool> {  // true: GL, false: CPU
+enum class Engine { Reference, Gl, CpuRayCaster };
+
+class Analytic : public ::testing::TestWithParam<Engine> {
  protected:
   Image render(const FrameRequest& r) {
-    if (GetParam())
-      return test::glRenderer().render(r);
+    switch (GetParam()) {
+      case Engine::Gl:
+        return test::glRenderer().render(r);
+      case Engine::CpuRayCaster:
+        return CpuRayCaster().render(r);
+      case Engine::Reference:
+        break;
+    }
     return CpuRenderer().render(r);
   }
 };
@@ -188,8 +197,19 @@ TEST_P(Analytic, VoxelsOutsideLowHighNeverContribute) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Renderers, Analytic, ::testing::Values(false, true),
-                         [](const auto& param) { return param.param ? "GL" : "CPU"; });
+INSTANTIATE_TEST_SUITE_P(Renderers, Analytic,
+                         ::testing::Values(Engine::Reference, Engine::Gl, Engine::CpuRayCaster),
+                         [](const auto& param) {
+                           switch (param.param) {
+                             case Engine::Gl:
+                               return "GL";
+                             case Engine::CpuRayCaster:
+                               return "CpuRayCaster";
+                             case Engine::Reference:
+                               break;
+                           }
+                           return "CPU";
+                         });
 
 }  // namespace
 }  // namespace fluxel

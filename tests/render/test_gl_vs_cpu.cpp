@@ -12,6 +12,7 @@
 #include "render/CpuRenderer.h"
 #include "render/ImageCompare.h"
 #include "render/RenderTestSupport.h"
+#include "render/cpu/CpuRayCaster.h"
 
 namespace fluxel {
 namespace {
@@ -53,6 +54,28 @@ void PrintTo(const Variant& v, std::ostream* os) {
 }
 
 class GlMatchesCpu : public ::testing::TestWithParam<Variant> {};
+class CpuRayCasterMatchesCpu : public ::testing::TestWithParam<Variant> {};
+
+CpuRayCaster& cpuRayCaster() {
+  static CpuRayCaster caster;
+  return caster;
+}
+
+// The CPU ray caster computes what the reference does, in another order and
+// with fast pow: it must be far closer than the tolerance allows GL.
+TEST_P(CpuRayCasterMatchesCpu, AlmostExactly) {
+  FrameRequest r = baseRequest();
+  GetParam().change(r);
+  const Image reference = CpuRenderer().render(r);
+  const Image fast = cpuRayCaster().render(r);
+  const test::ImageDiff d = test::compareImages(reference, fast);
+  EXPECT_LE(d.max, 2) << "mean " << d.mean << "; images in "
+                      << (d.max <= 2 ? ""
+                                     : test::writeFailureImages(
+                                           std::string("raycaster-vs-cpu-") + GetParam().name,
+                                           reference, fast));
+  EXPECT_LT(d.mean, 0.05);
+}
 
 TEST_P(GlMatchesCpu, WithinTolerance) {
   FrameRequest r = baseRequest();
@@ -117,96 +140,136 @@ auto allChannels(std::function<void(ChannelSettings&)> f) {
   };
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Settings, GlMatchesCpu,
-    ::testing::Values(
-        Variant{"base", [](FrameRequest&) {}},
-        Variant{"layered", [](FrameRequest& r) { r.view.mode = RenderMode::Layered; }},
-        Variant{"layered_order",
-                [](FrameRequest& r) {
-                  r.view.mode = RenderMode::Layered;
-                  r.view.layerOrder = {2, 0, 1};
-                }},
-        Variant{"composite", [](FrameRequest& r) { r.view.mode = RenderMode::Composite; }},
-        Variant{"mip", allChannels([](ChannelSettings& s) { s.mip = true; })},
-        Variant{"mip_one_channel", [](FrameRequest& r) { r.channels[1].settings.mip = true; }},
-        Variant{"no_shading", allChannels([](ChannelSettings& s) { s.shading = false; })},
-        Variant{"specular",
-                allChannels([](ChannelSettings& s) {
-                  s.specular = 1.0f;
-                  s.shininess = 2.0f;
-                  s.diffuse = 0.2f;
-                })},
-        Variant{"ambient_diffuse",
-                allChannels([](ChannelSettings& s) {
-                  s.ambient = 0.1f;
-                  s.diffuse = 1.0f;
-                })},
-        Variant{"depth_cue",
-                [](FrameRequest& r) {
-                  r.view.depthCue = true;
-                  r.view.depthCueScale = 0.9f;
-                  r.view.background = {0.2f, 0.2f, 0.3f};
-                }},
-        Variant{"background", [](FrameRequest& r) { r.view.background = {0.5f, 0.4f, 0.1f}; }},
-        Variant{"gamma", allChannels([](ChannelSettings& s) { s.gamma = 3.0f; })},
-        Variant{"offset", allChannels([](ChannelSettings& s) { s.offset = 0.35f; })},
-        Variant{"low", allChannels([](ChannelSettings& s) { s.low = 0.3f; })},
-        Variant{"high", allChannels([](ChannelSettings& s) { s.high = 0.5f; })},
-        Variant{"boundary", allChannels([](ChannelSettings& s) { s.boundary = 0.3f; })},
-        Variant{"alpha", allChannels([](ChannelSettings& s) { s.alpha = 0.15f; })},
-        Variant{"luminance", allChannels([](ChannelSettings& s) { s.luminance = 2.5f; })},
-        Variant{"color", [](FrameRequest& r) { r.channels[0].settings.color = {1, 0.5f, 0}; }},
-        Variant{"sample_rate", allChannels([](ChannelSettings& s) { s.sampleRate = 0.4f; })},
-        Variant{"layered_own_sample_rates",
-                [](FrameRequest& r) {
-                  r.view.mode = RenderMode::Layered;
-                  r.channels[0].settings.sampleRate = 0.4f;
-                  r.channels[2].settings.sampleRate = 2.0f;
-                }},
-        Variant{"mixed_voxel_types",
-                [](FrameRequest& r) {
-                  r.channels[1].volume = &channelAs16Bit();
-                  r.channels[1].settings.rangeMax *= 257.0f;
-                  r.channels[1].settings.low = 0.3f;
-                }},
-        Variant{"five_channels_layered",
-                [](FrameRequest& r) {
-                  addTwoChannels(r);
-                  r.view.mode = RenderMode::Layered;
-                  r.view.layerOrder = {4, 0, 3, 1, 2};
-                }},
-        Variant{"five_channels_composite",
-                [](FrameRequest& r) {
-                  addTwoChannels(r);
-                  r.view.mode = RenderMode::Composite;
-                  r.channels[3].settings.mip = true;
-                }},
-        Variant{"invisible", [](FrameRequest& r) { r.channels[0].settings.visible = false; }},
-        Variant{"range", allChannels([](ChannelSettings& s) { s.rangeMax = 80.0f; })},
-        Variant{"ortho",
-                [](FrameRequest& r) { r.view.camera.projection = Projection::Orthographic; }},
-        Variant{"zoom_pan",
-                [](FrameRequest& r) {
-                  r.view.camera.zoom = 2.0f;
-                  r.view.camera.panX = 0.1f;
-                  r.view.camera.panY = -0.05f;
-                }},
-        Variant{"view_from_x", [](FrameRequest& r) { r.view.camera.rotation = {0, -90, 0}; }},
-        Variant{"anisotropic",
-                [](FrameRequest& r) {
-                  // Spacing lives on the volumes; use a copy with z stretched.
-                  static std::vector<Volume> stretched = [] {
-                    std::vector<Volume> v;
-                    for (std::size_t c = 0; c < sample().channelCount(); ++c) {
-                      v.push_back(sample().volume(c).clone());
-                      v.back().setSpacing({0.5, 0.5, 3.0});
-                    }
-                    return v;
-                  }();
-                  for (std::size_t c = 0; c < r.channels.size(); ++c) r.channels[c].volume = &stretched[c];
-                }}),
-    [](const auto& param) { return std::string(param.param.name); });
+const std::vector<Variant>& variants() {
+  static const std::vector<Variant> all = {
+      Variant{"base", [](FrameRequest&) {}},
+      Variant{"layered", [](FrameRequest& r) { r.view.mode = RenderMode::Layered; }},
+      Variant{"layered_order",
+              [](FrameRequest& r) {
+                r.view.mode = RenderMode::Layered;
+                r.view.layerOrder = {2, 0, 1};
+              }},
+      Variant{"composite", [](FrameRequest& r) { r.view.mode = RenderMode::Composite; }},
+      Variant{"mip", allChannels([](ChannelSettings& s) { s.mip = true; })},
+      Variant{"mip_one_channel", [](FrameRequest& r) { r.channels[1].settings.mip = true; }},
+      Variant{"no_shading", allChannels([](ChannelSettings& s) { s.shading = false; })},
+      Variant{"specular", allChannels([](ChannelSettings& s) {
+                s.specular = 1.0f;
+                s.shininess = 2.0f;
+                s.diffuse = 0.2f;
+              })},
+      Variant{"ambient_diffuse", allChannels([](ChannelSettings& s) {
+                s.ambient = 0.1f;
+                s.diffuse = 1.0f;
+              })},
+      Variant{"depth_cue",
+              [](FrameRequest& r) {
+                r.view.depthCue = true;
+                r.view.depthCueScale = 0.9f;
+                r.view.background = {0.2f, 0.2f, 0.3f};
+              }},
+      Variant{"background",
+              [](FrameRequest& r) {
+                r.view.background = {0.5f, 0.4f, 0.1f};
+              }},
+      Variant{"gamma", allChannels([](ChannelSettings& s) { s.gamma = 3.0f; })},
+      Variant{"offset", allChannels([](ChannelSettings& s) { s.offset = 0.35f; })},
+      Variant{"low", allChannels([](ChannelSettings& s) { s.low = 0.3f; })},
+      Variant{"high", allChannels([](ChannelSettings& s) { s.high = 0.5f; })},
+      Variant{"boundary", allChannels([](ChannelSettings& s) { s.boundary = 0.3f; })},
+      Variant{"alpha", allChannels([](ChannelSettings& s) { s.alpha = 0.15f; })},
+      Variant{"luminance", allChannels([](ChannelSettings& s) { s.luminance = 2.5f; })},
+      Variant{"color",
+              [](FrameRequest& r) {
+                r.channels[0].settings.color = {1, 0.5f, 0};
+              }},
+      Variant{"sample_rate", allChannels([](ChannelSettings& s) { s.sampleRate = 0.4f; })},
+      Variant{"layered_own_sample_rates",
+              [](FrameRequest& r) {
+                r.view.mode = RenderMode::Layered;
+                r.channels[0].settings.sampleRate = 0.4f;
+                r.channels[2].settings.sampleRate = 2.0f;
+              }},
+      Variant{"mixed_voxel_types",
+              [](FrameRequest& r) {
+                r.channels[1].volume = &channelAs16Bit();
+                r.channels[1].settings.rangeMax *= 257.0f;
+                r.channels[1].settings.low = 0.3f;
+              }},
+      Variant{"five_channels_layered",
+              [](FrameRequest& r) {
+                addTwoChannels(r);
+                r.view.mode = RenderMode::Layered;
+                r.view.layerOrder = {4, 0, 3, 1, 2};
+              }},
+      Variant{"five_channels_composite",
+              [](FrameRequest& r) {
+                addTwoChannels(r);
+                r.view.mode = RenderMode::Composite;
+                r.channels[3].settings.mip = true;
+              }},
+      Variant{"invisible", [](FrameRequest& r) { r.channels[0].settings.visible = false; }},
+      Variant{"range", allChannels([](ChannelSettings& s) { s.rangeMax = 80.0f; })},
+      Variant{"ortho",
+              [](FrameRequest& r) { r.view.camera.projection = Projection::Orthographic; }},
+      Variant{"zoom_pan",
+              [](FrameRequest& r) {
+                r.view.camera.zoom = 2.0f;
+                r.view.camera.panX = 0.1f;
+                r.view.camera.panY = -0.05f;
+              }},
+      Variant{"view_from_x",
+              [](FrameRequest& r) {
+                r.view.camera.rotation = {0, -90, 0};
+              }},
+      Variant{"anisotropic",
+              [](FrameRequest& r) {
+                // Spacing lives on the volumes; use a copy with z stretched.
+                static std::vector<Volume> stretched = [] {
+                  std::vector<Volume> v;
+                  for (std::size_t c = 0; c < sample().channelCount(); ++c) {
+                    v.push_back(sample().volume(c).clone());
+                    v.back().setSpacing({0.5, 0.5, 3.0});
+                  }
+                  return v;
+                }();
+                for (std::size_t c = 0; c < r.channels.size(); ++c)
+                  r.channels[c].volume = &stretched[c];
+              }},
+      Variant{"window", allChannels([](ChannelSettings& s) {
+                s.low = 0.2f;
+                s.offset = 0.4f;
+                s.high = 0.6f;
+              })},
+      Variant{"all_16_bit",
+              [](FrameRequest& r) {
+                // Every channel 16 bits (one texture or copy of that type).
+                static std::vector<Volume> wide = [] {
+                  std::vector<Volume> v;
+                  for (std::size_t c = 0; c < sample().channelCount(); ++c) {
+                    const Volume& narrow = sample().volume(c);
+                    v.push_back(Volume::allocate(VoxelType::UInt16, narrow.extent()));
+                    v.back().setSpacing(narrow.spacing());
+                    const auto in = narrow.voxels<std::uint8_t>();
+                    auto out = v.back().voxels<std::uint16_t>();
+                    for (std::size_t i = 0; i < in.size(); ++i)
+                      out[i] = static_cast<std::uint16_t>(in[i] * 200);
+                  }
+                  return v;
+                }();
+                for (std::size_t c = 0; c < r.channels.size(); ++c) {
+                  r.channels[c].volume = &wide[c];
+                  r.channels[c].settings.rangeMax = 30000.0f;  // brighter
+                }
+              }},
+  };
+  return all;
+}
+
+auto variantName = [](const auto& param) { return std::string(param.param.name); };
+INSTANTIATE_TEST_SUITE_P(Settings, GlMatchesCpu, ::testing::ValuesIn(variants()), variantName);
+INSTANTIATE_TEST_SUITE_P(Settings, CpuRayCasterMatchesCpu, ::testing::ValuesIn(variants()),
+                         variantName);
 
 TEST(GlRenderer, BricksGiveTheSamePictureAsOneTexture) {
   test::glContext();
@@ -237,6 +300,39 @@ TEST(GlRenderer, EmptySpaceSkippingDoesNotChangeThePicture) {
     const test::ImageDiff d = test::compareImages(test::glRenderer().render(r), plain.render(r));
     EXPECT_LE(d.max, 1) << "mean " << d.mean;
   }
+}
+
+TEST(CpuRayCaster, EmptySpaceSkippingDoesNotChangeThePicture) {
+  for (RenderMode mode : {RenderMode::DepthSorted, RenderMode::Layered, RenderMode::Composite}) {
+    FrameRequest r = baseRequest();
+    r.view.mode = mode;
+    for (auto& c : r.channels)
+      c.settings.low = 0.3f;
+    r.channels[2].settings.mip = true;
+    CpuRayCasterOptions options;
+    options.emptySpaceSkipping = false;
+    CpuRayCaster plain(options);
+    const test::ImageDiff d = test::compareImages(cpuRayCaster().render(r), plain.render(r));
+    EXPECT_EQ(d.max, 0) << "mode " << static_cast<int>(mode) << ", mean " << d.mean;
+  }
+}
+
+// The copy of the data follows the volumes: changed voxels, a changed
+// threshold and another volume in the same place all show at once.
+TEST(CpuRayCaster, FollowsChangesOfDataAndSettings) {
+  static Volume copy = sample().volume(0).clone();
+  FrameRequest r = baseRequest();
+  r.channels[0].volume = &copy;
+  CpuRayCaster caster;
+  const Image before = caster.render(r);
+  auto voxels = copy.voxels<std::uint8_t>();
+  std::fill(voxels.begin(), voxels.end(), std::uint8_t{0});
+  copy.markModified();
+  const Image cleared = caster.render(r);
+  EXPECT_EQ(test::compareImages(cleared, CpuRenderer().render(r)).max, 0);
+  EXPECT_GT(test::compareImages(before, cleared).max, 8);
+  r.channels[1].settings.low = 0.5f;
+  EXPECT_LE(test::compareImages(caster.render(r), CpuRenderer().render(r)).max, 2);
 }
 
 TEST(GlRenderer, JitterVariesWithTheFrameButStaysClose) {
@@ -272,6 +368,7 @@ TEST(Renderers, ARegionHasThePixelsOfTheWholeFrame) {
     r.channels[1].settings.mip = true;
     const Image glWhole = test::glRenderer().render(r);
     const Image cpuWhole = CpuRenderer().render(r);
+    const Image casterWhole = cpuRayCaster().render(r);
     for (const FrameRequest::Region region :
          {FrameRequest::Region{0, 0, 64, 56}, FrameRequest::Region{13, 7, 21, 30},
           FrameRequest::Region{40, 50, 24, 6}}) {
@@ -282,6 +379,7 @@ TEST(Renderers, ARegionHasThePixelsOfTheWholeFrame) {
       EXPECT_EQ(gl.rgba, crop(glWhole, region).rgba)
           << static_cast<int>(mode) << " at " << region.x;
       EXPECT_EQ(CpuRenderer().render(r).rgba, crop(cpuWhole, region).rgba);
+      EXPECT_EQ(cpuRayCaster().render(r).rgba, crop(casterWhole, region).rgba);
     }
   }
 }
@@ -290,8 +388,10 @@ TEST(Renderers, ARegionOutsideTheFrameIsRefused) {
   FrameRequest r = baseRequest();
   r.region = {60, 0, 8, 8};  // 60 + 8 > 64
   EXPECT_THROW(CpuRenderer().render(r), Error);
+  EXPECT_THROW(cpuRayCaster().render(r), Error);
   r.region = {0, 0, 0, 8};
   EXPECT_THROW(CpuRenderer().render(r), Error);
+  EXPECT_THROW(cpuRayCaster().render(r), Error);
 }
 
 }  // namespace

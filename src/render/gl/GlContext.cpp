@@ -3,6 +3,8 @@
 #include <epoxy/egl.h>
 #include <epoxy/gl.h>
 
+#include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -45,6 +47,24 @@ EGLDisplay openDisplay(std::string& tried) {
   return EGL_NO_DISPLAY;
 }
 
+// EGL hands every caller the same display of a platform, and terminating it
+// ends every context on it: the last context of a display terminates it.
+std::mutex displayMutex;
+std::map<EGLDisplay, int> displayUsers;
+
+void useDisplay(EGLDisplay d) {
+  const std::lock_guard lock(displayMutex);
+  ++displayUsers[d];
+}
+
+void releaseDisplay(EGLDisplay d) {
+  const std::lock_guard lock(displayMutex);
+  if (--displayUsers[d] == 0) {
+    displayUsers.erase(d);
+    eglTerminate(d);
+  }
+}
+
 }  // namespace
 
 GlContext::GlContext() : impl_(std::make_unique<Impl>()) {
@@ -53,7 +73,9 @@ GlContext::GlContext() : impl_(std::make_unique<Impl>()) {
   if (impl_->display == EGL_NO_DISPLAY) {
     throw Error(ErrorCode::Unsupported, "no headless OpenGL display: " + tried);
   }
+  useDisplay(impl_->display);
   if (!eglBindAPI(EGL_OPENGL_API)) {
+    releaseDisplay(impl_->display);
     throw Error(ErrorCode::Unsupported, "EGL cannot bind the OpenGL API");
   }
   const EGLint attributes[] = {EGL_CONTEXT_MAJOR_VERSION,
@@ -66,7 +88,7 @@ GlContext::GlContext() : impl_(std::make_unique<Impl>()) {
   // No config and no surface: the renderer draws into its own textures.
   impl_->context = eglCreateContext(impl_->display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attributes);
   if (impl_->context == EGL_NO_CONTEXT) {
-    eglTerminate(impl_->display);
+    releaseDisplay(impl_->display);
     throw Error(ErrorCode::Unsupported, "EGL cannot create an OpenGL 4.5 core context (error " +
                                             std::to_string(eglGetError()) + ")");
   }
@@ -76,7 +98,7 @@ GlContext::GlContext() : impl_(std::make_unique<Impl>()) {
 GlContext::~GlContext() {
   eglMakeCurrent(impl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
   eglDestroyContext(impl_->display, impl_->context);
-  eglTerminate(impl_->display);
+  releaseDisplay(impl_->display);
 }
 
 void GlContext::makeCurrent() {

@@ -10,6 +10,7 @@
 #include "core/Error.h"
 #include "render/PassPlan.h"
 #include "render/RayGeometry.h"
+#include "render/VolumeCache.h"
 #include "render/gl/GlProgram.h"
 #include "render/gl/VolumeBricks.h"
 
@@ -22,7 +23,7 @@ extern const char* const blend_comp;
 
 namespace {
 
-constexpr std::size_t kMaxChannels = 4;  // per texture and per march
+constexpr std::size_t kMaxChannels = kChannelsPerMarch;  // per texture and per march
 
 // A float RGBA image of the frame's size with `layers` layers (one layer is
 // still an array texture, so one image type serves every use).
@@ -46,69 +47,6 @@ struct ImageTexture {
       glDeleteTextures(1, &id);
   }
 };
-
-// One march of up to four channels that share a texture and a sample rate,
-// writing `slots` layers of the slot image from `slotBase`.
-struct March {
-  std::size_t texture = 0;  // channel index / 4
-  float sampleRate = 1.0f;
-  std::vector<std::size_t> channels;  // request channel indices
-  std::vector<int> slotOf;            // per channel
-  int slots = 0;
-  int mixedSlot = -1;
-  std::size_t slotBase = 0;
-};
-
-// A slot's place in the plan: how it combines into the frame.
-struct SlotBlend {
-  std::size_t march = 0;
-  int slot = 0;
-  std::size_t channel = 0;  // its (first) channel: the MIP transfer function
-  bool mip = false;
-  bool add = false;
-};
-
-// The marches that draw a plan, and the order their slots blend in. Each
-// pass of the plan becomes one slot; a mixed pass spanning several textures
-// becomes one slot per texture, added together.
-void planMarches(const FrameRequest& request, const std::vector<RenderPass>& passes,
-                 std::vector<March>& marches, std::vector<SlotBlend>& blends) {
-  auto marchFor = [&](std::size_t channel, float rate) -> std::size_t {
-    const std::size_t texture = channel / kMaxChannels;
-    for (std::size_t i = 0; i < marches.size(); ++i) {
-      if (marches[i].texture == texture && marches[i].sampleRate == rate)
-        return i;
-    }
-    marches.push_back(March{texture, rate, {}, {}, 0, -1, 0});
-    return marches.size() - 1;
-  };
-  for (const RenderPass& pass : passes) {
-    const bool mixed = !pass.mip && request.view.mode == RenderMode::DepthSorted;
-    std::vector<std::size_t> used;  // marches this pass has a slot in
-    for (std::size_t c : pass.channels) {
-      const std::size_t mi = marchFor(c, pass.sampleRate);
-      March& m = marches[mi];
-      int slot = -1;
-      if (mixed && m.mixedSlot >= 0) {
-        slot = m.mixedSlot;
-      } else {
-        slot = m.slots++;
-        if (mixed)
-          m.mixedSlot = slot;
-        blends.push_back(
-            SlotBlend{mi, slot, c, pass.mip, pass.blend == PassBlend::Add || !used.empty()});
-        used.push_back(mi);
-      }
-      m.channels.push_back(c);
-      m.slotOf.push_back(slot);
-    }
-  }
-  std::size_t base = 0;
-  for (March& m : marches) {
-    m.slotBase = base;
-    base += static_cast<std::size_t>(m.slots);
-  }
-}
 
 }  // namespace
 
@@ -141,22 +79,9 @@ struct GlRenderer::Impl {
       slotTable += std::to_string(march.slotOf[i]);
       compTable += std::to_string(c % kMaxChannels);
     }
-    // Which slots hide which: a slot blended over (not added to) what lies
-    // below, later in the blend order, hides every earlier slot.
-    unsigned mipSlots = 0;
-    std::vector<unsigned> hiders(static_cast<std::size_t>(march.slots), 0);
-    for (std::size_t i = 0; i < blends.size(); ++i) {
-      if (&marches[blends[i].march] != &march)
-        continue;
-      if (blends[i].mip)
-        mipSlots |= 1u << blends[i].slot;
-      if (blends[i].mip || blends[i].add)
-        continue;
-      for (std::size_t j = 0; j < i; ++j) {
-        if (&marches[blends[j].march] == &march)
-          hiders[static_cast<std::size_t>(blends[j].slot)] |= 1u << blends[i].slot;
-      }
-    }
+    const std::size_t index = static_cast<std::size_t>(&march - marches.data());
+    const unsigned mipSlots = marchMipSlots(blends, index);
+    const std::vector<unsigned> hiders = slotHiders(blends, index, march.slotCount);
     std::string hiderTable;
     for (std::size_t i = 0; i < hiders.size(); ++i) {
       if (i)
@@ -165,17 +90,18 @@ struct GlRenderer::Impl {
     }
     const std::string n = std::to_string(march.channels.size());
     const std::string defines =
-        "#define CHANNELS " + n + "\n#define SLOTS " + std::to_string(march.slots) +
+        "#define CHANNELS " + n + "\n#define SLOTS " + std::to_string(march.slotCount) +
         "\nconst int SLOT_TABLE[" + n + "] = int[](" + slotTable +
         ");\n#define SLOT_OF(c) SLOT_TABLE[c]\nconst int COMP_TABLE[" + n + "] = int[](" +
         compTable + ");\n#define COMP_OF(c) COMP_TABLE[c]\n#define MIXED_SLOT " +
         std::to_string(march.mixedSlot) + "\n#define MIP_SLOTS " + std::to_string(mipSlots) +
-        "u\nconst uint HIDERS_TABLE[" + std::to_string(march.slots) + "] = uint[](" + hiderTable +
-        "u);\n#define HIDERS_OF(s) HIDERS_TABLE[s]\n#define SHADE_MASK " + std::to_string(shade) +
-        "u\n#define BOUNDARY_MASK " + std::to_string(boundary) + "u\n#define GAMMA_MASK " +
-        std::to_string(gamma) + "u\n#define MIP_MASK " + std::to_string(mip) +
-        "u\n#define DEPTH_CUE " + std::to_string(request.view.depthCue ? 1 : 0) +
-        "\n#define SKIPPING " + std::to_string(options.emptySpaceSkipping ? 1 : 0) + "\n";
+        "u\nconst uint HIDERS_TABLE[" + std::to_string(march.slotCount) + "] = uint[](" +
+        hiderTable + "u);\n#define HIDERS_OF(s) HIDERS_TABLE[s]\n#define SHADE_MASK " +
+        std::to_string(shade) + "u\n#define BOUNDARY_MASK " + std::to_string(boundary) +
+        "u\n#define GAMMA_MASK " + std::to_string(gamma) + "u\n#define MIP_MASK " +
+        std::to_string(mip) + "u\n#define DEPTH_CUE " +
+        std::to_string(request.view.depthCue ? 1 : 0) + "\n#define SKIPPING " +
+        std::to_string(options.emptySpaceSkipping ? 1 : 0) + "\n";
     auto& program = raycast[defines];
     if (!program)
       program = std::make_unique<GlProgram>(shaders::raycast_comp, defines);
@@ -186,36 +112,13 @@ struct GlRenderer::Impl {
   std::vector<double> occupancyKey;  // what `occupancy` was built for
   std::size_t maxEdge = 0;
 
-  struct CacheEntry {
-    std::unique_ptr<VolumeBricks> bricks;
-    std::vector<std::uint64_t> versions;
-    std::uint64_t lastFrame = 0;
-  };
-  std::map<std::vector<std::uint64_t>, CacheEntry> cache;  // by the volumes' ids
+  VolumeCache<VolumeBricks> cache;
   std::uint64_t frame = 0;
 
   VolumeBricks& bricksFor(const std::vector<const Volume*>& volumes, std::size_t totalBytes) {
-    std::vector<std::uint64_t> ids, versions;
-    for (const Volume* v : volumes) {
-      ids.push_back(v->id());
-      versions.push_back(v->version());
-    }
-    CacheEntry& entry = cache[ids];
-    if (!entry.bricks || entry.versions != versions || entry.bricks->volumes() != volumes) {
-      entry.bricks =
-          std::make_unique<VolumeBricks>(volumes, maxEdge, totalBytes <= options.gpuBudgetBytes);
-      entry.versions = versions;
-    }
-    entry.lastFrame = frame;
-    return *entry.bricks;
-  }
-
-  // Volumes not drawn for a while (closed datasets, discarded filter
-  // results) give their textures back.
-  void evictUnused() {
-    for (auto it = cache.begin(); it != cache.end();) {
-      it = frame - it->second.lastFrame > 16 ? cache.erase(it) : std::next(it);
-    }
+    return cache.get(volumes, frame, [&] {
+      return std::make_unique<VolumeBricks>(volumes, maxEdge, totalBytes <= options.gpuBudgetBytes);
+    });
   }
 
   // Bit i of a block: march channel i has a voxel in [low, high] there.
@@ -233,23 +136,11 @@ struct GlRenderer::Impl {
     if (occupancy && key == occupancyKey)
       return;
     occupancyKey = key;
-    const auto grid = vols.blockGrid();
-    const std::size_t blocks = grid[0] * grid[1] * grid[2];
-    std::vector<std::uint8_t> occupied(blocks, 0);
-    for (std::size_t i = 0; i < march.channels.size(); ++i) {
-      const RenderChannel& rc = request.channels[march.channels[i]];
-      const ValueMap map = valueMap(*rc.volume, rc.settings);
-      const float margin = 1e-4f;
-      const std::size_t comp = march.channels[i] % kMaxChannels;
-      const auto& lo = vols.blockMin(comp);
-      const auto& hi = vols.blockMax(comp);
-      for (std::size_t b = 0; b < blocks; ++b) {
-        const float vmin = lo[b] * map.scale + map.bias, vmax = hi[b] * map.scale + map.bias;
-        if (vmax >= rc.settings.low - margin && vmin <= rc.settings.high + margin) {
-          occupied[b] = static_cast<std::uint8_t>(occupied[b] | (1u << i));
-        }
-      }
-    }
+    std::vector<const BlockRanges*> ranges;
+    for (std::size_t c : march.channels)
+      ranges.push_back(&vols.blockRanges(c % kMaxChannels));
+    const auto grid = ranges[0]->grid;
+    const std::vector<std::uint8_t> occupied = marchOccupancy(request, march, ranges);
     if (occupancy)
       glDeleteTextures(1, &occupancy);
     glCreateTextures(GL_TEXTURE_3D, 1, &occupancy);
@@ -291,7 +182,7 @@ Image GlRenderer::render(const FrameRequest& request) {
   const std::vector<RenderPass> passes = planPasses(request);
   Impl& m = *impl_;
   ++m.frame;
-  m.evictUnused();
+  m.cache.evict(m.frame);
   // The slots and the frame cover only the region drawn; rays are those of
   // the whole frame's pixels there.
   const FrameRequest::Region region = drawnRegion(request);
@@ -303,7 +194,7 @@ Image GlRenderer::render(const FrameRequest& request) {
   std::vector<SlotBlend> blends;
   planMarches(request, passes, marches, blends);
   m.slotImage.ensure(W, H,
-                     marches.back().slotBase + static_cast<std::size_t>(marches.back().slots));
+                     marches.back().slotBase + static_cast<std::size_t>(marches.back().slotCount));
   m.accum.ensure(W, H);
 
   // The request's channels, four to a texture, visible or not (so hiding a
@@ -352,7 +243,7 @@ Image GlRenderer::render(const FrameRequest& request) {
     VolumeBricks& vols = m.bricksFor(textures[march.texture], totalBytes);
     m.uploadOccupancy(vols, request, march);
     glBindTextureUnit(1, m.occupancy);
-    rc.set("blockSize", glm::vec3(VolumeBricks::kBlock) / geo.extent);
+    rc.set("blockSize", glm::vec3(BlockRanges::kBlock) / geo.extent);
     rc.set("blockOrigin", glm::vec3(0.0f));
 
     // Bricks front to back: nearest centre first.

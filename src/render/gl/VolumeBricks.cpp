@@ -10,24 +10,10 @@ namespace fluxel {
 
 namespace {
 
-VoxelType commonType(const std::vector<const Volume*>& volumes) {
-  for (const Volume* v : volumes) {
-    if (v->type() != volumes[0]->type())
-      return VoxelType::Float32;
-  }
-  return volumes[0]->type();
-}
-
 // Texture components for `n` channels: three are stored as four, since
 // drivers pad RGB texels anyway and RGBA is their fast path.
 std::size_t texelComponents(std::size_t n) {
   return n == 3 ? 4 : n;
-}
-
-float normalization(VoxelType type) {
-  return type == VoxelType::UInt8    ? 1.0f / 255.0f
-         : type == VoxelType::UInt16 ? 1.0f / 65535.0f
-                                     : 1.0f;
 }
 
 }  // namespace
@@ -36,14 +22,15 @@ std::size_t VolumeBricks::textureBytes(const std::vector<const Volume*>& volumes
   if (volumes.empty())
     return 0;
   const Extent e = volumes[0]->extent();
-  return e.x * e.y * e.z * texelComponents(volumes.size()) * bytesPerVoxel(commonType(volumes));
+  return e.x * e.y * e.z * texelComponents(volumes.size()) *
+         bytesPerVoxel(storedVoxelType(volumes));
 }
 
 VolumeBricks::VolumeBricks(std::vector<const Volume*> volumes, std::size_t maxEdge, bool resident)
     : volumes_(std::move(volumes)), resident_(resident) {
   if (volumes_.empty() || volumes_.size() > 4)
     throw Error(ErrorCode::InvalidArgument, "a texture holds one to four channels");
-  type_ = commonType(volumes_);
+  type_ = storedVoxelType(volumes_);
   const Extent e = volumes_[0]->extent();
   const std::size_t n[3] = {e.x, e.y, e.z};
   // Owned size per brick: a multiple of the block size that leaves room for
@@ -53,10 +40,10 @@ VolumeBricks::VolumeBricks(std::vector<const Volume*> volumes, std::size_t maxEd
     if (n[a] <= maxEdge) {
       owned[a] = n[a];
     } else {
-      if (maxEdge < kBlock + 2 * kApron) {
+      if (maxEdge < BlockRanges::kBlock + 2 * kApron) {
         throw Error(ErrorCode::InvalidArgument, "brick size too small");
       }
-      owned[a] = (maxEdge - 2 * kApron) / kBlock * kBlock;
+      owned[a] = (maxEdge - 2 * kApron) / BlockRanges::kBlock * BlockRanges::kBlock;
     }
   }
   for (std::size_t z = 0; z < n[2]; z += owned[2]) {
@@ -74,10 +61,8 @@ VolumeBricks::VolumeBricks(std::vector<const Volume*> volumes, std::size_t maxEd
       }
     }
   }
-  blockMin_.resize(volumes_.size());
-  blockMax_.resize(volumes_.size());
-  for (std::size_t c = 0; c < volumes_.size(); ++c)
-    computeBlockRanges(c);
+  for (const Volume* v : volumes_)
+    ranges_.push_back(fluxel::blockRanges(*v));
 }
 
 VolumeBricks::~VolumeBricks() {
@@ -146,7 +131,7 @@ void VolumeBricks::upload(Brick& b) {
         for (std::size_t c = 0; c < n; ++c) {
           const Volume& v = *volumes_[c];
           const bool promote = v.type() != type_;  // to normalized floats
-          const float norm = normalization(v.type());
+          const float norm = textureNormalization(v.type());
           for (std::size_t y = 0; y < sh; ++y) {
             const std::size_t gy = b.regionBegin[1] + y;
             T* out = slice.data() + y * sw * texel + c;
@@ -178,50 +163,6 @@ void VolumeBricks::upload(Brick& b) {
     throw Error(ErrorCode::TooLarge, "the GPU cannot hold a volume brick of " + std::to_string(w) +
                                          "×" + std::to_string(h) + "×" + std::to_string(d));
   }
-}
-
-void VolumeBricks::computeBlockRanges(std::size_t c) {
-  const Volume& volume = *volumes_[c];
-  const Extent e = volume.extent();
-  grid_ = {(e.x + kBlock - 1) / kBlock, (e.y + kBlock - 1) / kBlock, (e.z + kBlock - 1) / kBlock};
-  const std::size_t blocks = grid_[0] * grid_[1] * grid_[2];
-  std::vector<float>& blockMin = blockMin_[c];
-  std::vector<float>& blockMax = blockMax_[c];
-  blockMin.assign(blocks, 0.0f);
-  blockMax.assign(blocks, 0.0f);
-  const float norm = normalization(volume.type());
-  // A sample inside a block interpolates voxels up to one beyond it, so each
-  // block's range covers its voxels and a one-voxel border: exact, and
-  // tighter than widening by whole neighbouring blocks.
-  auto span = [](std::size_t b, std::size_t n) {
-    const std::size_t lo = b * kBlock;
-    return std::pair<std::size_t, std::size_t>(lo ? lo - 1 : 0, std::min(lo + kBlock + 1, n));
-  };
-  parallelFor(0, grid_[2] * grid_[1], 0, [&](std::size_t row) {
-    const std::size_t bz = row / grid_[1], by = row % grid_[1];
-    const auto [z0, z1] = span(bz, e.z);
-    const auto [y0, y1] = span(by, e.y);
-    visitVoxelType(volume.type(), [&](auto tag) {
-      using T = decltype(tag);
-      const T* data = reinterpret_cast<const T*>(volume.bytes().data());
-      for (std::size_t bx = 0; bx < grid_[0]; ++bx) {
-        const auto [x0, x1] = span(bx, e.x);
-        T mn = std::numeric_limits<T>::max(), mx = std::numeric_limits<T>::lowest();
-        for (std::size_t z = z0; z < z1; ++z) {
-          for (std::size_t y = y0; y < y1; ++y) {
-            const T* line = data + (z * e.y + y) * e.x;
-            for (std::size_t x = x0; x < x1; ++x) {
-              mn = std::min(mn, line[x]);
-              mx = std::max(mx, line[x]);
-            }
-          }
-        }
-        const std::size_t i = (bz * grid_[1] + by) * grid_[0] + bx;
-        blockMin[i] = static_cast<float>(mn) * norm;
-        blockMax[i] = static_cast<float>(mx) * norm;
-      }
-    });
-  });
 }
 
 }  // namespace fluxel

@@ -7,6 +7,7 @@
 #include <epoxy/gl.h>
 
 #include "core/Volume.h"
+#include "render/BlockRanges.h"
 
 namespace fluxel {
 
@@ -19,7 +20,6 @@ namespace fluxel {
 // skipping. Rebuilt from the volumes, never the other way.
 class VolumeBricks {
  public:
-  static constexpr std::size_t kBlock = 8;  // voxels per skipping block edge
   static constexpr std::size_t kApron = 2;  // trilinear + central differences
 
   struct Brick {
@@ -44,22 +44,17 @@ class VolumeBricks {
   GLuint bind(std::size_t brick);  // uploads if needed; returns the texture
   void unbind(std::size_t brick);  // frees the texture unless resident
 
-  // Stored-value range of component c (normalized as textures are: unsigned
-  // to [0, 1]) over every voxel a sample inside each block can touch.
-  const std::vector<float>& blockMin(std::size_t c) const { return blockMin_.at(c); }
-  const std::vector<float>& blockMax(std::size_t c) const { return blockMax_.at(c); }
-  std::array<std::size_t, 3> blockGrid() const { return grid_; }
+  // Per-block value ranges of component c, for empty-space skipping.
+  const BlockRanges& blockRanges(std::size_t c) const { return ranges_.at(c); }
 
  private:
-  void computeBlockRanges(std::size_t c);
   void upload(Brick& brick);
 
   std::vector<const Volume*> volumes_;
   VoxelType type_;  // of the texture
   bool resident_;
   std::vector<Brick> bricks_;
-  std::array<std::size_t, 3> grid_{};
-  std::vector<std::vector<float>> blockMin_, blockMax_;
+  std::vector<BlockRanges> ranges_;
 };
 
 }  // namespace fluxel

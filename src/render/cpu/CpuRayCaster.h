@@ -1,0 +1,37 @@
+#pragma once
+
+#include <memory>
+
+#include "render/FrameRequest.h"
+
+namespace fluxel {
+
+struct CpuRayCasterOptions {
+  unsigned threads = 0;  // 0: every hardware thread
+  bool emptySpaceSkipping = true;
+};
+
+// The ray caster for machines without a GPU: the GL renderer's marches and
+// blending done on the CPU, built for speed rather than as an oracle (that
+// is CpuRenderer). One march reads up to four channels with one load per
+// voxel from an interleaved copy of the data, and computes the transfer
+// function, gradients and shading of those channels together in SIMD
+// lanes; gradients come from the 32 voxels around a sample only where a
+// shaded or boundary channel is visible; empty blocks are skipped; tiles
+// of the frame are spread over the threads. The picture is the GL
+// renderer's within the render tolerance (docs/rendering.md).
+class CpuRayCaster final : public Renderer {
+ public:
+  explicit CpuRayCaster(CpuRayCasterOptions options = {});
+  ~CpuRayCaster() override;
+  Image render(const FrameRequest& request) override;
+
+  // Drops the copies of volumes that are no longer drawn.
+  void clearCache();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fluxel
