@@ -5,6 +5,8 @@
 
 #include <QImage>
 #include <QMouseEvent>
+#include <QOpenGLContext>
+#include <QOpenGLFunctions>
 #include <QPainter>
 #include <QSurfaceFormat>
 #include <QWheelEvent>
@@ -12,6 +14,7 @@
 #include "app/Session.h"
 #include "core/Error.h"
 #include "render/RayGeometry.h"
+#include "render/cpu/CpuRayCaster.h"
 #include "render/gl/GlRenderer.h"
 
 namespace fluxel::app {
@@ -27,7 +30,13 @@ constexpr float kMinScale = 0.08f, kMaxScale = 0.75f;
 // many per paint as fit in the refinement budget (100 ms).
 constexpr int kTile = 128;
 
+EngineChoice viewRenderer = EngineChoice::Auto;
+
 }  // namespace
+
+void setViewRenderer(EngineChoice choice) {
+  viewRenderer = choice;
+}
 
 void requestRendererOpenGl() {
   QSurfaceFormat format;
@@ -57,10 +66,27 @@ RenderView::~RenderView() {
 
 void RenderView::initializeGL() {
   try {
-    renderer_ = std::make_unique<GlRenderer>();
+    makeRenderer();
   } catch (const Error& e) {
     problem_ = QString::fromUtf8(e.what());
   }
+}
+
+// In this widget's context, current.
+void RenderView::makeRenderer() {
+  const auto* name = context()->functions()->glGetString(GL_RENDERER);
+  const std::string gl = name ? reinterpret_cast<const char*>(name) : "";
+  if (viewRenderer == EngineChoice::Gl ||
+      (viewRenderer == EngineChoice::Auto && !isSoftwareRasterizer(gl))) {
+    renderer_ = std::make_unique<GlRenderer>();
+    rendererName_ = "gl: " + gl;
+    return;
+  }
+  // The CPU renderers need no context; the widget only shows their images.
+  RenderEngine engine = makeRenderEngine(
+      viewRenderer == EngineChoice::Reference ? EngineChoice::Reference : EngineChoice::Cpu);
+  renderer_ = std::move(engine.renderer);
+  rendererName_ = engine.description;
 }
 
 namespace {
@@ -207,7 +233,7 @@ void RenderView::refineTiles(std::size_t width, std::size_t height) {
 Image RenderView::capture(std::size_t width, std::size_t height) {
   makeCurrent();
   if (!renderer_)
-    renderer_ = std::make_unique<GlRenderer>();
+    makeRenderer();
   const Image image = renderer_->render(session_.request(view_, width, height));
   doneCurrent();
   return image;

@@ -12,10 +12,7 @@
 #include <QTimer>
 
 #include "core/Image.h"
-
-namespace fluxel {
-class GlRenderer;
-}
+#include "render/RenderEngine.h"
 
 namespace fluxel::app {
 
@@ -25,8 +22,12 @@ class Session;
 // call before the QApplication is made.
 void requestRendererOpenGl();
 
+// Which renderer views made from now on draw with (auto: GL on a GPU, the
+// CPU ray caster on a software rasterizer, as `fluxel render` chooses).
+void setViewRenderer(EngineChoice choice);
+
 // One render view: a QOpenGLWidget that draws a project view through the
-// same GL ray caster as `fluxel render`. Left drag rotates, the wheel zooms,
+// same renderer as `fluxel render`. Left drag rotates, the wheel zooms,
 // right or middle drag pans. While the mouse moves it draws at a resolution
 // that keeps the frame rate (and half the sample rate). Once the mouse
 // rests it refines: the last quick frame, scaled up, is replaced tile by
@@ -62,6 +63,8 @@ class RenderView : public QOpenGLWidget {
   void setRefineBudgetMs(int ms) { refineBudgetMs_ = ms; }
   // The message shown instead of a picture (missing data…); empty if none.
   const QString& problem() const { return problem_; }
+  // What draws the view, e.g. "gl: AMD Radeon …" or "cpu: 8 threads".
+  const std::string& rendererName() const { return rendererName_; }
 
  protected:
   void initializeGL() override;
@@ -80,7 +83,10 @@ class RenderView : public QOpenGLWidget {
 
   Session& session_;
   std::size_t view_;
-  std::unique_ptr<GlRenderer> renderer_;
+  void makeRenderer();
+
+  std::unique_ptr<Renderer> renderer_;
+  std::string rendererName_;
   QPoint last_;
   Qt::MouseButton dragging_ = Qt::NoButton;
   bool interactive_ = false;

@@ -77,14 +77,17 @@ int bench(int frames, const QString& file) {
   std::printf(
       "{\"benchmark\": \"viewer\", \"width\": 1024, \"height\": 1024, \"frames\": %d, "
       "\"interactive_fps\": %.2f, \"interactive_ms\": %.1f, \"interactive_render_ms\": %.1f, "
-      "\"interactive_scale\": %.3f, \"full_quality_ms\": %.1f, \"full_quality_wall_ms\": %.1f}\n",
+      "\"interactive_scale\": %.3f, \"full_quality_ms\": %.1f, \"full_quality_wall_ms\": %.1f, "
+      "\"renderer\": \"%s\"}\n",
       frames, 1000.0 / ms, ms, renderMs[renderMs.size() / 2], scales[scales.size() / 2], full[1],
-      fullWall[1]);
+      fullWall[1], view.rendererName().c_str());
   return 0;
 }
 
 }  // namespace
 
+// fluxel-viewer [--renderer auto|gl|cpu|reference] ...: what the views draw
+// with (see `fluxel render --help`; auto by default).
 // fluxel-viewer --bench FRAMES FILE: frame rates of one view (./dev bench).
 // fluxel-viewer [FILE...] [--screenshot OUT.png]: the desktop viewer,
 // opening data or a project. --screenshot saves the window once it has
@@ -94,12 +97,22 @@ int main(int argc, char** argv) {
   QApplication app(argc, argv);
   QApplication::setOrganizationName("fluxel");
   QApplication::setApplicationName("fluxel");
-  const QStringList args = QApplication::arguments();
+  QStringList args = QApplication::arguments();
+  if (const auto at = args.indexOf("--renderer"); at >= 0) {
+    try {
+      fluxel::app::setViewRenderer(
+          fluxel::parseEngineChoice(at + 1 < args.size() ? args[at + 1].toStdString() : ""));
+    } catch (const fluxel::Error& e) {
+      std::fprintf(stderr, "fluxel-viewer: %s\n", e.what());
+      return 2;
+    }
+    args.remove(at, 2);
+  }
   if (args.size() == 4 && args[1] == "--bench")
     return bench(std::max(1, args[2].toInt()), args[3]);
   fluxel::app::MainWindow window;
   window.show();
-  QStringList files = QApplication::arguments();
+  QStringList files = args;
   files.removeFirst();
   QString screenshot;
   if (const auto at = files.indexOf("--screenshot"); at >= 0 && at + 1 < files.size()) {

@@ -13,9 +13,7 @@
 #include "io/AtomicFile.h"
 #include "io/PngFile.h"
 #include "io/ProjectFile.h"
-#include "render/CpuRenderer.h"
-#include "render/gl/GlContext.h"
-#include "render/gl/GlRenderer.h"
+#include "render/RenderEngine.h"
 
 namespace fluxel::cli {
 
@@ -30,7 +28,7 @@ struct ApplyOptions {
   std::size_t dataset = 0;
   std::string levels = "project";
   std::size_t width = 512, height = 512;
-  std::string renderer = "gl";
+  std::string renderer = "auto";
   bool noUserDefaults = false;
 };
 
@@ -102,14 +100,8 @@ void run(const ApplyOptions& o) {
   if (ec)
     throw Error(ErrorCode::WriteFailed, o.outDir, "cannot create the folder: " + ec.message());
 
-  std::unique_ptr<GlContext> context;
-  std::unique_ptr<Renderer> renderer;
-  if (o.renderer == "cpu") {
-    renderer = std::make_unique<CpuRenderer>();
-  } else {
-    context = std::make_unique<GlContext>();
-    renderer = std::make_unique<GlRenderer>();
-  }
+  RenderEngine engine = makeRenderEngine(parseEngineChoice(o.renderer));
+  Renderer* renderer = engine.renderer.get();
 
   std::vector<Image> images;
   nlohmann::json listing = nlohmann::json::array();
@@ -174,9 +166,7 @@ void addApplyCommand(CLI::App& app) {
   cmd->add_option("--height", o->height, "Image height per sample")
       ->check(CLI::Range(1, 8192))
       ->capture_default_str();
-  cmd->add_option("--renderer", o->renderer, "gl or cpu")
-      ->check(CLI::IsMember({"gl", "cpu"}))
-      ->capture_default_str();
+  addRendererOption(*cmd, o->renderer);
   cmd->add_flag("--no-user-defaults", o->noUserDefaults,
                 "Ignore the settings saved with `fluxel defaults`");
   cmd->callback([o] { run(*o); });

@@ -73,10 +73,7 @@ void addBenchRenderCommand(CLI::App& bench) {
   cmd->add_option("--frames", options->frames, "Timed frames")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
-  cmd->add_option("--renderer", options->renderer,
-                  "auto, gl, cpu or reference (see fluxel render --help)")
-      ->check(CLI::IsMember({"auto", "gl", "cpu", "reference"}))
-      ->capture_default_str();
+  addRendererOption(*cmd, options->renderer);
   cmd->add_option("--threads", options->threads, "CPU renderers' threads (0: all)")
       ->capture_default_str();
   cmd->callback([options] { run(*options); });

@@ -48,12 +48,7 @@ void addRenderCommand(CLI::App& app) {
       "render", "Render volumes or a project to a PNG, headless (no display needed)");
   addSceneOptions(*cmd, options->scene);
   cmd->add_option("-o,--output", options->output, "Output PNG")->required();
-  cmd->add_option("--renderer", options->renderer,
-                  "auto: gl on a GPU, cpu on a software rasterizer or without GL; gl: the "
-                  "OpenGL ray caster; cpu: the CPU ray caster; reference: the reference "
-                  "renderer (slow)")
-      ->check(CLI::IsMember({"auto", "gl", "cpu", "reference"}))
-      ->capture_default_str();
+  addRendererOption(*cmd, options->renderer);
   cmd->add_option("--view-index", options->viewIndex,
                   "Render one view of a project (from 0); without it, the whole layout");
   cmd->add_option("--save-project", options->saveProject,

@@ -63,6 +63,15 @@ std::pair<std::size_t, std::size_t> channelAt(const ProjectScene& scene, std::si
               what + ": no such channel (there are " + std::to_string(total) + ", counted from 0)");
 }
 
+void addRendererOption(CLI::App& cmd, std::string& choice) {
+  cmd.add_option("--renderer", choice,
+                 "auto: gl on a GPU, cpu on a software rasterizer or without GL; gl: the "
+                 "OpenGL ray caster; cpu: the CPU ray caster; reference: the reference "
+                 "renderer (slow)")
+      ->check(CLI::IsMember({"auto", "gl", "cpu", "reference"}))
+      ->capture_default_str();
+}
+
 bool isProjectFile(const std::string& path) {
   return std::filesystem::path(path).extension() == ".fluxel";
 }

@@ -30,6 +30,9 @@ struct SceneOptions {
 
 void addSceneOptions(CLI::App& cmd, SceneOptions& options);
 
+// --renderer auto|gl|cpu|reference (see render/RenderEngine.h), into `choice`.
+void addRendererOption(CLI::App& cmd, std::string& choice);
+
 bool isProjectFile(const std::string& path);
 
 // Channel N counted across the scene's datasets: (dataset, channel); throws

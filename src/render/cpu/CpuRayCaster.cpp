@@ -132,7 +132,7 @@ MarchSetup setupMarch(const FrameRequest& request, const std::vector<SlotBlend>&
     if (march.slotOf[i] != march.mixedSlot)
       m.laneSlotBit[k] = 1u << march.slotOf[i];
   }
-  auto vec = [](const float (&v)[kLanes]) { return f4{v[0], v[1], v[2], v[3]}; };
+  auto vec = [](const float(&v)[kLanes]) { return f4{v[0], v[1], v[2], v[3]}; };
   m.scale = vec(scale);
   m.bias = vec(bias);
   m.low = vec(low);
@@ -360,15 +360,15 @@ FLUXEL_INLINE RayState castRay(const Frame& frame, const MarchSetup& m, std::siz
     const std::ptrdiff_t ix = static_cast<std::ptrdiff_t>(fl.x) + border;
     const std::ptrdiff_t iy = static_cast<std::ptrdiff_t>(fl.y) + border;
     const std::ptrdiff_t iz = static_cast<std::ptrdiff_t>(fl.z) + border;
-    Neighbourhood<T> nb(base + ix * static_cast<std::ptrdiff_t>(kLanes) + iy * sy + iz * sz, sy,
-                        sz, u - fl);
+    Neighbourhood<T> nb(base + ix * static_cast<std::ptrdiff_t>(kLanes) + iy * sy + iz * sz, sy, sz,
+                        u - fl);
     const f4 v = nb.value() * m.scale + m.bias;
     unsigned pairBits = occupied;
     if (frame.skipping) {
-      pairBits &= m.pairOccupancy[((iz >> 1) * static_cast<std::ptrdiff_t>(m.pairGrid[1]) +
-                                   (iy >> 1)) *
-                                      static_cast<std::ptrdiff_t>(m.pairGrid[0]) +
-                                  (ix >> 1)];
+      pairBits &=
+          m.pairOccupancy[((iz >> 1) * static_cast<std::ptrdiff_t>(m.pairGrid[1]) + (iy >> 1)) *
+                              static_cast<std::ptrdiff_t>(m.pairGrid[0]) +
+                          (ix >> 1)];
       if (pairBits == 0)
         continue;  // no channel reaches its low threshold around this sample
     }
@@ -383,8 +383,7 @@ FLUXEL_INLINE RayState castRay(const Frame& frame, const MarchSetup& m, std::siz
     const f4 rise = (v - m.low) * m.riseInv + m.riseOne;
     const f4 fall = (m.high - v) * m.fallInv + m.fallOne;
     f4 w = simd::clamp01(simd::select(v <= m.offset, rise, fall));
-    w = simd::select(m.composited & live & present & (v >= m.low) & (v <= m.high), w,
-                     splat(0.0f));
+    w = simd::select(m.composited & live & present & (v >= m.low) & (v <= m.high), w, splat(0.0f));
     if (m.anyGamma)
       w = simd::pow01(w, m.gammaInv);
     const i4 visible = w > splat(0.0f);
@@ -403,7 +402,8 @@ FLUXEL_INLINE RayState castRay(const Frame& frame, const MarchSetup& m, std::siz
     const f4 len = needGradient ? simd::sqrt(len2) : splat(0.0f);
     f4 bw = splat(1.0f);
     if (m.anyBoundary) {
-      const f4 e = simd::clamp01((len * g.minSpacing - m.boundaryLo) / (m.boundaryHi - m.boundaryLo));
+      const f4 e =
+          simd::clamp01((len * g.minSpacing - m.boundaryLo) / (m.boundaryHi - m.boundaryLo));
       bw = simd::select(m.boundary, e * e * (3.0f - 2.0f * e), bw);
     }
     f4 alpha = splat(1.0f) - simd::pow01(splat(1.0f) - simd::clamp01(m.alpha * w * bw), exponent);
@@ -467,16 +467,15 @@ FLUXEL_INLINE RayState castRay(const Frame& frame, const MarchSetup& m, std::siz
 using CastFn = RayState (*)(const Frame&, const MarchSetup&, std::size_t, std::size_t);
 
 template <typename T>
-RayState castRayBaseline(const Frame& frame, const MarchSetup& m, std::size_t px,
-                         std::size_t py) {
+RayState castRayBaseline(const Frame& frame, const MarchSetup& m, std::size_t px, std::size_t py) {
   return castRay<T>(frame, m, px, py);
 }
 
 #if defined(__x86_64__)
 template <typename T>
 __attribute__((target("arch=x86-64-v3"))) RayState castRayAvx2(const Frame& frame,
-                                                                const MarchSetup& m,
-                                                                std::size_t px, std::size_t py) {
+                                                               const MarchSetup& m, std::size_t px,
+                                                               std::size_t py) {
   return castRay<T>(frame, m, px, py);
 }
 #endif

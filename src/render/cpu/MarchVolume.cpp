@@ -21,9 +21,10 @@ MarchVolume::MarchVolume(std::vector<const Volume*> volumes) : volumes_(std::mov
   try {
     storage_ = std::make_unique<std::byte[]>(bytes);
   } catch (const std::bad_alloc&) {
-    throw Error(ErrorCode::TooLarge, "not enough memory for the CPU ray caster's copy of the "
-                                     "volume (" +
-                                         std::to_string(bytes >> 20) + " MiB)");
+    throw Error(ErrorCode::TooLarge,
+                "not enough memory for the CPU ray caster's copy of the "
+                "volume (" +
+                    std::to_string(bytes >> 20) + " MiB)");
   }
   const bool convert = type_ == VoxelType::Float32;
   visitVoxelType(type_, [&](auto tag) {

@@ -109,8 +109,8 @@ FLUXEL_INLINE f4 log2(f4 x) {  // x > 0, finite
 FLUXEL_INLINE f4 exp2(f4 x) {
   x = max(min(x, splat(126.0f)), splat(-126.0f));
   const f4 r = x + 0.5f;
-  i4 n = __builtin_convertvector(r, i4);  // truncates toward zero
-  n -= (__builtin_convertvector(n, f4) > r) & 1;  // floor
+  i4 n = __builtin_convertvector(r, i4);            // truncates toward zero
+  n -= (__builtin_convertvector(n, f4) > r) & 1;    // floor
   const f4 f = x - __builtin_convertvector(n, f4);  // in [-0.5, 0.5)
   f4 p = splat(0.00133952854f);
   p = p * f + 0.00967076787f;
