@@ -40,3 +40,7 @@ target_include_directories(fluxel_render PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(fluxel_render PUBLIC fluxel_core fluxel_process PRIVATE PkgConfig::EPOXY
                                     Threads::Threads)
 fluxel_target_options(fluxel_render)
+
+# The CPU ray caster's eight-float vectors never cross a function boundary
+# (see cpu/Simd4.h): GCC's note on their ABI without AVX does not apply.
+set_source_files_properties(cpu/CpuRayCaster.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)

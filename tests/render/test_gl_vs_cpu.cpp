@@ -302,18 +302,43 @@ TEST(GlRenderer, EmptySpaceSkippingDoesNotChangeThePicture) {
   }
 }
 
+// Also along the axes, where rays run parallel to block faces (and may lie
+// on them) and the block walk must neither stall nor skip.
 TEST(CpuRayCaster, EmptySpaceSkippingDoesNotChangeThePicture) {
-  for (RenderMode mode : {RenderMode::DepthSorted, RenderMode::Layered, RenderMode::Composite}) {
+  struct Case {
+    RenderMode mode;
+    glm::vec3 rotation;
+    Projection projection;
+  };
+  for (const Case& c : {Case{RenderMode::DepthSorted, {25, -35, 10}, Projection::Perspective},
+                        Case{RenderMode::Layered, {25, -35, 10}, Projection::Perspective},
+                        Case{RenderMode::Composite, {25, -35, 10}, Projection::Perspective},
+                        Case{RenderMode::DepthSorted, {0, 0, 0}, Projection::Orthographic},
+                        Case{RenderMode::DepthSorted, {0, -90, 0}, Projection::Orthographic},
+                        Case{RenderMode::Layered, {90, 0, 0}, Projection::Perspective}}) {
+    const RenderMode mode = c.mode;
     FrameRequest r = baseRequest();
     r.view.mode = mode;
-    for (auto& c : r.channels)
-      c.settings.low = 0.3f;
+    r.view.camera.rotation = c.rotation;
+    r.view.camera.projection = c.projection;
+    r.jitter = c.projection == Projection::Perspective;
+    for (auto& channel : r.channels)
+      channel.settings.low = 0.3f;
     r.channels[2].settings.mip = true;
     CpuRayCasterOptions options;
     options.emptySpaceSkipping = false;
     CpuRayCaster plain(options);
-    const test::ImageDiff d = test::compareImages(cpuRayCaster().render(r), plain.render(r));
-    EXPECT_EQ(d.max, 0) << "mode " << static_cast<int>(mode) << ", mean " << d.mean;
+    const Image unskipped = plain.render(r);
+    const test::ImageDiff d = test::compareImages(cpuRayCaster().render(r), unskipped);
+    EXPECT_EQ(d.max, 0) << "mode " << static_cast<int>(mode) << " from " << c.rotation.x << ","
+                        << c.rotation.y << ", mean " << d.mean;
+    // And the picture is not empty, or the comparison says nothing.
+    int brightest = 0;
+    for (std::size_t i = 0; i < unskipped.rgba.size(); ++i) {
+      if (i % 4 != 3)
+        brightest = std::max(brightest, int(unskipped.rgba[i]));
+    }
+    EXPECT_GT(brightest, 40);
   }
 }
 

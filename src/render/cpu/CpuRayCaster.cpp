@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <vector>
 
@@ -264,17 +265,6 @@ struct Neighbourhood {
   }
 };
 
-glm::vec3 tcToWorld(glm::vec3 tc, glm::vec3 half) {
-  return {tc.x * 2.0f * half.x - half.x, half.y - tc.y * 2.0f * half.y,
-          half.z - tc.z * 2.0f * half.z};
-}
-
-float exitOf(glm::vec3 origin, glm::vec3 invDir, glm::vec3 a, glm::vec3 b) {
-  const glm::vec3 t0 = (a - origin) * invDir, t1 = (b - origin) * invDir;
-  const glm::vec3 hi = glm::max(t0, t1);
-  return std::min(hi.x, std::min(hi.y, hi.z));
-}
-
 // One ray of one march, as the GL shader's main() for a single brick.
 template <typename T>
 FLUXEL_INLINE RayState castRay(const Frame& frame, const MarchSetup& m, std::size_t px,
@@ -319,145 +309,197 @@ FLUXEL_INLINE RayState castRay(const Frame& frame, const MarchSetup& m, std::siz
   const std::ptrdiff_t sy = static_cast<std::ptrdiff_t>(vol.strideY());
   const std::ptrdiff_t sz = static_cast<std::ptrdiff_t>(vol.strideZ());
   const std::ptrdiff_t border = static_cast<std::ptrdiff_t>(MarchVolume::kBorder);
-  const float brickMax = 1.0f + 1e-4f;
 
+  // Samples are taken in two stages: the values along the ray, keeping the
+  // visible samples (no branch on visibility, which is unpredictable); then
+  // those samples shaded and composited in order. A stage holds kBatch
+  // visible samples, so at most that many are looked at past the end.
+  constexpr int kBatch = 16;
+  struct Visible {
+    const T* voxel;
+    glm::vec3 f;  // fractions of the voxel position
+    float t;
+    f4 w;  // the tent (after gamma) per lane
+  };
+  Visible batch[kBatch];
   unsigned occupied = 0xfu;
   i4 live = m.liveLanes[0];
   float blockEndK = 0.0f;  // samples before it lie in the block last looked up
-  for (float k = 0.0f;; k += 1.0f) {
-    const float t = tNear + (k + jitter) * step;
-    if (t > tFar)
-      break;
-    const glm::vec3 tc = tcOrigin + t * tcDir;
-    if (tc.x < 0.0f || tc.y < 0.0f || tc.z < 0.0f || tc.x >= brickMax || tc.y >= brickMax ||
-        tc.z >= brickMax) {
-      if (t >= tFar - 1e-6f)
+  bool ended = false;      // the ray has left the volume
+  // The walk through the blocks: the block holding the ray's entry, the ray
+  // parameter at its next face along each axis, and per block after.
+  bool started = false;
+  std::array<std::ptrdiff_t, 3> cell{}, cellStep{};
+  glm::vec3 tNext(0.0f), tDelta(0.0f);
+  if (frame.skipping) {
+    const glm::vec3 entry = tcOrigin + tNear * tcDir;
+    for (int a = 0; a < 3; ++a) {
+      const float at = std::floor(entry[a] / blockSize[a]);
+      cell[a] = std::clamp(static_cast<std::ptrdiff_t>(at), std::ptrdiff_t{0},
+                           static_cast<std::ptrdiff_t>(m.grid[a]) - 1);
+      cellStep[a] = tcDir[a] > 0.0f ? 1 : -1;
+      const float face = static_cast<float>(cell[a] + (tcDir[a] > 0.0f ? 1 : 0)) * blockSize[a];
+      const float inf = std::numeric_limits<float>::infinity();
+      // A ray parallel to the faces never crosses them (and -0 must not
+      // count as a direction).
+      tNext[a] = tcDir[a] == 0.0f ? inf : (face - tcOrigin[a]) / tcDir[a];
+      tDelta[a] = tcDir[a] == 0.0f ? inf : blockSize[a] / std::abs(tcDir[a]);
+    }
+  }
+  float k = 0.0f;
+  while (!ended) {
+    int count = 0;
+    for (; count < kBatch; k += 1.0f) {
+      // Blocks are walked in ray order (a 3D DDA); each block's occupancy
+      // holds for its samples, and the samples of empty blocks are skipped.
+      if (frame.skipping && k >= blockEndK) {
+        for (;; started = true) {
+          if (started) {  // on to the next block along the ray
+            const int a =
+                tNext.x < tNext.y ? (tNext.x < tNext.z ? 0 : 2) : (tNext.y < tNext.z ? 1 : 2);
+            cell[a] += cellStep[a];
+            tNext[a] += tDelta[a];
+            if (cell[a] < 0 || cell[a] >= static_cast<std::ptrdiff_t>(m.grid[a]))
+              break;
+          }
+          const float tExit = std::min(tNext.x, std::min(tNext.y, tNext.z));
+          blockEndK = std::ceil((tExit - tNear) / step - jitter);  // first sample past it
+          if (blockEndK <= k)
+            continue;  // no sample of the ray's in this block
+          occupied = m.occupancy[(static_cast<std::size_t>(cell[2]) * m.grid[1] +
+                                  static_cast<std::size_t>(cell[1])) *
+                                     m.grid[0] +
+                                 static_cast<std::size_t>(cell[0])];
+          if (occupied != 0)
+            break;
+          k = blockEndK;
+        }
+        if (k >= blockEndK) {  // the walk left the grid
+          ended = true;
+          break;
+        }
+      }
+      const float t = tNear + (k + jitter) * step;
+      if (t > tFar) {
+        ended = true;
         break;
-      continue;
-    }
-    // The block's occupancy holds for every sample before it is left.
-    if (frame.skipping && k >= blockEndK) {
-      glm::vec3 cell = glm::floor(tc / blockSize);
-      std::size_t ci[3];
-      for (int a = 0; a < 3; ++a) {
-        ci[a] = std::min(static_cast<std::size_t>(std::max(cell[a], 0.0f)), m.grid[a] - 1);
-        cell[a] = static_cast<float>(ci[a]);
       }
-      occupied = m.occupancy[(ci[2] * m.grid[1] + ci[1]) * m.grid[0] + ci[0]];
-      const glm::vec3 a = tcToWorld(cell * blockSize, half);
-      const glm::vec3 b = tcToWorld((cell + 1.0f) * blockSize, half);
-      const float tExit = exitOf(origin, invDir, glm::min(a, b), glm::max(a, b));
-      // The first sample at or past the exit; at least the next one.
-      blockEndK = std::max(k + 1.0f, std::ceil((tExit - tNear) / step - jitter));
-      if (occupied == 0) {
-        k = blockEndK - 1.0f;
-        continue;
+      const glm::vec3 tc = tcOrigin + t * tcDir;
+      // Voxel position, voxel centres at integers; the border holds the edge.
+      // Clamped against rounding at the faces (tc is in [0, 1] up to it).
+      const glm::vec3 u = glm::clamp(tc * n - 0.5f, glm::vec3(-0.5f), n - 0.5f);
+      const glm::vec3 fl = glm::floor(u);
+      const std::ptrdiff_t ix = static_cast<std::ptrdiff_t>(fl.x) + border;
+      const std::ptrdiff_t iy = static_cast<std::ptrdiff_t>(fl.y) + border;
+      const std::ptrdiff_t iz = static_cast<std::ptrdiff_t>(fl.z) + border;
+      unsigned pairBits = occupied;
+      if (frame.skipping) {
+        pairBits &=
+            m.pairOccupancy[((iz >> 1) * static_cast<std::ptrdiff_t>(m.pairGrid[1]) + (iy >> 1)) *
+                                static_cast<std::ptrdiff_t>(m.pairGrid[0]) +
+                            (ix >> 1)];
+        if (pairBits == 0)
+          continue;  // no channel reaches its low threshold around this sample
       }
+      const T* voxel = base + ix * static_cast<std::ptrdiff_t>(kLanes) + iy * sy + iz * sz;
+      Neighbourhood<T> nb(voxel, sy, sz, u - fl);
+      const f4 v = nb.value() * m.scale + m.bias;
+      const i4 present = simd::laneMask(pairBits);
+      const i4 inWindow = present & (v >= m.low) & (v <= m.high);
+      if (m.anyMip)
+        st.maxValue = simd::select(m.mip & inWindow, simd::max(st.maxValue, v), st.maxValue);
+      // The tent, then gamma.
+      const f4 rise = (v - m.low) * m.riseInv + m.riseOne;
+      const f4 fall = (m.high - v) * m.fallInv + m.fallOne;
+      f4 w = simd::clamp01(simd::select(v <= m.offset, rise, fall));
+      w = simd::select(m.composited & live & inWindow, w, splat(0.0f));
+      if (m.anyGamma)
+        w = simd::pow01(w, m.gammaInv);
+      batch[count] = Visible{voxel, u - fl, t, w};
+      count += simd::any(w > splat(0.0f)) ? 1 : 0;
     }
-    // Voxel position, voxel centres at integers; the border holds the edge.
-    const glm::vec3 u = glm::min(tc * n - 0.5f, n - 0.5f);
-    const glm::vec3 fl = glm::floor(u);
-    const std::ptrdiff_t ix = static_cast<std::ptrdiff_t>(fl.x) + border;
-    const std::ptrdiff_t iy = static_cast<std::ptrdiff_t>(fl.y) + border;
-    const std::ptrdiff_t iz = static_cast<std::ptrdiff_t>(fl.z) + border;
-    Neighbourhood<T> nb(base + ix * static_cast<std::ptrdiff_t>(kLanes) + iy * sy + iz * sz, sy, sz,
-                        u - fl);
-    const f4 v = nb.value() * m.scale + m.bias;
-    unsigned pairBits = occupied;
-    if (frame.skipping) {
-      pairBits &=
-          m.pairOccupancy[((iz >> 1) * static_cast<std::ptrdiff_t>(m.pairGrid[1]) + (iy >> 1)) *
-                              static_cast<std::ptrdiff_t>(m.pairGrid[0]) +
-                          (ix >> 1)];
-      if (pairBits == 0)
-        continue;  // no channel reaches its low threshold around this sample
-    }
-    const i4 present = simd::laneMask(pairBits);
-    if (m.anyMip) {
-      const i4 in = m.mip & present & (v >= m.low) & (v <= m.high);
-      st.maxValue = simd::select(in, simd::max(st.maxValue, v), st.maxValue);
-    }
-    if (!m.anyComposited)
-      continue;
-    // The tent, then gamma.
-    const f4 rise = (v - m.low) * m.riseInv + m.riseOne;
-    const f4 fall = (m.high - v) * m.fallInv + m.fallOne;
-    f4 w = simd::clamp01(simd::select(v <= m.offset, rise, fall));
-    w = simd::select(m.composited & live & present & (v >= m.low) & (v <= m.high), w, splat(0.0f));
-    if (m.anyGamma)
-      w = simd::pow01(w, m.gammaInv);
-    const i4 visible = w > splat(0.0f);
-    if (!simd::any(visible))
-      continue;
 
-    f4 gx = splat(0.0f), gy = splat(0.0f), gz = splat(0.0f);
-    const bool needGradient = simd::any(visible & (m.shade | m.boundary));
-    if (needGradient) {
-      nb.gradient(gx, gy, gz);
-      gx *= m.gradX;
-      gy *= m.gradY;
-      gz *= m.gradZ;
-    }
-    const f4 len2 = gx * gx + gy * gy + gz * gz;
-    const f4 len = needGradient ? simd::sqrt(len2) : splat(0.0f);
-    f4 bw = splat(1.0f);
-    if (m.anyBoundary) {
-      const f4 e =
-          simd::clamp01((len * g.minSpacing - m.boundaryLo) / (m.boundaryHi - m.boundaryLo));
-      bw = simd::select(m.boundary, e * e * (3.0f - 2.0f * e), bw);
-    }
-    f4 alpha = splat(1.0f) - simd::pow01(splat(1.0f) - simd::clamp01(m.alpha * w * bw), exponent);
-    alpha = simd::select(visible, alpha, splat(0.0f));
-    f4 light = splat(1.0f);
-    if (m.anyShade) {
-      const i4 flat = len <= splat(1e-8f);
-      const f4 safeLen = simd::select(flat, splat(1.0f), len);
-      f4 ndl = gx * toEyeX + gy * toEyeY + gz * toEyeZ;
-      ndl = simd::select(ndl < splat(0.0f), -ndl, ndl) / safeLen;
-      const f4 spec = simd::pow01(simd::min(ndl, splat(1.0f)), m.shininess);
-      const f4 lit = simd::select(flat, m.ambient + m.diffuse,
-                                  m.ambient + m.diffuse * ndl + m.specular * spec);
-      light = simd::select(m.shade, lit, light);
-    }
-    const f4 tint = w * light;
-    f4 cr = m.red * tint, cg = m.green * tint, cb = m.blue * tint;
-    if (view.depthCue) {
-      const glm::vec3 pos = origin + t * dir;
-      const float depth = -glm::dot(frame.viewDepthRow, glm::vec4(pos, 1.0f));
-      const float f =
-          std::clamp((depth - g.depthFront) * depthScale, 0.0f, 1.0f) * view.depthCueScale;
-      cr += f * (view.background.r - cr);
-      cg += f * (view.background.g - cg);
-      cb += f * (view.background.b - cb);
-    }
-    const i4 contributes = alpha > splat(0.0f);
-    if (m.anyMixed) {
-      const i4 mix = m.mixed & contributes;
-      const f4 am = simd::select(mix, alpha, splat(0.0f));
-      const float opacitySum = simd::sum(am);
-      if (opacitySum > 0.0f && st.mixA <= 0.995f) {
-        const f4 keep = splat(1.0f) - am;
-        const float transparency = (keep[0] * keep[1]) * (keep[2] * keep[3]);
-        const float sampleAlpha = 1.0f - transparency;
-        const float weight = (1.0f - st.mixA) * sampleAlpha / opacitySum;
-        st.mixR += weight * simd::sum(cr * am);
-        st.mixG += weight * simd::sum(cg * am);
-        st.mixB += weight * simd::sum(cb * am);
-        st.mixA += (1.0f - st.mixA) * sampleAlpha;
+    for (int i = 0; i < count; ++i) {
+      const Visible& s = batch[i];
+      const f4 w = s.w;
+      const i4 visible = w > splat(0.0f);
+      f4 gx = splat(0.0f), gy = splat(0.0f), gz = splat(0.0f);
+      const bool needGradient = simd::any(visible & (m.shade | m.boundary));
+      if (needGradient) {
+        Neighbourhood<T> nb(s.voxel, sy, sz, s.f);
+        nb.value();
+        nb.gradient(gx, gy, gz);
+        gx *= m.gradX;
+        gy *= m.gradY;
+        gz *= m.gradZ;
       }
+      const f4 len2 = gx * gx + gy * gy + gz * gz;
+      const f4 len = needGradient ? simd::sqrt(len2) : splat(0.0f);
+      f4 bw = splat(1.0f);
+      if (m.anyBoundary) {
+        const f4 e =
+            simd::clamp01((len * g.minSpacing - m.boundaryLo) / (m.boundaryHi - m.boundaryLo));
+        bw = simd::select(m.boundary, e * e * (3.0f - 2.0f * e), bw);
+      }
+      // The opacity correction and the highlight: two pows, in one go.
+      const f4 transmitted = splat(1.0f) - simd::clamp01(m.alpha * w * bw);
+      f4 kept = splat(1.0f), spec = splat(0.0f), ndl = splat(0.0f);
+      const i4 flat = len <= splat(1e-8f);
+      if (m.anyShade) {
+        const f4 safeLen = simd::select(flat, splat(1.0f), len);
+        ndl = gx * toEyeX + gy * toEyeY + gz * toEyeZ;
+        ndl = simd::select(ndl < splat(0.0f), -ndl, ndl) / safeLen;
+        simd::pow01(transmitted, exponent, simd::min(ndl, splat(1.0f)), m.shininess, kept, spec);
+      } else {
+        kept = simd::pow01(transmitted, exponent);
+      }
+      const f4 alpha = simd::select(visible, splat(1.0f) - kept, splat(0.0f));
+      f4 light = splat(1.0f);
+      if (m.anyShade) {
+        const f4 lit = simd::select(flat, m.ambient + m.diffuse,
+                                    m.ambient + m.diffuse * ndl + m.specular * spec);
+        light = simd::select(m.shade, lit, light);
+      }
+      const f4 tint = w * light;
+      f4 cr = m.red * tint, cg = m.green * tint, cb = m.blue * tint;
+      if (view.depthCue) {
+        const glm::vec3 pos = origin + s.t * dir;
+        const float depth = -glm::dot(frame.viewDepthRow, glm::vec4(pos, 1.0f));
+        const float f =
+            std::clamp((depth - g.depthFront) * depthScale, 0.0f, 1.0f) * view.depthCueScale;
+        cr += f * (view.background.r - cr);
+        cg += f * (view.background.g - cg);
+        cb += f * (view.background.b - cb);
+      }
+      const i4 contributes = alpha > splat(0.0f);
+      if (m.anyMixed) {
+        const i4 mix = m.mixed & contributes;
+        const f4 am = simd::select(mix, alpha, splat(0.0f));
+        const float opacitySum = simd::sum(am);
+        if (opacitySum > 0.0f && st.mixA <= 0.995f) {
+          const f4 keep = splat(1.0f) - am;
+          const float transparency = (keep[0] * keep[1]) * (keep[2] * keep[3]);
+          const float sampleAlpha = 1.0f - transparency;
+          const float weight = (1.0f - st.mixA) * sampleAlpha / opacitySum;
+          st.mixR += weight * simd::sum(cr * am);
+          st.mixG += weight * simd::sum(cg * am);
+          st.mixB += weight * simd::sum(cb * am);
+          st.mixA += (1.0f - st.mixA) * sampleAlpha;
+        }
+      }
+      const i4 own = m.independent & contributes & (st.a <= splat(0.995f));
+      if (simd::any(own)) {
+        const f4 remaining = (splat(1.0f) - st.a) * alpha;
+        st.r = simd::select(own, st.r + remaining * cr, st.r);
+        st.g = simd::select(own, st.g + remaining * cg, st.g);
+        st.b = simd::select(own, st.b + remaining * cb, st.b);
+        st.a = simd::select(own, st.a + remaining, st.a);
+      }
+      const unsigned opaque = st.opaqueSlots(m);
+      if (m.finished[opaque])
+        return st;
+      live = m.liveLanes[opaque];
     }
-    const i4 own = m.independent & contributes & (st.a <= splat(0.995f));
-    if (simd::any(own)) {
-      const f4 remaining = (splat(1.0f) - st.a) * alpha;
-      st.r = simd::select(own, st.r + remaining * cr, st.r);
-      st.g = simd::select(own, st.g + remaining * cg, st.g);
-      st.b = simd::select(own, st.b + remaining * cb, st.b);
-      st.a = simd::select(own, st.a + remaining, st.a);
-    }
-    const unsigned opaque = st.opaqueSlots(m);
-    if (m.finished[opaque])
-      break;
-    live = m.liveLanes[opaque];
   }
   return st;
 }
@@ -626,7 +668,7 @@ Image CpuRayCaster::render(const FrameRequest& request) {
 
   // Tiles of the region, so that neighbouring rays (which read neighbouring
   // voxels) run together on one thread and share its cache.
-  constexpr std::size_t kTile = 16;
+  constexpr std::size_t kTile = 32;
   const std::size_t tilesX = (W + kTile - 1) / kTile, tilesY = (H + kTile - 1) / kTile;
   parallelFor(0, tilesX * tilesY, impl.options.threads, [&](std::size_t tile) {
     const std::size_t x0 = tile % tilesX * kTile, y0 = tile / tilesX * kTile;

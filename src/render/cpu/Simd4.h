@@ -81,53 +81,80 @@ FLUXEL_INLINE f4 load4(const float* p) {
   return v;
 }
 
+// Eight floats: two four-lane values computed together (AVX on the AVX2
+// build, two SSE registers otherwise). Never passed between functions (all
+// is inlined), so the ABI of 32-byte vectors without AVX does not matter:
+// users compile with -Wno-psabi (src/render/CMakeLists.txt).
+typedef float f8 __attribute__((vector_size(32)));
+typedef std::int32_t i8 __attribute__((vector_size(32)));
+
+FLUXEL_INLINE f8 join(f4 a, f4 b) {
+  return __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7);
+}
+FLUXEL_INLINE f4 low(f8 x) {
+  return __builtin_shufflevector(x, x, 0, 1, 2, 3);
+}
+FLUXEL_INLINE f4 high(f8 x) {
+  return __builtin_shufflevector(x, x, 4, 5, 6, 7);
+}
+
 // log2 and exp2 by range reduction and polynomials fitted on the reduced
 // ranges (relative error below 2e-6), for pow on [0, 1] bases: the opacity
-// correction, gamma and the specular highlight, four lanes at a time.
-FLUXEL_INLINE f4 log2(f4 x) {  // x > 0, finite
-  i4 bits;
+// correction, gamma and the specular highlight. F is f4 or f8, I its lane
+// masks.
+template <typename F, typename I = decltype(F{} < F{})>
+FLUXEL_INLINE F log2(F x) {  // x > 0, finite
+  I bits;
   std::memcpy(&bits, &x, sizeof bits);
-  i4 e = ((bits >> 23) & 0xff) - 127;
-  i4 mbits = (bits & 0x7fffff) | 0x3f800000;
-  f4 m;
+  I e = ((bits >> 23) & 0xff) - 127;
+  I mbits = (bits & 0x7fffff) | 0x3f800000;
+  F m;
   std::memcpy(&m, &mbits, sizeof m);
   // m in [1, 2); fold to [sqrt(1/2), sqrt(2)) so the polynomial stays small.
-  const i4 big = m > splat(1.41421356f);
-  m = select(big, m * 0.5f, m);
+  const I big = m > 1.41421356f;
+  m = big ? m * 0.5f : m;
   e += big & 1;
-  const f4 t = m - 1.0f;
-  f4 p = splat(0.17001604f);
-  p = p * t - 0.26626509f;
+  const F t = m - 1.0f;
+  F p = t * 0.17001604f - 0.26626509f;
   p = p * t + 0.29510991f;
   p = p * t - 0.35965643f;
   p = p * t + 0.48067614f;
   p = p * t - 0.72135814f;
   p = p * t + 1.44269605f;
-  return p * t + __builtin_convertvector(e, f4);
+  return p * t + __builtin_convertvector(e, F);
 }
 
-FLUXEL_INLINE f4 exp2(f4 x) {
-  x = max(min(x, splat(126.0f)), splat(-126.0f));
-  const f4 r = x + 0.5f;
-  i4 n = __builtin_convertvector(r, i4);            // truncates toward zero
-  n -= (__builtin_convertvector(n, f4) > r) & 1;    // floor
-  const f4 f = x - __builtin_convertvector(n, f4);  // in [-0.5, 0.5)
-  f4 p = splat(0.00133952854f);
-  p = p * f + 0.00967076787f;
+template <typename F, typename I = decltype(F{} < F{})>
+FLUXEL_INLINE F exp2(F x) {
+  x = x < 126.0f ? x : F{} + 126.0f;
+  x = x > -126.0f ? x : F{} - 126.0f;
+  const F r = x + 0.5f;
+  I n = __builtin_convertvector(r, I);            // truncates toward zero
+  n -= (__builtin_convertvector(n, F) > r) & 1;   // floor
+  const F f = x - __builtin_convertvector(n, F);  // in [-0.5, 0.5)
+  F p = f * 0.00133952854f + 0.00967076787f;
   p = p * f + 0.0555034067f;
   p = p * f + 0.240222117f;
   p = p * f + 0.6931472f;
   p = p * f + 1.00000005f;
-  const i4 scale = (n + 127) << 23;
-  f4 s;
+  const I scale = (n + 127) << 23;
+  F s;
   std::memcpy(&s, &scale, sizeof s);
   return p * s;
 }
 
 // x^y for x in [0, 1] and y >= 0, with 0^y = 0 for y > 0 and x^0 = 1.
-FLUXEL_INLINE f4 pow01(f4 x, f4 y) {
-  const f4 r = exp2(y * log2(max(x, splat(1e-30f))));
-  return select(x > splat(0.0f), r, select(y == splat(0.0f), splat(1.0f), splat(0.0f)));
+template <typename F>
+FLUXEL_INLINE F pow01(F x, F y) {
+  const F r = exp2(y * log2(x > 1e-30f ? x : F{} + 1e-30f));
+  return x > 0.0f ? r : (y == 0.0f ? F{} + 1.0f : F{});
+}
+
+// Two pows of four lanes at once.
+FLUXEL_INLINE void pow01(f4 x1, f4 y1, f4 x2, f4 y2, f4& r1, f4& r2) {
+  const f8 r = pow01(join(x1, x2), join(y1, y2));
+  r1 = low(r);
+  r2 = high(r);
 }
 
 }  // namespace fluxel::simd
