@@ -4,6 +4,7 @@
 #include <limits>
 #include <new>
 #include <string>
+#include <vector>
 
 #include "core/Error.h"
 #include "core/Parallel.h"
@@ -19,7 +20,7 @@ MarchVolume::MarchVolume(std::vector<const Volume*> volumes) : volumes_(std::mov
   const std::size_t voxels = padded_[0] * padded_[1] * padded_[2];
   const std::size_t bytes = voxels * kLanes * bytesPerVoxel(type_);
   try {
-    storage_ = std::make_unique<std::byte[]>(bytes);
+    storage_ = std::make_unique_for_overwrite<std::byte[]>(bytes);  // every value is written
   } catch (const std::bad_alloc&) {
     throw Error(ErrorCode::TooLarge,
                 "not enough memory for the CPU ray caster's copy of the "
@@ -61,6 +62,11 @@ MarchVolume::MarchVolume(std::vector<const Volume*> volumes) : volumes_(std::mov
           }
         });
       }
+      for (std::size_t c = volumes_.size(); c < kLanes; ++c) {  // unused lanes
+        T* slice = out + pz * padded_[1] * padded_[0] * kLanes + c;
+        for (std::size_t i = 0; i < padded_[1] * padded_[0]; ++i)
+          slice[i * kLanes] = T{};
+      }
     });
   });
   for (const Volume* v : volumes_)
@@ -74,7 +80,7 @@ void MarchVolume::computePairMax() {
     pairGrid_[a] = padded_[a] / 2;
   const std::size_t pairs = pairGrid_[0] * pairGrid_[1] * pairGrid_[2];
   try {
-    pairMax_ = std::make_unique<std::byte[]>(pairs * kLanes * bytesPerVoxel(type_));
+    pairMax_ = std::make_unique_for_overwrite<std::byte[]>(pairs * kLanes * bytesPerVoxel(type_));
   } catch (const std::bad_alloc&) {
     throw Error(ErrorCode::TooLarge, "not enough memory for the CPU ray caster's skipping data");
   }
@@ -82,31 +88,39 @@ void MarchVolume::computePairMax() {
     using T = decltype(tag);
     const T* in = data<T>();
     T* out = reinterpret_cast<T*>(pairMax_.get());
-    const std::size_t sy = strideY(), sz = strideZ();
+    const std::size_t nx = pairGrid_[0], ny = pairGrid_[1], rowValues = nx * kLanes;
+    // Separably: over x within each row, then over y, then over z; voxels
+    // 2i .. 2i + 2 along each axis, within the padded copy.
+    auto max3 = [](T* dst, const T* a, const T* b, const T* c, std::size_t n) {
+      for (std::size_t v = 0; v < n; ++v)
+        dst[v] = std::max(a[v], std::max(b ? b[v] : a[v], c ? c[v] : a[v]));
+    };
     parallelFor(0, pairGrid_[2], 0, [&](std::size_t k) {
-      for (std::size_t j = 0; j < pairGrid_[1]; ++j) {
-        for (std::size_t i = 0; i < pairGrid_[0]; ++i) {
-          T mx[kLanes] = {};
-          for (std::size_t l = 0; l < kLanes; ++l)
-            mx[l] = std::numeric_limits<T>::lowest();
-          // Voxels 2i .. 2i + 2 along each axis, within the padded copy.
-          const std::size_t x1 = std::min(2 * i + 3, padded_[0]);
-          const std::size_t y1 = std::min(2 * j + 3, padded_[1]);
-          const std::size_t z1 = std::min(2 * k + 3, padded_[2]);
-          for (std::size_t z = 2 * k; z < z1; ++z) {
-            for (std::size_t y = 2 * j; y < y1; ++y) {
-              const T* row = in + z * sz + y * sy;
-              for (std::size_t x = 2 * i; x < x1; ++x) {
-                for (std::size_t l = 0; l < kLanes; ++l)
-                  mx[l] = std::max(mx[l], row[x * kLanes + l]);
-              }
-            }
+      std::vector<T> rows(padded_[1] * rowValues), slice(ny * rowValues), acc(ny * rowValues);
+      for (std::size_t dz = 0; dz < 3 && 2 * k + dz < padded_[2]; ++dz) {
+        const T* plane = in + (2 * k + dz) * strideZ();
+        for (std::size_t y = 0; y < padded_[1]; ++y) {
+          const T* line = plane + y * strideY();
+          T* row = rows.data() + y * rowValues;
+          for (std::size_t i = 0; i < nx; ++i) {
+            const std::size_t x = 2 * i;
+            const T* b = x + 1 < padded_[0] ? line + (x + 1) * kLanes : nullptr;
+            const T* c = x + 2 < padded_[0] ? line + (x + 2) * kLanes : nullptr;
+            max3(row + i * kLanes, line + x * kLanes, b, c, kLanes);
           }
-          T* dst = out + ((k * pairGrid_[1] + j) * pairGrid_[0] + i) * kLanes;
-          for (std::size_t l = 0; l < kLanes; ++l)
-            dst[l] = mx[l];
         }
+        for (std::size_t j = 0; j < ny; ++j) {
+          const std::size_t y = 2 * j;
+          const T* b = y + 1 < padded_[1] ? rows.data() + (y + 1) * rowValues : nullptr;
+          const T* c = y + 2 < padded_[1] ? rows.data() + (y + 2) * rowValues : nullptr;
+          max3(slice.data() + j * rowValues, rows.data() + y * rowValues, b, c, rowValues);
+        }
+        if (dz == 0)
+          acc = slice;
+        else
+          max3(acc.data(), acc.data(), slice.data(), nullptr, acc.size());
       }
+      std::copy(acc.begin(), acc.end(), out + k * ny * rowValues);
     });
   });
 }
