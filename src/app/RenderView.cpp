@@ -78,15 +78,24 @@ void RenderView::makeRenderer() {
   const std::string gl = name ? reinterpret_cast<const char*>(name) : "";
   if (viewRenderer == EngineChoice::Gl ||
       (viewRenderer == EngineChoice::Auto && !isSoftwareRasterizer(gl))) {
-    renderer_ = std::make_unique<GlRenderer>();
+    renderer_ = std::make_shared<GlRenderer>();
     rendererName_ = "gl: " + gl;
     return;
   }
   // The CPU renderers need no context; the widget only shows their images.
-  RenderEngine engine = makeRenderEngine(
-      viewRenderer == EngineChoice::Reference ? EngineChoice::Reference : EngineChoice::Cpu);
-  renderer_ = std::move(engine.renderer);
-  rendererName_ = engine.description;
+  // Views share one, and so one copy of the data they show (all views
+  // render on the UI thread).
+  static std::weak_ptr<Renderer> shared[2];
+  static std::string sharedName[2];
+  const int which = viewRenderer == EngineChoice::Reference ? 1 : 0;
+  renderer_ = shared[which].lock();
+  if (!renderer_) {
+    RenderEngine engine = makeRenderEngine(which ? EngineChoice::Reference : EngineChoice::Cpu);
+    renderer_ = std::move(engine.renderer);
+    shared[which] = renderer_;
+    sharedName[which] = engine.description;
+  }
+  rendererName_ = sharedName[which];
 }
 
 namespace {

@@ -85,7 +85,7 @@ class RenderView : public QOpenGLWidget {
   std::size_t view_;
   void makeRenderer();
 
-  std::unique_ptr<Renderer> renderer_;
+  std::shared_ptr<Renderer> renderer_;  // CPU renderers are shared by the views
   std::string rendererName_;
   QPoint last_;
   Qt::MouseButton dragging_ = Qt::NoButton;

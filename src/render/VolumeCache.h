@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <iterator>
 #include <map>
@@ -13,8 +14,10 @@ namespace fluxel {
 // A renderer's copies of volumes (GL textures, the CPU ray caster's
 // interleaved voxels), by the volumes' ids: rebuilt when a volume changes
 // (its version) or another volume takes an id's place, and dropped when not
-// drawn for a while (closed datasets, discarded filter results). `Copy`
-// has volumes(), the volumes it was made from.
+// drawn for a while (closed datasets, discarded filter results): for a
+// number of frames and a time both, so that a renderer shared by several
+// views (whose frames interleave) keeps what each of them shows. `Copy` has
+// volumes(), the volumes it was made from.
 template <typename Copy>
 class VolumeCache {
  public:
@@ -34,22 +37,31 @@ class VolumeCache {
       entry.versions = versions;
     }
     entry.lastFrame = frame;
+    entry.lastUse = Clock::now();
     return *entry.copy;
   }
 
-  // Drops the copies not drawn in the last `age` frames.
-  void evict(std::uint64_t frame, std::uint64_t age = 16) {
-    for (auto it = entries_.begin(); it != entries_.end();)
-      it = frame - it->second.lastFrame > age ? entries_.erase(it) : std::next(it);
+  // Drops the copies drawn neither in the last `age` frames nor in the last
+  // `keep` of time.
+  void evict(std::uint64_t frame, std::uint64_t age = 16,
+             std::chrono::milliseconds keep = std::chrono::seconds(30)) {
+    const auto now = Clock::now();
+    for (auto it = entries_.begin(); it != entries_.end();) {
+      const bool old = frame - it->second.lastFrame > age && now - it->second.lastUse > keep;
+      it = old ? entries_.erase(it) : std::next(it);
+    }
   }
 
+  std::size_t size() const { return entries_.size(); }
   void clear() { entries_.clear(); }
 
  private:
+  using Clock = std::chrono::steady_clock;
   struct Entry {
     std::unique_ptr<Copy> copy;
     std::vector<std::uint64_t> versions;
     std::uint64_t lastFrame = 0;
+    Clock::time_point lastUse;
   };
   std::map<std::vector<std::uint64_t>, Entry> entries_;
 };

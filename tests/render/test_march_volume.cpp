@@ -41,7 +41,8 @@ void checkCopy(VoxelType type) {
   for (std::size_t z = 0; z < p[2]; ++z) {
     for (std::size_t y = 0; y < p[1]; ++y) {
       for (std::size_t x = 0; x < p[0]; ++x) {
-        const std::size_t sx = clampTo(std::ptrdiff_t(x), e.x), sy = clampTo(std::ptrdiff_t(y), e.y),
+        const std::size_t sx = clampTo(std::ptrdiff_t(x), e.x),
+                          sy = clampTo(std::ptrdiff_t(y), e.y),
                           sz = clampTo(std::ptrdiff_t(z), e.z);
         ASSERT_EQ(at(x, y, z, 0), a.voxels<T>()[a.index(sx, sy, sz)]);
         ASSERT_EQ(at(x, y, z, 1), b.voxels<T>()[b.index(sx, sy, sz)]);

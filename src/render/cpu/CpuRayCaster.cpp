@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -544,6 +545,7 @@ struct CpuRayCaster::Impl {
   struct PairEntry {
     std::vector<std::uint8_t> bits;
     std::uint64_t lastFrame = 0;
+    std::chrono::steady_clock::time_point lastUse;
   };
   std::map<std::vector<double>, PairEntry> pairCache;
 
@@ -559,6 +561,7 @@ struct CpuRayCaster::Impl {
     }
     PairEntry& entry = pairCache[key];
     entry.lastFrame = frame;
+    entry.lastUse = std::chrono::steady_clock::now();
     if (!entry.bits.empty())
       return entry.bits;
     unsigned lanes = 0;
@@ -592,9 +595,13 @@ struct CpuRayCaster::Impl {
 
   void evictUnused() {
     cache.evict(frame);
-    // Transfer functions change every frame while a slider moves.
+    // Transfer functions change every frame while a slider moves: keep the
+    // last frames' (several views may take turns) and the last second's.
+    const auto now = std::chrono::steady_clock::now();
     for (auto it = pairCache.begin(); it != pairCache.end();) {
-      it = frame - it->second.lastFrame > 2 ? pairCache.erase(it) : std::next(it);
+      const bool old =
+          frame - it->second.lastFrame > 4 && now - it->second.lastUse > std::chrono::seconds(1);
+      it = old ? pairCache.erase(it) : std::next(it);
     }
   }
 };
