@@ -508,6 +508,45 @@ class ViewerTest : public QObject {
     QVERIFY(!w->session().scene().datasets[0].data);
   }
 
+  // The view draws with the GL ray caster in its own context or with the
+  // CPU ray caster (auto takes the latter on a software rasterizer), the
+  // same picture within the render tolerance; at rest, GL's tiles also join
+  // into exactly its whole frame.
+  void eitherRendererDrawsTheView() {
+    struct Restore {
+      ~Restore() { setViewRenderer(EngineChoice::Auto); }
+    } restore;
+    setViewRenderer(EngineChoice::Gl);
+    auto gl = openWindow(sample_);
+    QVERIFY(gl);
+    const Image glFrame = frame(*gl);
+    const std::string glName = gl->view().rendererName();
+    QVERIFY2(glName.rfind("gl: ", 0) == 0, glName.c_str());
+    const qreal dpr = gl->view().devicePixelRatioF();
+    const std::size_t width = static_cast<std::size_t>(std::round(gl->view().width() * dpr));
+    const std::size_t height = static_cast<std::size_t>(std::round(gl->view().height() * dpr));
+    const test::ImageDiff tiles = test::compareImages(glFrame, gl->view().capture(width, height));
+    QVERIFY2(tiles.max == 0, qPrintable(QString("max %1").arg(tiles.max)));
+
+    setViewRenderer(EngineChoice::Cpu);
+    auto cpu = openWindow(sample_);
+    QVERIFY(cpu);
+    const Image cpuFrame = frame(*cpu);
+    QVERIFY2(cpu->view().rendererName().rfind("cpu: ", 0) == 0, cpu->view().rendererName().c_str());
+    const test::ImageDiff d = test::compareImages(glFrame, cpuFrame);
+    QVERIFY2(test::withinRenderTolerance(d),
+             qPrintable(QString("mean %1, p99 %2").arg(d.mean).arg(d.p99)));
+    QVERIFY(test::meanBrightness(cpuFrame) > 2.0);
+
+    setViewRenderer(EngineChoice::Auto);
+    auto automatic = openWindow(sample_);
+    QVERIFY(automatic);
+    frame(*automatic);
+    const std::string expected =
+        isSoftwareRasterizer(glName.substr(4)) ? cpu->view().rendererName() : glName;
+    QCOMPARE(automatic->view().rendererName(), expected);
+  }
+
   void aScreenCaptureMatchesTheHeadlessRender() {
     auto w = openWindow(sample_);
     QVERIFY(w);
