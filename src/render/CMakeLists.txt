@@ -30,6 +30,7 @@ add_library(fluxel_render
   RenderEngine.cpp
   cpu/MarchVolume.cpp
   cpu/CpuRayCaster.cpp
+  cpu/RayMarch.cpp
   gl/GlContext.cpp
   gl/GlProgram.cpp
   gl/VolumeBricks.cpp
@@ -43,4 +44,4 @@ fluxel_target_options(fluxel_render)
 
 # The CPU ray caster's eight-float vectors never cross a function boundary
 # (see cpu/Simd4.h): GCC's note on their ABI without AVX does not apply.
-set_source_files_properties(cpu/CpuRayCaster.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
+set_source_files_properties(cpu/CpuRayCaster.cpp cpu/RayMarch.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)

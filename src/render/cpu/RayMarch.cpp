@@ -1,0 +1,335 @@
+#include "render/cpu/RayMarch.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "render/BlockRanges.h"
+
+namespace fluxel::march {
+
+namespace {
+
+// Trilinear interpolation of all lanes at voxel position u (voxel centres
+// at integers), and, when asked, the central differences there: the
+// trilinear interpolation of the voxels' central differences, which equals
+// the difference of two interpolated samples a voxel apart as the GL
+// renderer computes it. `p` points at voxel floor(u) of the padded copy;
+// the value's eight voxels are kept for the gradient, which reads 24 more.
+template <typename T>
+struct Neighbourhood {
+  const T* p;
+  std::ptrdiff_t sy, sz;
+  f4 fx, fy, fz;
+  f4 c1[4], c2[4];  // voxels x0 and x0 + 1 of rows (y0, z0), (y1, z0), (y0, z1), (y1, z1)
+  f4 rows[4];       // those rows interpolated along x
+
+  FLUXEL_INLINE Neighbourhood(const T* voxel, std::ptrdiff_t strideY, std::ptrdiff_t strideZ,
+                              glm::vec3 f)
+      : p(voxel), sy(strideY), sz(strideZ), fx(splat(f.x)), fy(splat(f.y)), fz(splat(f.z)) {}
+
+  FLUXEL_INLINE f4 at(std::ptrdiff_t dx, std::ptrdiff_t dy, std::ptrdiff_t dz) const {
+    return simd::load4(p + dx * static_cast<std::ptrdiff_t>(kLanes) + dy * sy + dz * sz);
+  }
+  FLUXEL_INLINE static f4 lerp(f4 a, f4 b, f4 t) { return a + t * (b - a); }
+  FLUXEL_INLINE f4 row(std::ptrdiff_t dy, std::ptrdiff_t dz) const {
+    return lerp(at(0, dy, dz), at(1, dy, dz), fx);
+  }
+
+  FLUXEL_INLINE f4 value() {
+    for (int r = 0; r < 4; ++r) {
+      c1[r] = at(0, r & 1, r >> 1);
+      c2[r] = at(1, r & 1, r >> 1);
+      rows[r] = lerp(c1[r], c2[r], fx);
+    }
+    return lerp(lerp(rows[0], rows[1], fy), lerp(rows[2], rows[3], fy), fz);
+  }
+
+  // After value().
+  FLUXEL_INLINE void gradient(f4& gx, f4& gy, f4& gz) const {
+    const f4 one = splat(1.0f);
+    f4 dx[4];
+    for (int r = 0; r < 4; ++r) {
+      const f4 a0 = at(-1, r & 1, r >> 1), a3 = at(2, r & 1, r >> 1);
+      dx[r] = (one - fx) * (c2[r] - a0) + fx * (a3 - c1[r]);
+    }
+    gx = lerp(lerp(dx[0], dx[1], fy), lerp(dx[2], dx[3], fy), fz);
+    const f4 dy0 = (one - fy) * (rows[1] - row(-1, 0)) + fy * (row(2, 0) - rows[0]);
+    const f4 dy1 = (one - fy) * (rows[3] - row(-1, 1)) + fy * (row(2, 1) - rows[2]);
+    gy = lerp(dy0, dy1, fz);
+    const f4 dz0 = (one - fz) * (rows[2] - row(0, -1)) + fz * (row(0, 2) - rows[0]);
+    const f4 dz1 = (one - fz) * (rows[3] - row(1, -1)) + fz * (row(1, 2) - rows[1]);
+    gz = lerp(dz0, dz1, fy);
+  }
+};
+
+// One ray of one march, as the GL shader's main() for a single brick.
+template <typename T>
+FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std::size_t px,
+                               std::size_t py) {
+  RayState st;
+  const RayGeometry& g = frame.geo;
+  const FrameRequest& request = *frame.request;
+  const glm::vec2 ndc(
+      (static_cast<float>(px) + 0.5f) / static_cast<float>(request.width) * 2.0f - 1.0f,
+      1.0f - (static_cast<float>(py) + 0.5f) / static_cast<float>(request.height) * 2.0f);
+  const glm::vec4 p0 = g.inverseViewProjection * glm::vec4(ndc, -1.0f, 1.0f);
+  const glm::vec4 p1 = g.inverseViewProjection * glm::vec4(ndc, 1.0f, 1.0f);
+  const glm::vec3 origin = glm::vec3(p0) / p0.w;
+  const glm::vec3 dir = glm::normalize(glm::vec3(p1) / p1.w - origin);
+  const glm::vec3 invDir = 1.0f / dir;
+  const glm::vec3 half = g.halfSize;
+  const glm::vec3 t0 = (-half - origin) * invDir, t1 = (half - origin) * invDir;
+  const glm::vec3 lo = glm::min(t0, t1), hi = glm::max(t0, t1);
+  const float tNear = std::max(std::max(lo.x, std::max(lo.y, lo.z)), 0.0f);
+  const float tFar = std::min(hi.x, std::min(hi.y, hi.z));
+  if (tFar <= tNear)
+    return st;
+
+  const float step = shader::voxelStep(dir, g.spacing) / m.sampleRate;
+  const f4 exponent = splat(step / g.minSpacing);
+  const float jitter = request.jitter
+                           ? shader::pixelJitter(static_cast<shader::uint>(px),
+                                                 static_cast<shader::uint>(py), request.frameIndex)
+                           : 0.5f;
+  const glm::vec3 tcOrigin((origin.x + half.x) / (2.0f * half.x),
+                           (half.y - origin.y) / (2.0f * half.y),
+                           (half.z - origin.z) / (2.0f * half.z));
+  const glm::vec3 tcDir = glm::vec3(dir.x, -dir.y, -dir.z) / (2.0f * half);
+  const glm::vec3 n = g.extent;
+  const glm::vec3 blockSize = glm::vec3(BlockRanges::kBlock) / n;
+  const float depthScale = 1.0f / (g.depthBack - g.depthFront);
+  const ViewSettings& view = request.view;
+  const f4 toEyeX = splat(-dir.x), toEyeY = splat(-dir.y), toEyeZ = splat(-dir.z);
+
+  const MarchVolume& vol = *m.volume;
+  const T* base = vol.data<T>();
+  const std::ptrdiff_t sy = static_cast<std::ptrdiff_t>(vol.strideY());
+  const std::ptrdiff_t sz = static_cast<std::ptrdiff_t>(vol.strideZ());
+  const std::ptrdiff_t border = static_cast<std::ptrdiff_t>(MarchVolume::kBorder);
+
+  // Samples are taken in two stages: the values along the ray, keeping the
+  // visible samples (no branch on visibility, which is unpredictable); then
+  // those samples shaded and composited in order. A stage holds kBatch
+  // visible samples, so at most that many are looked at past the end.
+  constexpr int kBatch = 16;
+  struct Visible {
+    const T* voxel;
+    glm::vec3 f;  // fractions of the voxel position
+    float t;
+    f4 w;  // the tent (after gamma) per lane
+  };
+  Visible batch[kBatch];
+  unsigned occupied = 0xfu;
+  i4 live = m.liveLanes[0];
+  float blockEndK = 0.0f;  // samples before it lie in the block last looked up
+  bool ended = false;      // the ray has left the volume
+  // The walk through the blocks: the block holding the ray's entry, the ray
+  // parameter at its next face along each axis, and per block after.
+  bool started = false;
+  std::array<std::ptrdiff_t, 3> cell{}, cellStep{};
+  glm::vec3 tNext(0.0f), tDelta(0.0f);
+  if (frame.skipping) {
+    const glm::vec3 entry = tcOrigin + tNear * tcDir;
+    for (int a = 0; a < 3; ++a) {
+      const float at = std::floor(entry[a] / blockSize[a]);
+      cell[a] = std::clamp(static_cast<std::ptrdiff_t>(at), std::ptrdiff_t{0},
+                           static_cast<std::ptrdiff_t>(m.grid[a]) - 1);
+      cellStep[a] = tcDir[a] > 0.0f ? 1 : -1;
+      const float face = static_cast<float>(cell[a] + (tcDir[a] > 0.0f ? 1 : 0)) * blockSize[a];
+      const float inf = std::numeric_limits<float>::infinity();
+      // A ray parallel to the faces never crosses them (and -0 must not
+      // count as a direction).
+      tNext[a] = tcDir[a] == 0.0f ? inf : (face - tcOrigin[a]) / tcDir[a];
+      tDelta[a] = tcDir[a] == 0.0f ? inf : blockSize[a] / std::abs(tcDir[a]);
+    }
+  }
+  float k = 0.0f;
+  while (!ended) {
+    int count = 0;
+    for (; count < kBatch; k += 1.0f) {
+      // Blocks are walked in ray order (a 3D DDA); each block's occupancy
+      // holds for its samples, and the samples of empty blocks are skipped.
+      if (frame.skipping && k >= blockEndK) {
+        for (;; started = true) {
+          if (started) {  // on to the next block along the ray
+            const int a =
+                tNext.x < tNext.y ? (tNext.x < tNext.z ? 0 : 2) : (tNext.y < tNext.z ? 1 : 2);
+            cell[a] += cellStep[a];
+            tNext[a] += tDelta[a];
+            if (cell[a] < 0 || cell[a] >= static_cast<std::ptrdiff_t>(m.grid[a]))
+              break;
+          }
+          const float tExit = std::min(tNext.x, std::min(tNext.y, tNext.z));
+          blockEndK = std::ceil((tExit - tNear) / step - jitter);  // first sample past it
+          if (blockEndK <= k)
+            continue;  // no sample of the ray's in this block
+          occupied = m.occupancy[(static_cast<std::size_t>(cell[2]) * m.grid[1] +
+                                  static_cast<std::size_t>(cell[1])) *
+                                     m.grid[0] +
+                                 static_cast<std::size_t>(cell[0])];
+          if (occupied != 0)
+            break;
+          k = blockEndK;
+        }
+        if (k >= blockEndK) {  // the walk left the grid
+          ended = true;
+          break;
+        }
+      }
+      const float t = tNear + (k + jitter) * step;
+      if (t > tFar) {
+        ended = true;
+        break;
+      }
+      const glm::vec3 tc = tcOrigin + t * tcDir;
+      // Voxel position, voxel centres at integers; the border holds the edge.
+      // Clamped against rounding at the faces (tc is in [0, 1] up to it).
+      const glm::vec3 u = glm::clamp(tc * n - 0.5f, glm::vec3(-0.5f), n - 0.5f);
+      const glm::vec3 fl = glm::floor(u);
+      const std::ptrdiff_t ix = static_cast<std::ptrdiff_t>(fl.x) + border;
+      const std::ptrdiff_t iy = static_cast<std::ptrdiff_t>(fl.y) + border;
+      const std::ptrdiff_t iz = static_cast<std::ptrdiff_t>(fl.z) + border;
+      unsigned pairBits = occupied;
+      if (frame.skipping) {
+        pairBits &=
+            m.pairOccupancy[((iz >> 1) * static_cast<std::ptrdiff_t>(m.pairGrid[1]) + (iy >> 1)) *
+                                static_cast<std::ptrdiff_t>(m.pairGrid[0]) +
+                            (ix >> 1)];
+        if (pairBits == 0)
+          continue;  // no channel reaches its low threshold around this sample
+      }
+      const T* voxel = base + ix * static_cast<std::ptrdiff_t>(kLanes) + iy * sy + iz * sz;
+      Neighbourhood<T> nb(voxel, sy, sz, u - fl);
+      const f4 v = nb.value() * m.scale + m.bias;
+      const i4 present = simd::laneMask(pairBits);
+      const i4 inWindow = present & (v >= m.low) & (v <= m.high);
+      if (m.anyMip)
+        st.maxValue = simd::select(m.mip & inWindow, simd::max(st.maxValue, v), st.maxValue);
+      // The tent, then gamma.
+      const f4 rise = (v - m.low) * m.riseInv + m.riseOne;
+      const f4 fall = (m.high - v) * m.fallInv + m.fallOne;
+      f4 w = simd::clamp01(simd::select(v <= m.offset, rise, fall));
+      w = simd::select(m.composited & live & inWindow, w, splat(0.0f));
+      if (m.anyGamma)
+        w = simd::pow01(w, m.gammaInv);
+      batch[count] = Visible{voxel, u - fl, t, w};
+      count += simd::any(w > splat(0.0f)) ? 1 : 0;
+    }
+
+    for (int i = 0; i < count; ++i) {
+      const Visible& s = batch[i];
+      const f4 w = s.w;
+      const i4 visible = w > splat(0.0f);
+      f4 gx = splat(0.0f), gy = splat(0.0f), gz = splat(0.0f);
+      const bool needGradient = simd::any(visible & (m.shade | m.boundary));
+      if (needGradient) {
+        Neighbourhood<T> nb(s.voxel, sy, sz, s.f);
+        nb.value();
+        nb.gradient(gx, gy, gz);
+        gx *= m.gradX;
+        gy *= m.gradY;
+        gz *= m.gradZ;
+      }
+      const f4 len2 = gx * gx + gy * gy + gz * gz;
+      const f4 len = needGradient ? simd::sqrt(len2) : splat(0.0f);
+      f4 bw = splat(1.0f);
+      if (m.anyBoundary) {
+        const f4 e =
+            simd::clamp01((len * g.minSpacing - m.boundaryLo) / (m.boundaryHi - m.boundaryLo));
+        bw = simd::select(m.boundary, e * e * (3.0f - 2.0f * e), bw);
+      }
+      // The opacity correction and the highlight: two pows, in one go.
+      const f4 transmitted = splat(1.0f) - simd::clamp01(m.alpha * w * bw);
+      f4 kept = splat(1.0f), spec = splat(0.0f), ndl = splat(0.0f);
+      const i4 flat = len <= splat(1e-8f);
+      if (m.anyShade) {
+        const f4 safeLen = simd::select(flat, splat(1.0f), len);
+        ndl = gx * toEyeX + gy * toEyeY + gz * toEyeZ;
+        ndl = simd::select(ndl < splat(0.0f), -ndl, ndl) / safeLen;
+        simd::pow01(transmitted, exponent, simd::min(ndl, splat(1.0f)), m.shininess, kept, spec);
+      } else {
+        kept = simd::pow01(transmitted, exponent);
+      }
+      const f4 alpha = simd::select(visible, splat(1.0f) - kept, splat(0.0f));
+      f4 light = splat(1.0f);
+      if (m.anyShade) {
+        const f4 lit = simd::select(flat, m.ambient + m.diffuse,
+                                    m.ambient + m.diffuse * ndl + m.specular * spec);
+        light = simd::select(m.shade, lit, light);
+      }
+      const f4 tint = w * light;
+      f4 cr = m.red * tint, cg = m.green * tint, cb = m.blue * tint;
+      if (view.depthCue) {
+        const glm::vec3 pos = origin + s.t * dir;
+        const float depth = -glm::dot(frame.viewDepthRow, glm::vec4(pos, 1.0f));
+        const float f =
+            std::clamp((depth - g.depthFront) * depthScale, 0.0f, 1.0f) * view.depthCueScale;
+        cr += f * (view.background.r - cr);
+        cg += f * (view.background.g - cg);
+        cb += f * (view.background.b - cb);
+      }
+      const i4 contributes = alpha > splat(0.0f);
+      if (m.anyMixed) {
+        const i4 mix = m.mixed & contributes;
+        const f4 am = simd::select(mix, alpha, splat(0.0f));
+        const float opacitySum = simd::sum(am);
+        if (opacitySum > 0.0f && st.mixA <= 0.995f) {
+          const f4 keep = splat(1.0f) - am;
+          const float transparency = (keep[0] * keep[1]) * (keep[2] * keep[3]);
+          const float sampleAlpha = 1.0f - transparency;
+          const float weight = (1.0f - st.mixA) * sampleAlpha / opacitySum;
+          st.mixR += weight * simd::sum(cr * am);
+          st.mixG += weight * simd::sum(cg * am);
+          st.mixB += weight * simd::sum(cb * am);
+          st.mixA += (1.0f - st.mixA) * sampleAlpha;
+        }
+      }
+      const i4 own = m.independent & contributes & (st.a <= splat(0.995f));
+      if (simd::any(own)) {
+        const f4 remaining = (splat(1.0f) - st.a) * alpha;
+        st.r = simd::select(own, st.r + remaining * cr, st.r);
+        st.g = simd::select(own, st.g + remaining * cg, st.g);
+        st.b = simd::select(own, st.b + remaining * cb, st.b);
+        st.a = simd::select(own, st.a + remaining, st.a);
+      }
+      const unsigned opaque = st.opaqueSlots(m);
+      if (m.finished[opaque])
+        return st;
+      live = m.liveLanes[opaque];
+    }
+  }
+  return st;
+}
+
+// The ray loop compiled twice: for the baseline instruction set, and for
+// AVX2 with FMA.
+
+template <typename T>
+RayState castRayBaseline(const MarchFrame& frame, const MarchSetup& m, std::size_t px, std::size_t py) {
+  return castRay<T>(frame, m, px, py);
+}
+
+#if defined(__x86_64__)
+template <typename T>
+__attribute__((target("arch=x86-64-v3"))) RayState castRayAvx2(const MarchFrame& frame,
+                                                               const MarchSetup& m, std::size_t px,
+                                                               std::size_t py) {
+  return castRay<T>(frame, m, px, py);
+}
+#endif
+
+}  // namespace
+
+CastFn castFunction(VoxelType type) {
+  return visitVoxelType(type, [](auto tag) -> CastFn {
+    using T = decltype(tag);
+#if defined(__x86_64__)
+    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
+      return &castRayAvx2<T>;
+#endif
+    return &castRayBaseline<T>;
+  });
+}
+
+}  // namespace fluxel::march
