@@ -159,13 +159,8 @@ vec4 castRay(const Context& ctx, const RenderPass& pass, std::vector<PassChannel
     if (alpha > 0.995f)
       break;
   }
-  if (pass.mip) {
-    const shader::ChannelTf& tf = channels[0].tf;
-    if (maxValue < tf.low)
-      return vec4(0.0f);  // nothing inside [low, high]
-    const float w = shader::tentWeight(maxValue, tf);
-    return vec4(tf.color * w, std::clamp(tf.alpha * w, 0.0f, 1.0f));
-  }
+  if (pass.mip)
+    return shader::mipSample(maxValue, channels[0].tf);
   return vec4(color, alpha);
 }
 
@@ -191,11 +186,7 @@ Image CpuRenderer::render(const FrameRequest& request) {
       for (std::size_t x = 0; x < W; ++x) {
         const vec4 src = castRay(ctx, pass, channels, region.x + x, region.y + y);
         vec4& dst = accum[y * W + x];
-        if (pass.blend == PassBlend::Over) {
-          dst = src + (1.0f - src.a) * dst;
-        } else {
-          dst = glm::min(dst + src, vec4(1e30f, 1e30f, 1e30f, 1.0f));
-        }
+        dst = shader::blendPass(dst, src, pass.blend == PassBlend::Add);
       }
     });
   }

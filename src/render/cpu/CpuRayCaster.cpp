@@ -291,6 +291,10 @@ Image CpuRayCaster::render(const FrameRequest& request) {
   const std::size_t slotCount =
       marches.back().slotBase + static_cast<std::size_t>(marches.back().slotCount);
 
+  std::vector<shader::ChannelTf> blendTfs;  // a MIP slot's transfer function
+  for (const SlotBlend& sb : blends)
+    blendTfs.push_back(channelTf(request.channels[sb.channel].settings));
+
   // Tiles of the region, so that neighbouring rays (which read neighbouring
   // voxels) run together on one thread and share its cache.
   constexpr std::size_t kTile = 32;
@@ -317,21 +321,12 @@ Image CpuRayCaster::render(const FrameRequest& request) {
         }
         // The slots into the frame, in blend order (blend.comp).
         glm::vec4 dst(0.0f);
-        for (const SlotBlend& sb : blends) {
+        for (std::size_t b = 0; b < blends.size(); ++b) {
+          const SlotBlend& sb = blends[b];
           glm::vec4 src = slots[marches[sb.march].slotBase + static_cast<std::size_t>(sb.slot)];
-          if (sb.mip) {
-            const float maxValue = src.r;
-            src = glm::vec4(0.0f);
-            const shader::ChannelTf tf = channelTf(request.channels[sb.channel].settings);
-            if (maxValue >= tf.low) {
-              const float w = shader::tentWeight(maxValue, tf);
-              src = glm::vec4(tf.color * w, std::clamp(tf.alpha * w, 0.0f, 1.0f));
-            }
-          }
-          if (sb.add)
-            dst = glm::vec4(glm::vec3(dst) + glm::vec3(src), std::min(dst.a + src.a, 1.0f));
-          else
-            dst = src + (1.0f - src.a) * dst;
+          if (sb.mip)
+            src = shader::mipSample(src.r, blendTfs[b]);
+          dst = shader::blendPass(dst, src, sb.add);
         }
         accum[y * W + x] = dst;
       }

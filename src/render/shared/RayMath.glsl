@@ -78,6 +78,21 @@ SHARED vec3 depthCue(vec3 color, float depth, float front, float back, float sca
   return mix(color, background, f);
 }
 
+// A MIP channel's colour from its largest intensity inside [low, high]
+// (below low: there was none), through the tent.
+SHARED vec4 mipSample(float maxValue, ChannelTf tf) {
+  if (maxValue < tf.low) return vec4(0.0f);
+  float w = tentWeight(maxValue, tf);
+  return vec4(tf.color * w, clamp(tf.alpha * w, 0.0f, 1.0f));
+}
+
+// One pass's picture (premultiplied) combined with what lies below it:
+// added (composite mode, MIP passes) or laid over (layered mode).
+SHARED vec4 blendPass(vec4 dst, vec4 src, bool add) {
+  if (add) return vec4(vec3(dst) + vec3(src), min(dst.a + src.a, 1.0f));
+  return src + (1.0f - src.a) * dst;
+}
+
 // A per-pixel hash in [0, 1) for jittering ray starts (PCG-style mixing).
 SHARED float pixelJitter(uint x, uint y, uint seed) {
   uint h = x * 1973u + y * 9277u + seed * 26699u;

@@ -17,19 +17,8 @@ void main() {
   ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
   if (pixel.x >= imageSize.x || pixel.y >= imageSize.y) return;
   vec4 src = imageLoad(slotImage, ivec3(pixel, layer));
-  if (mip != 0) {
-    float maxValue = src.r;
-    src = vec4(0.0f);
-    if (maxValue >= tf.low) {
-      float w = tentWeight(maxValue, tf);
-      src = vec4(tf.color * w, clamp(tf.alpha * w, 0.0f, 1.0f));
-    }
-  }
+  if (mip != 0) src = mipSample(src.r, tf);
   vec4 dst = firstPass != 0 ? vec4(0.0f) : imageLoad(accum, pixel);
-  if (blendAdd != 0) {
-    dst = vec4(dst.rgb + src.rgb, min(dst.a + src.a, 1.0f));
-  } else {
-    dst = src + (1.0f - src.a) * dst;
-  }
+  dst = blendPass(dst, src, blendAdd != 0);
   imageStore(accum, pixel, dst);
 }
