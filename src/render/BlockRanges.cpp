@@ -65,7 +65,8 @@ BlockRanges blockRanges(const Volume& volume) {
 }
 
 std::vector<std::uint8_t> marchOccupancy(const FrameRequest& request, const March& march,
-                                         const std::vector<const BlockRanges*>& ranges) {
+                                         const std::vector<const BlockRanges*>& ranges,
+                                         const std::vector<unsigned>& bitOf) {
   const std::size_t blocks = ranges.empty() ? 0 : ranges[0]->blocks();
   std::vector<std::uint8_t> occupied(blocks, 0);
   for (std::size_t i = 0; i < march.channels.size(); ++i) {
@@ -74,10 +75,11 @@ std::vector<std::uint8_t> marchOccupancy(const FrameRequest& request, const Marc
     const float margin = 1e-4f;
     const std::vector<float>& lo = ranges[i]->min;
     const std::vector<float>& hi = ranges[i]->max;
+    const unsigned bit = bitOf.empty() ? 1u << i : bitOf[i];
     for (std::size_t b = 0; b < blocks; ++b) {
       const float vmin = lo[b] * map.scale + map.bias, vmax = hi[b] * map.scale + map.bias;
       if (vmax >= rc.settings.low - margin && vmin <= rc.settings.high + margin)
-        occupied[b] = static_cast<std::uint8_t>(occupied[b] | (1u << i));
+        occupied[b] = static_cast<std::uint8_t>(occupied[b] | bit);
     }
   }
   return occupied;

@@ -31,10 +31,11 @@ VoxelType storedVoxelType(const std::vector<const Volume*>& volumes);
 // What a texture of `type` returns per stored unit: 1/255, 1/65535 or 1.
 float textureNormalization(VoxelType type);
 
-// Per block, bit i set when march channel i has a voxel inside its
-// [low, high] there (a sample there may be visible). `ranges[i]` belongs to
-// the march's channel i; all share one grid.
+// Per block, bit bitOf[i] set when march channel i has a voxel inside its
+// [low, high] there (a sample there may be visible); without bitOf, bit i.
+// `ranges[i]` belongs to the march's channel i; all share one grid.
 std::vector<std::uint8_t> marchOccupancy(const FrameRequest& request, const March& march,
-                                         const std::vector<const BlockRanges*>& ranges);
+                                         const std::vector<const BlockRanges*>& ranges,
+                                         const std::vector<unsigned>& bitOf = {});
 
 }  // namespace fluxel

@@ -159,34 +159,41 @@ struct CpuRayCaster::Impl {
   VolumeCache<MarchVolume> cache;
   std::uint64_t frame = 0;
 
-  // Lane bits per voxel-cell pair, by what they depend on.
-  struct PairEntry {
-    std::vector<std::uint8_t> bits;
+  // Empty-space skipping of a march, by lane (bit k: lane k may show): per
+  // block and per voxel-cell pair. Kept by what it depends on, so camera
+  // moves and tiles reuse it.
+  struct SkipEntry {
+    std::vector<std::uint8_t> blocks, pairs;
     std::uint64_t lastFrame = 0;
     std::chrono::steady_clock::time_point lastUse;
   };
-  std::map<std::vector<double>, PairEntry> pairCache;
+  std::map<std::vector<double>, SkipEntry> skipCache;
 
-  const std::vector<std::uint8_t>& pairOccupancy(const FrameRequest& request, const March& march,
-                                                 const MarchVolume& volume,
-                                                 const MarchSetup& setup) {
+  const SkipEntry& skipping(const FrameRequest& request, const March& march,
+                            const MarchVolume& volume, const MarchSetup& setup) {
     std::vector<double> key = {static_cast<double>(reinterpret_cast<std::uintptr_t>(&volume))};
     for (std::size_t k = 0; k < kLanes; ++k)
-      key.insert(key.end(), {setup.scale[k], setup.bias[k], setup.low[k]});
+      key.insert(key.end(), {setup.scale[k], setup.bias[k], setup.low[k], setup.high[k]});
     for (std::size_t c : march.channels) {
       key.insert(key.end(), {static_cast<double>(c),
                              static_cast<double>(request.channels[c].volume->version())});
     }
-    PairEntry& entry = pairCache[key];
+    SkipEntry& entry = skipCache[key];
     entry.lastFrame = frame;
     entry.lastUse = std::chrono::steady_clock::now();
-    if (!entry.bits.empty())
-      return entry.bits;
+    if (!entry.pairs.empty())
+      return entry;
+    std::vector<const BlockRanges*> ranges;
+    std::vector<unsigned> laneBits;
     unsigned lanes = 0;
-    for (std::size_t c : march.channels)
-      lanes |= 1u << (c % kLanes);
+    for (std::size_t c : march.channels) {
+      ranges.push_back(&volume.blockRanges(c % kLanes));
+      laneBits.push_back(1u << (c % kLanes));
+      lanes |= laneBits.back();
+    }
+    entry.blocks = marchOccupancy(request, march, ranges, laneBits);
     const auto& grid = volume.pairGrid();
-    entry.bits.resize(grid[0] * grid[1] * grid[2]);
+    entry.pairs.resize(grid[0] * grid[1] * grid[2]);
     visitVoxelType(volume.type(), [&](auto tag) {
       using T = decltype(tag);
       const T* mx = volume.pairMax<T>();
@@ -200,11 +207,11 @@ struct CpuRayCaster::Impl {
             if (v >= setup.low[k] - margin)
               bits |= 1u << k;
           }
-          entry.bits[i] = static_cast<std::uint8_t>(bits & lanes);
+          entry.pairs[i] = static_cast<std::uint8_t>(bits & lanes);
         }
       });
     });
-    return entry.bits;
+    return entry;
   }
 
   const MarchVolume& volumeFor(const std::vector<const Volume*>& volumes) {
@@ -216,10 +223,10 @@ struct CpuRayCaster::Impl {
     // Transfer functions change every frame while a slider moves: keep the
     // last frames' (several views may take turns) and the last second's.
     const auto now = std::chrono::steady_clock::now();
-    for (auto it = pairCache.begin(); it != pairCache.end();) {
+    for (auto it = skipCache.begin(); it != skipCache.end();) {
       const bool old =
           frame - it->second.lastFrame > 4 && now - it->second.lastUse > std::chrono::seconds(1);
-      it = old ? pairCache.erase(it) : std::next(it);
+      it = old ? skipCache.erase(it) : std::next(it);
     }
   }
 };
@@ -232,7 +239,7 @@ CpuRayCaster::~CpuRayCaster() = default;
 
 void CpuRayCaster::clearCache() {
   impl_->cache.clear();
-  impl_->pairCache.clear();
+  impl_->skipCache.clear();
 }
 
 Image CpuRayCaster::render(const FrameRequest& request) {
@@ -262,31 +269,16 @@ Image CpuRayCaster::render(const FrameRequest& request) {
   for (std::size_t c = 0; c < request.channels.size(); ++c)
     groups[c / kLanes].push_back(request.channels[c].volume);
   std::vector<MarchSetup> setups;
-  std::vector<std::vector<std::uint8_t>> occupancy(marches.size());
   for (std::size_t i = 0; i < marches.size(); ++i) {
     const March& march = marches[i];
     const MarchVolume& volume = impl.volumeFor(groups[march.texture]);
-    setups.push_back(setupMarch(request, blends, i, march, volume, frame.geo));
-    // Occupancy by lane (component), not by march channel.
-    std::vector<const BlockRanges*> ranges;
-    for (std::size_t c : march.channels)
-      ranges.push_back(&volume.blockRanges(c % kLanes));
-    const std::vector<std::uint8_t> byChannel = marchOccupancy(request, march, ranges);
-    std::vector<std::uint8_t>& byLane = occupancy[i];
-    byLane.assign(byChannel.size(), 0);
-    for (std::size_t b = 0; b < byChannel.size(); ++b) {
-      unsigned bits = 0;
-      for (std::size_t j = 0; j < march.channels.size(); ++j) {
-        if (byChannel[b] & (1u << j))
-          bits |= 1u << (march.channels[j] % kLanes);
-      }
-      byLane[b] = static_cast<std::uint8_t>(bits);
-    }
-    setups.back().occupancy = byLane.data();
-    setups.back().cast = march::castFunction(volume.type());
-    setups.back().pairOccupancy = impl.pairOccupancy(request, march, volume, setups.back()).data();
-    setups.back().pairGrid = volume.pairGrid();
-    setups.back().grid = ranges[0]->grid;
+    MarchSetup& m = setups.emplace_back(setupMarch(request, blends, i, march, volume, frame.geo));
+    const auto& skip = impl.skipping(request, march, volume, m);
+    m.cast = march::castFunction(volume.type());
+    m.occupancy = skip.blocks.data();
+    m.grid = volume.blockRanges(0).grid;
+    m.pairOccupancy = skip.pairs.data();
+    m.pairGrid = volume.pairGrid();
   }
   const std::size_t slotCount =
       marches.back().slotBase + static_cast<std::size_t>(marches.back().slotCount);

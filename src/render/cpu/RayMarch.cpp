@@ -306,7 +306,8 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
 // AVX2 with FMA.
 
 template <typename T>
-RayState castRayBaseline(const MarchFrame& frame, const MarchSetup& m, std::size_t px, std::size_t py) {
+RayState castRayBaseline(const MarchFrame& frame, const MarchSetup& m, std::size_t px,
+                         std::size_t py) {
   return castRay<T>(frame, m, px, py);
 }
 
