@@ -2,17 +2,24 @@
 
 #include <QAction>
 #include <QApplication>
+#include <QCheckBox>
 #include <QCloseEvent>
+#include <QComboBox>
+#include <QDesktopServices>
+#include <QDialog>
+#include <QDialogButtonBox>
 #include <QDockWidget>
 #include <QDragEnterEvent>
 #include <QDropEvent>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QFormLayout>
 #include <QGridLayout>
 #include <QHeaderView>
 #include <QInputDialog>
 #include <QLabel>
 #include <QLineEdit>
+#include <QMenu>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
@@ -21,11 +28,14 @@
 #include <QScrollArea>
 #include <QSettings>
 #include <QSignalBlocker>
+#include <QSpinBox>
 #include <QStatusBar>
 #include <QTabWidget>
+#include <QTextBrowser>
 #include <QToolBar>
 #include <QToolButton>
 #include <QTreeWidget>
+#include <QUrl>
 #include <QVBoxLayout>
 
 #include "app/HistogramPanel.h"
@@ -34,7 +44,9 @@
 #include "app/SettingsForm.h"
 #include "core/Error.h"
 #include "core/Project.h"
+#include "io/Libraries.h"
 #include "io/PngFile.h"
+#include "io/ReaderRegistry.h"
 #include "io/UserConfig.h"
 #include "render/RayGeometry.h"
 
@@ -97,6 +109,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     session_.select(item->data(0, Qt::UserRole).toULongLong(),
                     item->data(0, Qt::UserRole + 1).toULongLong());
   });
+  data_->setContextMenuPolicy(Qt::CustomContextMenu);
+  connect(data_, &QTreeWidget::customContextMenuRequested, this, &MainWindow::dataPanelMenu);
   connect(data_, &QTreeWidget::itemChanged, this, [this](QTreeWidgetItem* item, int) {
     if (!item->parent())
       return;
@@ -106,8 +120,13 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   });
 
   // The property forms follow the schema: every setting, nothing spelled twice.
+  // Shading's coefficients mean something only with shading on.
+  const auto whenShaded = [](FormField& f) {
+    if (f.key == "ambient" || f.key == "diffuse" || f.key == "specular" || f.key == "shininess")
+      f.enabled = [](const auto& get) { return std::get<bool>(get("shading")); };
+  };
   channelForm_ = new SettingsForm(
-      SettingsForm::fieldsOf(channelSettingsSchema()),
+      SettingsForm::fieldsOf(channelSettingsSchema(), whenShaded),
       [this](const std::string& key) {
         const ProjectDataset& ds = session_.scene().project.datasets.at(session_.selectedDataset());
         return findSetting(channelSettingsSchema(), key)
@@ -118,22 +137,31 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
       });
   channelForm_->setObjectName("channelForm");
   viewForm_ = new SettingsForm(
-      SettingsForm::fieldsOf(viewSettingsSchema(),
-                             [this](FormField& f) {
-                               if (f.key != "layer_order")
-                                 return;
-                               f.editor = [this](SettingsForm& form, FormField::Show& show) {
-                                 auto* editor = new LayerOrderEditor(session_, &form);
-                                 connect(editor, &LayerOrderEditor::orderChanged, &form,
-                                         [&form](const std::vector<std::size_t>& order) {
-                                           form.edit("layer_order", SettingValue(order));
-                                         });
-                                 show = [editor](const SettingValue& v) {
-                                   editor->showOrder(std::get<std::vector<std::size_t>>(v));
-                                 };
-                                 return editor;
-                               };
-                             }),
+      SettingsForm::fieldsOf(
+          viewSettingsSchema(),
+          [this](FormField& f) {
+            if (f.key == "camera.fov") {
+              // Orthographic projection has no field of view.
+              f.enabled = [](const auto& get) {
+                return std::get<std::string>(get("camera.projection")) != "ortho";
+              };
+            }
+            if (f.key == "depth_cue_scale")
+              f.enabled = [](const auto& get) { return std::get<bool>(get("depth_cue")); };
+            if (f.key != "layer_order")
+              return;
+            f.editor = [this](SettingsForm& form, FormField::Show& show) {
+              auto* editor = new LayerOrderEditor(session_, &form);
+              connect(editor, &LayerOrderEditor::orderChanged, &form,
+                      [&form](const std::vector<std::size_t>& order) {
+                        form.edit("layer_order", SettingValue(order));
+                      });
+              show = [editor](const SettingValue& v) {
+                editor->showOrder(std::get<std::vector<std::size_t>>(v));
+              };
+              return editor;
+            };
+          }),
       [this](const std::string& key) {
         return findSetting(viewSettingsSchema(), key)
             ->get(session_.scene().project.views.at(session_.activeView()).settings);
@@ -147,6 +175,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   auto* channelPage = new QWidget(this);
   auto* channelColumn = new QVBoxLayout(channelPage);
   channelColumn->setContentsMargins(0, 0, 0, 0);
+  channelTitle_ = new QLabel(this);
+  channelTitle_->setObjectName("channelTitle");
+  QFont titleFont = channelTitle_->font();
+  titleFont.setBold(true);
+  channelTitle_->setFont(titleFont);
+  channelColumn->addWidget(channelTitle_);
   channelColumn->addWidget(histogram_);
   channelColumn->addLayout(channelButtons());
   channelColumn->addWidget(scrolled(channelForm_), 1);
@@ -183,14 +217,16 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
       showError(tr("Cannot open"), error);
       return;
     }
-    for (const QString& p : pendingRecent_)
-      addRecent(p);
+    addRecent(pendingRecent_);
   });
   connect(&session_, &Session::projectOpened, this, [this](const QStringList& notes) {
     if (!notes.isEmpty() && !pendingRecent_.isEmpty())
       showError(tr("Opened %1").arg(QFileInfo(pendingRecent_[0]).fileName()), notes.join("\n"));
   });
-  connect(&session_, &Session::activeViewChanged, this, [this] { viewForm_->refresh(); });
+  connect(&session_, &Session::activeViewChanged, this, [this] {
+    viewForm_->refresh();
+    updateStatus();
+  });
   connect(&session_, &Session::structureChanged, this, [this] {
     rebuildViews();
     // Queued: a tick in the scene panel changes the structure from inside
@@ -208,8 +244,13 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     updateTitle();
   });
   connect(&session_.undoStack(), &QUndoStack::cleanChanged, this, &MainWindow::updateTitle);
+  connect(&session_, &Session::selectionChanged, this,
+          [this] { channelTitle_->setText(channelTitle()); });
+  connect(&session_, &Session::structureChanged, this,
+          [this] { channelTitle_->setText(channelTitle()); });
 
   buildActions();
+  buildHelpMenu();
   rebuildForms();
   updateTitle();
   resize(1280, 820);
@@ -247,6 +288,15 @@ void MainWindow::buildActions() {
       },
       true);
   add(
+      file, tr("Open &Folder…"), QKeySequence(tr("Ctrl+Shift+F")),
+      [this] {
+        // A folder of z planes, or of one folder of planes per channel.
+        const QString dir = QFileDialog::getExistingDirectory(this, tr("Open Folder of Planes"));
+        if (!dir.isEmpty())
+          openPaths({dir});
+      },
+      true);
+  add(
       file, tr("Open &Project…"), QKeySequence(tr("Ctrl+Shift+O")),
       [this] {
         const QString path = QFileDialog::getOpenFileName(this, tr("Open Project"), {},
@@ -256,16 +306,7 @@ void MainWindow::buildActions() {
       },
       true);
   add(
-      file, tr("&Save Project"), QKeySequence::Save,
-      [this] {
-        QString path = QString::fromStdString(session_.projectPath().string());
-        if (path.isEmpty())
-          path = QFileDialog::getSaveFileName(this, tr("Save Project"), "untitled.fluxel",
-                                              tr("Fluxel projects (*.fluxel)"));
-        if (!path.isEmpty())
-          saveProjectAs(path);
-      },
-      true);
+      file, tr("&Save Project"), QKeySequence::Save, [this] { save(); }, true);
   add(
       file, tr("Save Project &As…"), QKeySequence::SaveAs,
       [this] {
@@ -278,22 +319,7 @@ void MainWindow::buildActions() {
   recentMenu_ = file->addMenu(tr("Open &Recent"));
   updateRecentMenu();
   add(
-      file, tr("Screen &Capture…"), QKeySequence(tr("Ctrl+Shift+S")),
-      [this] {
-        bool ok = false;
-        const int width = QInputDialog::getInt(this, tr("Screen Capture"), tr("Width in pixels"),
-                                               view().width(), 16, 16384, 1, &ok);
-        if (!ok)
-          return;
-        const int height = QInputDialog::getInt(this, tr("Screen Capture"), tr("Height in pixels"),
-                                                view().height(), 16, 16384, 1, &ok);
-        if (!ok)
-          return;
-        const QString path = QFileDialog::getSaveFileName(this, tr("Screen Capture"), "capture.png",
-                                                          tr("PNG images (*.png)"));
-        if (!path.isEmpty())
-          captureTo(path, width, height);
-      },
+      file, tr("Screen &Capture…"), QKeySequence(tr("Ctrl+Shift+S")), [this] { captureDialog(); },
       true);
   add(
       file, tr("&Info"), QKeySequence(tr("Ctrl+I")),
@@ -337,9 +363,12 @@ void MainWindow::buildActions() {
   edit->addAction(redo);
 
   QMenu* viewMenu = menuBar()->addMenu(tr("&View"));
+  // The keys are the view's own (RenderView::keyPressEvent): shown here,
+  // taken only while the view has focus, so number fields keep their digits.
+  int axisKey = 0;
   for (const char* axis : {"+x", "-x", "+y", "-y", "+z", "-z"}) {
     add(
-        viewMenu, tr("Look along %1").arg(axis), QKeySequence(),
+        viewMenu, tr("Look along %1").arg(axis) + "\t" + QString::number(++axisKey), QKeySequence(),
         [this, axis] {
           if (session_.scene().project.views.empty())
             return;
@@ -350,14 +379,10 @@ void MainWindow::buildActions() {
         false);
   }
   add(
-      viewMenu, tr("&Reset View"), QKeySequence(tr("Ctrl+0")),
+      viewMenu, tr("&Reset View") + "\tR", QKeySequence(tr("Ctrl+0")),
       [this] {
-        if (session_.scene().project.views.empty())
-          return;
-        CameraSettings camera;
-        camera.projection =
-            session_.scene().project.views[session_.activeView()].settings.camera.projection;
-        session_.setCamera(session_.activeView(), camera);
+        if (!session_.scene().project.views.empty())
+          session_.resetCamera(session_.activeView());
       },
       false);
   viewMenu->addSeparator();
@@ -396,6 +421,88 @@ void MainWindow::buildActions() {
   updateViewActions();
 }
 
+void MainWindow::buildHelpMenu() {
+  QMenu* help = menuBar()->addMenu(tr("&Help"));
+  QAction* keys = help->addAction(tr("&Keyboard Shortcuts"));
+  keys->setShortcut(QKeySequence::HelpContents);
+  connect(keys, &QAction::triggered, this, [this] {
+    QMessageBox box(QMessageBox::Information, tr("Keyboard Shortcuts"), QString(),
+                    QMessageBox::Close, this);
+    box.setObjectName("shortcutsBox");
+    box.setTextFormat(Qt::RichText);
+    box.setText(keyboardShortcutsHtml());
+    box.exec();
+  });
+  connect(help->addAction(tr("&User Guide")), &QAction::triggered, this, [this] {
+    // The guide is built into the viewer, pictures and all.
+    auto* browser = new QTextBrowser;
+    browser->setAttribute(Qt::WA_DeleteOnClose);
+    browser->setObjectName("userGuide");
+    browser->setWindowTitle(tr("Fluxel User Guide"));
+    browser->setOpenExternalLinks(true);
+    browser->setSource(QUrl("qrc:/docs/user-guide.md"), QTextDocument::MarkdownResource);
+    browser->resize(820, 900);
+    browser->show();
+  });
+  help->addSeparator();
+  connect(help->addAction(tr("&About Fluxel")), &QAction::triggered, this, [this] {
+    QMessageBox box(QMessageBox::NoIcon, tr("About Fluxel"), QString(), QMessageBox::Close, this);
+    box.setObjectName("aboutBox");
+    box.setTextFormat(Qt::RichText);
+    box.setText(aboutHtml(views_.empty() ? std::string() : view().rendererName()));
+    box.exec();
+  });
+}
+
+QString keyboardShortcutsHtml() {
+  const std::pair<const char*, const char*> rows[] = {
+      {"Left drag", "rotate (a trackball about the screen axis across the drag)"},
+      {"Right or middle drag", "pan"},
+      {"Wheel", "zoom (over a slider or number field: scrolls the panel)"},
+      {"← → ↑ ↓", "rotate by 5° (Shift: 15°)"},
+      {"+ −", "zoom in and out"},
+      {"R", "reset the view to how the data opened"},
+      {"1 … 6", "look along +x, −x, +y, −y, +z, −z"},
+      {"Ctrl+O", "open volume files (several planes of one folder: one stack)"},
+      {"Ctrl+Shift+F", "open a folder of planes (subfolders: channels)"},
+      {"Ctrl+Shift+O / Ctrl+S", "open / save a project"},
+      {"Ctrl+Shift+S", "screen capture"},
+      {"Ctrl+Z / Ctrl+Shift+Z", "undo / redo, also from a number field"},
+      {"Ctrl+Shift+N", "new view"},
+      {"Ctrl+I", "dataset information"},
+      {"Ctrl+Q", "quit (asks to save changes)"},
+  };
+  QString html = "<p>The view's keys work once the view has focus (click it).</p><table>";
+  for (const auto& [key, what] : rows) {
+    html += QString("<tr><td><b>%1</b>&nbsp;&nbsp;</td><td>%2</td></tr>")
+                .arg(QString::fromUtf8(key), QString::fromUtf8(what));
+  }
+  return html + "</table>";
+}
+
+QString aboutHtml(const std::string& renderer) {
+  QString html = QString(
+                     "<h3>Fluxel %1</h3><p>Interactive visualization of multi-channel 3D confocal "
+                     "microscopy data.</p>")
+                     .arg(FLUXEL_VERSION);
+  if (!renderer.empty())
+    html +=
+        QString("<p>Rendering with %1.</p>").arg(QString::fromStdString(renderer).toHtmlEscaped());
+  html += "<p>Built on:</p><table>";
+  auto row = [&html](const QString& name, const QString& version, const QString& licence) {
+    html += QString("<tr><td>%1&nbsp;</td><td>%2&nbsp;</td><td>%3</td></tr>")
+                .arg(name, version.toHtmlEscaped(), licence);
+  };
+  row("Qt", qVersion(), "LGPL-3.0");
+  for (const LibraryInfo& lib : ioLibraries()) {
+    row(QString::fromStdString(lib.name), QString::fromStdString(lib.version),
+        QString::fromStdString(lib.licence));
+  }
+  row("libepoxy", "", "MIT");
+  row("Mesa / the system's OpenGL", "", "MIT");
+  return html + "</table>";
+}
+
 RenderView& MainWindow::view() {
   for (RenderView* v : views_) {
     if (v->viewIndex() == session_.activeView())
@@ -419,6 +526,7 @@ void MainWindow::rebuildViews() {
   for (std::size_t i = 0; i < count; ++i) {
     auto* v = new RenderView(session_, i, grid_);
     v->setObjectName(QString("view%1").arg(i));
+    connect(v, &RenderView::problemChanged, this, &MainWindow::updateStatus);
     layout->addWidget(v, static_cast<int>(i / columns), static_cast<int>(i % columns));
     views_.push_back(v);
   }
@@ -431,18 +539,30 @@ bool MainWindow::openPaths(const QStringList& paths) {
     showError(tr("Busy"), tr("Still loading the previous data."));
     return false;
   }
+  const bool project = paths.size() == 1 && paths[0].endsWith(".fluxel");
+  if (project && !maybeSave())
+    return false;
   try {
-    pendingRecent_ = paths;
+    // Several single-plane TIFFs of one folder are the planes of one stack.
+    QStringList sources = paths;
+    if (paths.size() > 1) {
+      std::vector<std::filesystem::path> files;
+      for (const QString& p : paths)
+        files.emplace_back(p.toStdString());
+      if (const auto stack = planeSequenceOf(files))
+        sources = {QString::fromStdString(stack->string())};
+    }
+    pendingRecent_ = sources;
     loadBar_->setValue(0);
     loadBar_->show();
     loadCancel_->show();
-    loadingMessage_ = tr("Loading %1…").arg(QFileInfo(paths[0]).fileName());
+    loadingMessage_ = tr("Loading %1…").arg(QFileInfo(sources[0]).fileName());
     statusBar()->showMessage(loadingMessage_);
-    if (paths.size() == 1 && paths[0].endsWith(".fluxel")) {
-      session_.openProjectInBackground(paths[0].toStdString());
+    if (project) {
+      session_.openProjectInBackground(sources[0].toStdString());
     } else {
       std::vector<std::string> files;
-      for (const QString& p : paths)
+      for (const QString& p : sources)
         files.push_back(p.toStdString());
       session_.openDataInBackground(files, files.size() > 1);
     }
@@ -455,10 +575,40 @@ bool MainWindow::openPaths(const QStringList& paths) {
   }
 }
 
+bool MainWindow::save() {
+  QString path = QString::fromStdString(session_.projectPath().string());
+  if (path.isEmpty())
+    path = QFileDialog::getSaveFileName(this, tr("Save Project"), "untitled.fluxel",
+                                        tr("Fluxel projects (*.fluxel)"));
+  return !path.isEmpty() && saveProjectAs(path);
+}
+
+bool MainWindow::maybeSave() {
+  if (!session_.modified() || session_.scene().project.datasets.empty())
+    return true;
+  const QString name = session_.projectPath().empty()
+                           ? tr("the untitled project")
+                           : QString::fromStdString(session_.projectPath().filename().string());
+  QMessageBox box(QMessageBox::Warning, tr("Unsaved changes"),
+                  tr("Save the changes to %1?").arg(name),
+                  QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, this);
+  box.setObjectName("unsavedChanges");
+  box.setInformativeText(tr("Your changes are lost if you don't save them."));
+  box.setDefaultButton(QMessageBox::Save);
+  switch (box.exec()) {
+    case QMessageBox::Save:
+      return save();
+    case QMessageBox::Discard:
+      return true;
+    default:
+      return false;
+  }
+}
+
 bool MainWindow::saveProjectAs(const QString& path) {
   try {
     session_.saveProject(path.toStdString());
-    addRecent(path);
+    addRecent({path});
     updateTitle();
     return true;
   } catch (const Error& e) {
@@ -467,15 +617,85 @@ bool MainWindow::saveProjectAs(const QString& path) {
   }
 }
 
-bool MainWindow::captureTo(const QString& path, int width, int height) {
+bool MainWindow::captureTo(const QString& path, int width, int height, CaptureWhat what) {
   try {
-    writePng(view().capture(static_cast<std::size_t>(width), static_cast<std::size_t>(height)),
+    const auto w = static_cast<std::size_t>(width), h = static_cast<std::size_t>(height);
+    writePng(what == CaptureWhat::Layout ? view().captureLayout(w, h) : view().capture(w, h),
              path.toStdString());
     statusBar()->showMessage(tr("Saved %1").arg(path), 5000);
     return true;
   } catch (const Error& e) {
     showError(tr("Cannot capture"), QString::fromUtf8(e.what()));
     return false;
+  }
+}
+
+void MainWindow::captureDialog() {
+  // One dialog: what to capture, and its size with the aspect kept.
+  QDialog dialog(this);
+  dialog.setObjectName("captureDialog");
+  dialog.setWindowTitle(tr("Screen Capture"));
+  auto* form = new QFormLayout(&dialog);
+  auto* what = new QComboBox(&dialog);
+  what->setObjectName("captureWhat");
+  what->addItem(tr("Active view (View %1)").arg(session_.activeView() + 1));
+  if (views_.size() > 1)
+    what->addItem(tr("All views, as laid out"));
+  auto* width = new QSpinBox(&dialog);
+  width->setObjectName("captureWidth");
+  auto* height = new QSpinBox(&dialog);
+  height->setObjectName("captureHeight");
+  for (QSpinBox* b : {width, height})
+    b->setRange(16, 16384);
+  auto* keep = new QCheckBox(tr("Keep the shape on screen"), &dialog);
+  keep->setObjectName("captureKeepAspect");
+  keep->setChecked(true);
+  const qreal dpr = devicePixelRatioF();
+  auto onScreen = [this, what, dpr] {
+    const QSize size = what->currentIndex() == 1 ? grid_->size() : view().size();
+    return size * dpr;
+  };
+  auto aspect = [onScreen] {
+    const QSize s = onScreen();
+    return static_cast<double>(s.width()) / std::max(1, s.height());
+  };
+  const auto fitHeight = [=] {
+    if (keep->isChecked()) {
+      const QSignalBlocker b(height);
+      height->setValue(static_cast<int>(std::lround(width->value() / aspect())));
+    }
+  };
+  const auto fitWidth = [=] {
+    if (keep->isChecked()) {
+      const QSignalBlocker b(width);
+      width->setValue(static_cast<int>(std::lround(height->value() * aspect())));
+    }
+  };
+  auto reset = [=] {
+    const QSignalBlocker b1(width), b2(height);
+    width->setValue(onScreen().width());
+    height->setValue(onScreen().height());
+  };
+  reset();
+  connect(width, &QSpinBox::valueChanged, &dialog, fitHeight);
+  connect(height, &QSpinBox::valueChanged, &dialog, fitWidth);
+  connect(what, &QComboBox::currentIndexChanged, &dialog, reset);
+  connect(keep, &QCheckBox::toggled, &dialog, fitHeight);
+  form->addRow(tr("Capture"), what);
+  form->addRow(tr("Width"), width);
+  form->addRow(tr("Height"), height);
+  form->addRow(QString(), keep);
+  auto* buttons = new QDialogButtonBox(QDialogButtonBox::Save | QDialogButtonBox::Cancel, &dialog);
+  connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
+  connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+  form->addRow(buttons);
+  if (dialog.exec() != QDialog::Accepted)
+    return;
+  const QString path = QFileDialog::getSaveFileName(this, tr("Screen Capture"), "capture.png",
+                                                    tr("PNG images (*.png)"));
+  if (!path.isEmpty()) {
+    captureTo(path, width->value(), height->value(),
+              what->currentIndex() == 1 ? CaptureWhat::Layout : CaptureWhat::ActiveView);
   }
 }
 
@@ -486,12 +706,18 @@ void MainWindow::showError(const QString& what, const QString& message) {
   QMessageBox::warning(this, what, message);
 }
 
-void MainWindow::addRecent(const QString& path) {
+// A recent entry is what was opened in one go: a project, a file, a folder,
+// a pattern, or the files that became one dataset's channels (joined by
+// new lines).
+void MainWindow::addRecent(const QStringList& paths) {
   QSettings settings;
   QStringList recent = settings.value("recentFiles").toStringList();
-  const QString absolute = QFileInfo(path).absoluteFilePath();
-  recent.removeAll(absolute);
-  recent.prepend(absolute);
+  QStringList absolute;
+  for (const QString& p : paths)
+    absolute << QFileInfo(p).absoluteFilePath();
+  const QString entry = absolute.join('\n');
+  recent.removeAll(entry);
+  recent.prepend(entry);
   while (recent.size() > 10)
     recent.removeLast();
   settings.setValue("recentFiles", recent);
@@ -501,9 +727,13 @@ void MainWindow::addRecent(const QString& path) {
 void MainWindow::updateRecentMenu() {
   recentMenu_->clear();
   const QStringList recent = QSettings().value("recentFiles").toStringList();
-  for (const QString& path : recent) {
-    QAction* a = recentMenu_->addAction(path);
-    connect(a, &QAction::triggered, this, [this, path] { openPaths({path}); });
+  for (const QString& entry : recent) {
+    const QStringList paths = entry.split('\n');
+    QString text = paths.front();
+    if (paths.size() > 1)
+      text += tr(" (+%n more as channels)", "", static_cast<int>(paths.size() - 1));
+    QAction* a = recentMenu_->addAction(text);
+    connect(a, &QAction::triggered, this, [this, paths] { openPaths(paths); });
   }
   recentMenu_->setEnabled(!recent.isEmpty());
 }
@@ -512,10 +742,86 @@ void MainWindow::updateTitle() {
   QString name = session_.projectPath().empty()
                      ? tr("untitled")
                      : QString::fromStdString(session_.projectPath().filename().string());
-  if (!session_.undoStack().isClean())
+  if (session_.modified())
     name += " *";
   setWindowTitle(name + " — Fluxel");
-  status_->setText(view().problem());
+  updateStatus();
+}
+
+void MainWindow::updateStatus() {
+  // The active view's problem, or what it leaves out; cleared once fixed.
+  QString text = view().problem();
+  if (text.isEmpty() && session_.activeView() < session_.scene().project.views.size()) {
+    QStringList missing;
+    for (std::size_t d : session_.scene().project.views[session_.activeView()].datasets) {
+      if (!session_.scene().datasets.at(d).data)
+        missing << QString::fromStdString(session_.scene().project.datasets.at(d).name);
+    }
+    if (!missing.isEmpty()) {
+      text = tr("View %1 leaves out %2 (no data: right-click it in the Data panel, Locate…)")
+                 .arg(session_.activeView() + 1)
+                 .arg(missing.join(", "));
+    }
+  }
+  status_->setText(text);
+}
+
+QString MainWindow::channelTitle() const {
+  const std::size_t d = session_.selectedDataset(), c = session_.selectedChannel();
+  const auto& datasets = session_.scene().project.datasets;
+  if (d >= datasets.size() || c >= datasets[d].channels.size())
+    return tr("No channel");
+  const QString name = session_.channelName(d, c);
+  const QString number = tr("Channel %1").arg(c + 1);
+  QString title = name == number ? number : number + " — " + name;
+  if (datasets.size() > 1)
+    title += "  (" + QString::fromStdString(datasets[d].name) + ")";
+  return title;
+}
+
+void MainWindow::dataPanelMenu(const QPoint& at) {
+  QTreeWidgetItem* item = data_->itemAt(at);
+  if (!item)
+    return;
+  QTreeWidgetItem* top = item->parent() ? item->parent() : item;
+  const std::size_t d = static_cast<std::size_t>(data_->indexOfTopLevelItem(top));
+  QMenu menu(this);
+  menu.setObjectName("dataMenu");
+  if (item->parent()) {
+    const std::size_t c = item->data(0, Qt::UserRole + 1).toULongLong();
+    menu.addAction(tr("Show Only This Channel"), this, [this, d, c] { session_.showOnly(d, c); });
+    menu.addSeparator();
+  }
+  menu.addAction(tr("Rename Dataset…"), this, [this, d] {
+    bool ok = false;
+    const QString name = QInputDialog::getText(
+        this, tr("Rename Dataset"), tr("Name"), QLineEdit::Normal,
+        QString::fromStdString(session_.scene().project.datasets.at(d).name), &ok);
+    if (ok && !name.trimmed().isEmpty())
+      session_.renameDataset(d, name.trimmed().toStdString());
+  });
+  menu.addAction(tr("Locate…"), this, [this, d] { locateDataset(d); });
+  menu.addAction(tr("Remove Dataset"), this, [this, d] { session_.removeDataset(d); });
+  menu.exec(data_->viewport()->mapToGlobal(at));
+}
+
+void MainWindow::locateDataset(std::size_t dataset) {
+  const ProjectDataset& ds = session_.scene().project.datasets.at(dataset);
+  const QString was = QString::fromStdString(ds.source.paths.empty() ? "" : ds.source.paths[0]);
+  QStringList paths = QFileDialog::getOpenFileNames(
+      this, tr("Locate %1").arg(QString::fromStdString(ds.name)), QFileInfo(was).path(),
+      tr("Volumes (*.tif *.tiff *.lsm *.nrrd *.nhdr);;All (*)"));
+  if (paths.isEmpty())
+    return;
+  try {
+    std::vector<std::string> files;
+    for (const QString& p : paths)
+      files.push_back(p.toStdString());
+    session_.relocateDataset(dataset, files);
+    statusBar()->showMessage(tr("Found %1").arg(QString::fromStdString(ds.name)), 5000);
+  } catch (const Error& e) {
+    showError(tr("Cannot read"), QString::fromUtf8(e.what()));
+  }
 }
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* event) {
@@ -534,6 +840,10 @@ void MainWindow::dropEvent(QDropEvent* event) {
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
+  if (!maybeSave()) {
+    event->ignore();
+    return;
+  }
   QSettings().setValue("window/state", saveState());
   event->accept();
 }

@@ -3,6 +3,7 @@
 #include <QMainWindow>
 #include <QString>
 #include <QStringList>
+#include <string>
 #include <vector>
 
 #include "app/Session.h"
@@ -13,10 +14,16 @@ class QLabel;
 class QHBoxLayout;
 class QProgressBar;
 class QPushButton;
+class QToolButton;
 
 namespace fluxel::app {
 
 class HistogramPanel;
+
+// The Help menu's texts: the keyboard shortcuts, and the About box (version,
+// renderer, libraries and their licences).
+QString keyboardShortcutsHtml();
+QString aboutHtml(const std::string& renderer);
 class RenderView;
 class SettingsForm;
 
@@ -40,14 +47,29 @@ class MainWindow : public QMainWindow {
   HistogramPanel& histogramPanel() { return *histogram_; }
 
   // Open files (data, or one .fluxel project); errors appear as messages.
-  // Data and projects load in the background (Session::loading()).
+  // Data and projects load in the background (Session::loading()). A
+  // folder is one dataset (its TIFF planes are z; subfolders of planes are
+  // channels); several single-plane TIFFs of one folder are one stack;
+  // several other files are the channels of one dataset. Open Volume, Open
+  // Folder, Open Recent and drag-and-drop all come here.
   bool openPaths(const QStringList& paths);
+  // Asks to save unsaved changes: true when the work may go (saved, or
+  // discarded), false when the user cancelled.
+  bool maybeSave();
   bool saveProjectAs(const QString& path);
-  // Channel presets by name, for the selected channel.
+  // Channel presets by name, for the selected channel. The display range
+  // follows presetRange() (by default the target channel's own).
   bool savePreset(const QString& name);
   bool applyPreset(const QString& name);
-  // Screen capture: the current view at any size, as a PNG.
-  bool captureTo(const QString& path, int width, int height);
+  PresetRange presetRange() const { return presetRange_; }
+  void setPresetRange(PresetRange range) { presetRange_ = range; }
+  // Screen capture at any size, as a PNG: the active view, or the whole
+  // layout of views.
+  enum class CaptureWhat { ActiveView, Layout };
+  bool captureTo(const QString& path, int width, int height,
+                 CaptureWhat what = CaptureWhat::ActiveView);
+  // The label over the channel form: "Channel 2 — EGFP".
+  QString channelTitle() const;
 
  protected:
   void dragEnterEvent(QDragEnterEvent* event) override;
@@ -64,7 +86,13 @@ class MainWindow : public QMainWindow {
   void refreshDataPanel();
   void rebuildForms();
   void showError(const QString& what, const QString& message);
-  void addRecent(const QString& path);
+  bool save();
+  void captureDialog();
+  void dataPanelMenu(const QPoint& at);
+  void locateDataset(std::size_t dataset);
+  void buildHelpMenu();
+  void updateStatus();
+  void addRecent(const QStringList& paths);
   void updateRecentMenu();
   void updateTitle();
 
@@ -87,6 +115,11 @@ class MainWindow : public QMainWindow {
   QStringList pendingRecent_;
   QString loadingMessage_;
   QMenu* recentMenu_ = nullptr;
+  QPushButton* resetButton_ = nullptr;
+  QPushButton* defaultButton_ = nullptr;
+  QToolButton* presetsButton_ = nullptr;
+  QLabel* channelTitle_ = nullptr;
+  PresetRange presetRange_ = PresetRange::KeepTarget;
 };
 
 }  // namespace fluxel::app

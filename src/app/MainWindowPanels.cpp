@@ -1,8 +1,10 @@
 // The main window's panels: the scene and data trees, and the channel
 // page's buttons (reset, my default, presets). The window itself, its
 // actions and files are in MainWindow.cpp.
+#include <QActionGroup>
 #include <QHBoxLayout>
 #include <QInputDialog>
+#include <QLabel>
 #include <QLineEdit>
 #include <QMenu>
 #include <QPushButton>
@@ -32,7 +34,7 @@ QIcon swatch(glm::vec3 c) {
 
 QHBoxLayout* MainWindow::channelButtons() {
   auto* row = new QHBoxLayout;
-  auto* reset = new QPushButton(tr("Reset"), this);
+  auto* reset = resetButton_ = new QPushButton(tr("Reset"), this);
   reset->setObjectName("channelReset");
   reset->setToolTip(tr("Back to the settings this channel started from"));
   connect(reset, &QPushButton::clicked, this, [this] {
@@ -43,7 +45,7 @@ QHBoxLayout* MainWindow::channelButtons() {
       showError(tr("Cannot reset"), QString::fromUtf8(e.what()));
     }
   });
-  auto* mine = new QPushButton(tr("Save as My Default"), this);
+  auto* mine = defaultButton_ = new QPushButton(tr("Save as My Default"), this);
   mine->setObjectName("channelSaveDefault");
   mine->setToolTip(tr("New data start from this look (colour and display range stay the data's)"));
   connect(mine, &QPushButton::clicked, this, [this] {
@@ -56,7 +58,7 @@ QHBoxLayout* MainWindow::channelButtons() {
       showError(tr("Cannot save the default"), QString::fromUtf8(e.what()));
     }
   });
-  auto* presets = new QToolButton(this);
+  auto* presets = presetsButton_ = new QToolButton(this);
   presets->setObjectName("channelPresets");
   presets->setText(tr("Presets"));
   presets->setPopupMode(QToolButton::InstantPopup);
@@ -71,10 +73,28 @@ QHBoxLayout* MainWindow::channelButtons() {
       if (ok && !name.isEmpty())
         savePreset(name);
     });
+    // What a preset's display range becomes on this channel.
+    QMenu* range = menu->addMenu(tr("Display Range"));
+    auto* group = new QActionGroup(range);
+    const std::pair<PresetRange, QString> choices[] = {
+        {PresetRange::KeepTarget, tr("This Channel's Own (auto levels)")},
+        {PresetRange::ScaleToType, tr("The Preset's, Scaled to the Voxel Type")},
+        {PresetRange::Keep, tr("The Preset's, As Saved")}};
+    for (const auto& [value, text] : choices) {
+      QAction* a = range->addAction(text);
+      a->setCheckable(true);
+      a->setChecked(value == presetRange_);
+      group->addAction(a);
+      connect(a, &QAction::triggered, this, [this, v = value] { presetRange_ = v; });
+    }
     menu->addSeparator();
-    for (const std::string& name : listChannelPresets()) {
-      const QString n = QString::fromStdString(name);
-      menu->addAction(n, this, [this, n] { applyPreset(n); });
+    try {
+      for (const std::string& name : listChannelPresets()) {
+        const QString n = QString::fromStdString(name);
+        menu->addAction(n, this, [this, n] { applyPreset(n); });
+      }
+    } catch (const Error& e) {
+      menu->addAction(QString::fromUtf8(e.what()))->setEnabled(false);
     }
   });
   row->addWidget(reset);
@@ -85,16 +105,19 @@ QHBoxLayout* MainWindow::channelButtons() {
 }
 
 const ChannelSettings& MainWindow::selectedChannelSettings() const {
-  return session_.scene()
-      .project.datasets.at(session_.selectedDataset())
-      .channels.at(session_.selectedChannel());
+  const auto& datasets = session_.scene().project.datasets;
+  const std::size_t d = session_.selectedDataset(), c = session_.selectedChannel();
+  if (d >= datasets.size() || c >= datasets[d].channels.size())
+    throw Error(ErrorCode::InvalidArgument, "no channel is selected: open a volume first");
+  return datasets[d].channels[c];
 }
 
 bool MainWindow::savePreset(const QString& name) {
   try {
+    const ChannelSettings& settings = selectedChannelSettings();
     const auto& sd = session_.scene().datasets.at(session_.selectedDataset());
-    writeChannelPreset({name.toStdString(), capture(selectedChannelSettings()),
-                        sd.data ? sd.data->type() : VoxelType::UInt8});
+    writeChannelPreset(
+        {name.toStdString(), capture(settings), sd.data ? sd.data->type() : VoxelType::UInt8});
     statusBar()->showMessage(tr("Saved preset %1").arg(name), 5000);
     return true;
   } catch (const Error& e) {
@@ -105,11 +128,11 @@ bool MainWindow::savePreset(const QString& name) {
 
 bool MainWindow::applyPreset(const QString& name) {
   try {
+    ChannelSettings s = selectedChannelSettings();
     const std::size_t d = session_.selectedDataset(), c = session_.selectedChannel();
     const auto& sd = session_.scene().datasets.at(d);
-    ChannelSettings s = selectedChannelSettings();
     fluxel::applyPreset(readChannelPreset(name.toStdString()), s,
-                        sd.data ? sd.data->type() : VoxelType::UInt8, PresetRange::ScaleToType);
+                        sd.data ? sd.data->type() : VoxelType::UInt8, presetRange_);
     session_.setChannel(d, c, s);
     return true;
   } catch (const Error& e) {
@@ -160,8 +183,16 @@ void MainWindow::rebuildScenePanel() {
 }
 
 void MainWindow::rebuildForms() {
-  const bool hasChannel = session_.selectedDataset() < session_.scene().project.datasets.size();
+  const auto& datasets = session_.scene().project.datasets;
+  const bool hasChannel =
+      session_.selectedDataset() < datasets.size() &&
+      session_.selectedChannel() < datasets[session_.selectedDataset()].channels.size();
   channelForm_->setEnabled(hasChannel);
+  // The buttons act on the channel the form shows: none, nothing to do.
+  for (QWidget* w : {static_cast<QWidget*>(resetButton_), static_cast<QWidget*>(defaultButton_),
+                     static_cast<QWidget*>(presetsButton_)})
+    w->setEnabled(hasChannel);
+  channelTitle_->setText(channelTitle());
   viewForm_->setEnabled(!session_.scene().project.views.empty());
   if (hasChannel) {
     // The display range slider spans the data's voxel values.

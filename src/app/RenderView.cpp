@@ -4,10 +4,12 @@
 #include <cmath>
 
 #include <QImage>
+#include <QKeyEvent>
 #include <QMouseEvent>
 #include <QOpenGLContext>
 #include <QOpenGLFunctions>
 #include <QPainter>
+#include <QPen>
 #include <QSurfaceFormat>
 #include <QWheelEvent>
 
@@ -16,6 +18,7 @@
 #include "render/RayGeometry.h"
 #include "render/cpu/CpuRayCaster.h"
 #include "render/gl/GlRenderer.h"
+#include "scene/ProjectScene.h"
 
 namespace fluxel::app {
 
@@ -56,6 +59,27 @@ RenderView::RenderView(Session& session, std::size_t view, QWidget* parent)
   });
   connect(&session_, &Session::settingsChanged, this, &RenderView::invalidate);
   connect(&session_, &Session::structureChanged, this, &RenderView::invalidate);
+  // A synchronized view follows another's drag at interactive quality too.
+  connect(&session_, &Session::cameraMoved, this, [this](std::size_t source) {
+    if (source != view_ && session_.follows(view_, source))
+      interacting();
+  });
+  connect(&session_, &Session::activeViewChanged, this, qOverload<>(&QWidget::update));
+}
+
+QColor RenderView::activeFrameColor() {
+  return QColor(255, 170, 0);
+}
+
+double RenderView::frameBudgetMs() const {
+  return kInteractiveFrameMs / static_cast<double>(session_.viewsMovingWith(view_));
+}
+
+void RenderView::setProblem(const QString& problem) {
+  if (problem == problem_)
+    return;
+  problem_ = problem;
+  emit problemChanged(problem_);
 }
 
 RenderView::~RenderView() {
@@ -68,12 +92,17 @@ void RenderView::initializeGL() {
   try {
     makeRenderer();
   } catch (const Error& e) {
-    problem_ = QString::fromUtf8(e.what());
+    setProblem(QString::fromUtf8(e.what()));
   }
 }
 
 // In this widget's context, current.
 void RenderView::makeRenderer() {
+  if (!context() || !context()->isValid()) {
+    throw Error(ErrorCode::Unsupported,
+                "no OpenGL context for the view (the display offers no OpenGL: run under X11 "
+                "or Wayland with OpenGL, or use `fluxel render` without a display)");
+  }
   const auto* name = context()->functions()->glGetString(GL_RENDERER);
   const std::string gl = name ? reinterpret_cast<const char*>(name) : "";
   if (viewRenderer == EngineChoice::Gl ||
@@ -141,7 +170,7 @@ void RenderView::paintGL() {
       lastFrameMs_ = static_cast<double>(timer.nsecsElapsed()) / 1e6;
       if (lastFrameMs_ > 0.0) {
         // Pixels cost linearly: the scale goes as the square root of time.
-        const double adjust = std::sqrt(kInteractiveFrameMs / lastFrameMs_);
+        const double adjust = std::sqrt(frameBudgetMs() / lastFrameMs_);
         interactiveScale_ =
             static_cast<float>(std::clamp(interactiveScale_ * std::clamp(adjust, 0.5, 1.5),
                                           double{kMinScale}, double{kMaxScale}));
@@ -157,9 +186,9 @@ void RenderView::paintGL() {
         refineTiles(fullW, fullH);
       shown = full_;
     }
-    problem_.clear();
+    setProblem({});
   } catch (const Error& e) {
-    problem_ = QString::fromUtf8(e.what());
+    setProblem(QString::fromUtf8(e.what()));
     canvas_ = Canvas::Done;
     shown = QImage();
   }
@@ -172,6 +201,16 @@ void RenderView::paintGL() {
     painter.setPen(Qt::lightGray);
     painter.drawText(rect().adjusted(20, 20, -20, -20), Qt::AlignCenter | Qt::TextWordWrap,
                      problem_.isEmpty() ? tr("Open a volume or a project to begin.") : problem_);
+  }
+  if (session_.scene().project.views.size() > 1 && session_.activeView() == view_) {
+    // The view the property panel and the shortcuts act on.
+    QPen pen(activeFrameColor());
+    pen.setWidth(kActiveFrameWidth);
+    pen.setJoinStyle(Qt::MiterJoin);
+    painter.setPen(pen);
+    painter.setBrush(Qt::NoBrush);
+    const int inset = kActiveFrameWidth / 2;
+    painter.drawRect(rect().adjusted(inset, inset, -inset - 1, -inset - 1));
   }
 }
 
@@ -241,11 +280,24 @@ void RenderView::refineTiles(std::size_t width, std::size_t height) {
 
 Image RenderView::capture(std::size_t width, std::size_t height) {
   makeCurrent();
+  struct Done {
+    RenderView* view;
+    ~Done() { view->doneCurrent(); }
+  } done{this};
   if (!renderer_)
     makeRenderer();
-  const Image image = renderer_->render(session_.request(view_, width, height));
-  doneCurrent();
-  return image;
+  return renderer_->render(session_.request(view_, width, height));
+}
+
+Image RenderView::captureLayout(std::size_t width, std::size_t height) {
+  makeCurrent();
+  struct Done {
+    RenderView* view;
+    ~Done() { view->doneCurrent(); }
+  } done{this};
+  if (!renderer_)
+    makeRenderer();
+  return renderLayout(*renderer_, session_.scene(), width, height, WhenMissing::Skip);
 }
 
 void RenderView::interacting() {
@@ -253,6 +305,52 @@ void RenderView::interacting() {
   canvas_ = Canvas::Stale;
   tiles_.clear();
   settle_.start(kSettleMs);
+}
+
+void RenderView::keyPressEvent(QKeyEvent* event) {
+  if (view_ >= session_.scene().project.views.size()) {
+    QOpenGLWidget::keyPressEvent(event);
+    return;
+  }
+  CameraSettings camera = session_.scene().project.views[view_].settings.camera;
+  const float step = event->modifiers() & Qt::ShiftModifier ? 15.0f : 5.0f;
+  const int key = event->key();
+  auto turn = [&](float dx, float dy) {
+    camera.rotation = trackballRotation(camera.rotation, dx, dy, step);
+    interacting();
+    session_.setCamera(view_, camera);
+  };
+  switch (key) {
+    case Qt::Key_Left:
+      return turn(-1, 0);
+    case Qt::Key_Right:
+      return turn(1, 0);
+    case Qt::Key_Up:
+      return turn(0, -1);
+    case Qt::Key_Down:
+      return turn(0, 1);
+    case Qt::Key_Plus:
+    case Qt::Key_Equal:
+    case Qt::Key_Minus:
+      camera.zoom =
+          std::clamp(camera.zoom * (key == Qt::Key_Minus ? 1.0f / 1.15f : 1.15f), 0.01f, 100.0f);
+      interacting();
+      session_.setCamera(view_, camera);
+      return;
+    case Qt::Key_R:
+      session_.resetCamera(view_);
+      return;
+    default:
+      break;
+  }
+  static const char* axes[] = {"+x", "-x", "+y", "-y", "+z", "-z"};
+  if (key >= Qt::Key_1 && key <= Qt::Key_6) {
+    glm::vec3 rotation{};
+    viewPresetRotation(axes[key - Qt::Key_1], rotation);
+    session_.setViewSetting(view_, "camera.rotation", rotation);
+    return;
+  }
+  QOpenGLWidget::keyPressEvent(event);
 }
 
 void RenderView::mousePressEvent(QMouseEvent* event) {

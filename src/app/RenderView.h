@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include <QColor>
 #include <QElapsedTimer>
 #include <QImage>
 #include <QOpenGLWidget>
@@ -43,6 +44,11 @@ class RenderView : public QOpenGLWidget {
   std::size_t viewIndex() const { return view_; }
   // The view rendered at full quality at any size, in this widget's context.
   Image capture(std::size_t width, std::size_t height);
+  // Every view of the layout, tiled as on screen, at full quality.
+  Image captureLayout(std::size_t width, std::size_t height);
+  // The frame drawn around the active view when there are several.
+  static QColor activeFrameColor();
+  static constexpr int kActiveFrameWidth = 3;
   bool interactive() const { return interactive_; }
   // The fraction of the full resolution drawn while the mouse moves.
   float interactiveScale() const { return interactiveScale_; }
@@ -63,11 +69,18 @@ class RenderView : public QOpenGLWidget {
   void setRefineBudgetMs(int ms) { refineBudgetMs_ = ms; }
   // The message shown instead of a picture (missing data…); empty if none.
   const QString& problem() const { return problem_; }
+  // The frame budget of one interactive update, shared by the views that
+  // move together (synchronized views split it).
+  double frameBudgetMs() const;
   // What draws the view, e.g. "gl: AMD Radeon …" or "cpu: 8 threads".
   const std::string& rendererName() const { return rendererName_; }
 
+ signals:
+  void problemChanged(const QString& problem);
+
  protected:
   void initializeGL() override;
+  void keyPressEvent(QKeyEvent* event) override;
   void paintGL() override;
   void mousePressEvent(QMouseEvent* event) override;
   void mouseMoveEvent(QMouseEvent* event) override;
@@ -76,6 +89,7 @@ class RenderView : public QOpenGLWidget {
 
  private:
   void interacting();
+  void setProblem(const QString& problem);
   // The quick picture: interactive resolution and sample rate, into preview_.
   void renderPreview(std::size_t width, std::size_t height, std::uint32_t frameIndex);
   void startRefinement(std::size_t width, std::size_t height);

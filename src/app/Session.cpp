@@ -114,6 +114,37 @@ class ShowDatasetCommand : public QUndoCommand {
   bool shown_;
 };
 
+// A dataset removed from the project; undo puts it back, data and all.
+class RemoveDatasetCommand : public QUndoCommand {
+ public:
+  RemoveDatasetCommand(Session& session, std::size_t dataset)
+      : session_(session), dataset_(dataset) {
+    setText(Session::tr("remove dataset"));
+  }
+  void redo() override { removed_ = session_.takeDataset(dataset_); }
+  void undo() override { session_.putDataset(dataset_, std::move(removed_)); }
+
+ private:
+  Session& session_;
+  std::size_t dataset_;
+  Session::RemovedDataset removed_;
+};
+
+class RenameDatasetCommand : public QUndoCommand {
+ public:
+  RenameDatasetCommand(Session& session, std::size_t dataset, std::string before, std::string after)
+      : session_(session), dataset_(dataset), before_(std::move(before)), after_(std::move(after)) {
+    setText(Session::tr("rename dataset"));
+  }
+  void redo() override { session_.applyDatasetName(dataset_, after_); }
+  void undo() override { session_.applyDatasetName(dataset_, before_); }
+
+ private:
+  Session& session_;
+  std::size_t dataset_;
+  std::string before_, after_;
+};
+
 }  // namespace
 
 void Session::setChannel(std::size_t dataset, std::size_t channel,
@@ -281,6 +312,7 @@ std::vector<std::string> Session::openProject(const std::filesystem::path& path)
 void Session::adoptScene(ProjectScene scene, const std::filesystem::path& path) {
   scene_ = std::move(scene);
   projectPath_ = path;
+  relocated_ = false;
   undo_.clear();
   dataset_ = channel_ = 0;
   activeView_ = 0;
@@ -292,6 +324,7 @@ void Session::adoptScene(ProjectScene scene, const std::filesystem::path& path) 
 void Session::saveProject(const std::filesystem::path& path) {
   writeProject(scene_.project, path);
   projectPath_ = path;
+  relocated_ = false;
   undo_.setClean();
 }
 
@@ -314,7 +347,7 @@ void Session::addView() {
   const Project& p = scene_.project;
   if (p.views.empty() || p.views.size() >= 4)
     return;
-  ViewsState after{p.views, {}, 0};
+  ViewsState after{p.views, {}, 0, p.sync};
   after.views.push_back(p.views[activeView_]);
   after.layout = layoutFor(after.views.size());
   after.active = after.views.size() - 1;
@@ -325,7 +358,7 @@ void Session::closeView() {
   const Project& p = scene_.project;
   if (p.views.size() <= 1)
     return;
-  ViewsState after{p.views, {}, 0};
+  ViewsState after{p.views, {}, 0, p.sync};
   after.views.erase(after.views.begin() + static_cast<std::ptrdiff_t>(activeView_));
   after.layout = layoutFor(after.views.size());
   after.active = std::min(activeView_, after.views.size() - 1);
@@ -333,12 +366,13 @@ void Session::closeView() {
 }
 
 Session::ViewsState Session::viewsState() const {
-  return {scene_.project.views, scene_.project.layout, activeView_};
+  return {scene_.project.views, scene_.project.layout, activeView_, scene_.project.sync};
 }
 
 void Session::applyViews(const ViewsState& state) {
   scene_.project.views = state.views;
   scene_.project.layout = state.layout;
+  scene_.project.sync = state.sync;
   activeView_ = state.active;
   emit structureChanged();
   emit activeViewChanged();
@@ -382,20 +416,44 @@ void Session::applyDatasetShown(std::size_t view, std::size_t dataset, bool show
 }
 
 void Session::setSynchronized(bool on) {
-  Project& p = scene_.project;
-  for (ProjectView& v : p.views)
+  ViewsState after = viewsState();
+  for (ProjectView& v : after.views)
     v.synchronized = on;
-  p.sync.rotation = true;
-  synchronizeViews(p, activeView_);
-  emit settingsChanged();
+  after.sync.rotation = true;
+  Project snapped;
+  snapped.views = std::move(after.views);
+  snapped.sync = after.sync;
+  synchronizeViews(snapped, activeView_);
+  after.views = std::move(snapped.views);
+  undo_.push(new ViewsCommand(*this, viewsState(), std::move(after),
+                              on ? tr("synchronize views") : tr("unsynchronize views")));
 }
 
 void Session::setSyncShares(bool zoom, bool pan) {
-  Project& p = scene_.project;
-  p.sync.zoom = zoom;
-  p.sync.pan = pan;
-  synchronizeViews(p, activeView_);
-  emit settingsChanged();
+  ViewsState after = viewsState();
+  after.sync.zoom = zoom;
+  after.sync.pan = pan;
+  Project snapped;
+  snapped.views = std::move(after.views);
+  snapped.sync = after.sync;
+  synchronizeViews(snapped, activeView_);
+  after.views = std::move(snapped.views);
+  undo_.push(new ViewsCommand(*this, viewsState(), std::move(after), tr("synchronize cameras")));
+}
+
+bool Session::follows(std::size_t view, std::size_t source) const {
+  const auto& views = scene_.project.views;
+  if (view == source)
+    return true;
+  return view < views.size() && source < views.size() && views[view].synchronized &&
+         views[source].synchronized;
+}
+
+std::size_t Session::viewsMovingWith(std::size_t view) const {
+  std::size_t n = 0;
+  for (std::size_t v = 0; v < scene_.project.views.size(); ++v)
+    n += follows(v, view) ? 1 : 0;
+  return std::max<std::size_t>(1, n);
 }
 
 bool Session::synchronized() const {
@@ -453,6 +511,108 @@ void Session::applyViewSetting(std::size_t view, const std::string& key,
 void Session::setCamera(std::size_t view, const CameraSettings& camera) {
   scene_.project.views.at(view).settings.camera = camera;
   synchronizeViews(scene_.project, view);
+  emit cameraMoved(view);
+  emit settingsChanged();
+}
+
+void Session::resetCamera(std::size_t view) {
+  CameraSettings camera = startingCamera(scene_, view, readViewerDefaults());
+  camera.projection = scene_.project.views.at(view).settings.camera.projection;
+  scene_.project.views[view].settings.camera = camera;
+  synchronizeViews(scene_.project, view);
+  emit settingsChanged();
+}
+
+void Session::showOnly(std::size_t dataset, std::size_t channel) {
+  const auto& views = scene_.project.views;
+  std::vector<std::size_t> datasets = {dataset};
+  if (activeView_ < views.size())
+    datasets = views[activeView_].datasets;
+  undo_.beginMacro(tr("show only %1").arg(channelName(dataset, channel)));
+  for (std::size_t d : datasets) {
+    for (std::size_t c = 0; c < scene_.project.datasets.at(d).channels.size(); ++c)
+      setChannelSetting(d, c, "visible", d == dataset && c == channel);
+  }
+  setChannelSetting(dataset, channel, "visible", true);
+  undo_.endMacro();
+}
+
+void Session::renameDataset(std::size_t dataset, const std::string& name) {
+  const std::string before = scene_.project.datasets.at(dataset).name;
+  if (name.empty() || name == before)
+    return;
+  undo_.push(new RenameDatasetCommand(*this, dataset, before, name));
+}
+
+void Session::applyDatasetName(std::size_t dataset, const std::string& name) {
+  scene_.project.datasets.at(dataset).name = name;
+  emit structureChanged();
+}
+
+void Session::removeDataset(std::size_t dataset) {
+  if (dataset >= scene_.project.datasets.size())
+    return;
+  undo_.push(new RemoveDatasetCommand(*this, dataset));
+}
+
+Session::RemovedDataset Session::takeDataset(std::size_t index) {
+  Project& p = scene_.project;
+  RemovedDataset removed{std::move(p.datasets.at(index)), std::move(scene_.datasets.at(index)),
+                         p.views};
+  p.datasets.erase(p.datasets.begin() + static_cast<std::ptrdiff_t>(index));
+  scene_.datasets.erase(scene_.datasets.begin() + static_cast<std::ptrdiff_t>(index));
+  for (ProjectView& v : p.views) {
+    std::vector<std::size_t> kept;
+    for (std::size_t d : v.datasets) {
+      if (d != index)
+        kept.push_back(d > index ? d - 1 : d);
+    }
+    v.datasets = std::move(kept);
+  }
+  if (dataset_ >= p.datasets.size() || dataset_ == index) {
+    dataset_ = p.datasets.empty() ? 0 : std::min(index, p.datasets.size() - 1);
+    channel_ = 0;
+  } else if (dataset_ > index) {
+    --dataset_;
+  }
+  emit structureChanged();
+  emit selectionChanged();
+  emit settingsChanged();
+  return removed;
+}
+
+void Session::putDataset(std::size_t index, RemovedDataset removed) {
+  Project& p = scene_.project;
+  p.datasets.insert(p.datasets.begin() + static_cast<std::ptrdiff_t>(index),
+                    std::move(removed.project));
+  scene_.datasets.insert(scene_.datasets.begin() + static_cast<std::ptrdiff_t>(index),
+                         std::move(removed.loaded));
+  // The views as they were, with what changed in them since kept.
+  for (std::size_t v = 0; v < p.views.size() && v < removed.viewsBefore.size(); ++v)
+    p.views[v].datasets = removed.viewsBefore[v].datasets;
+  dataset_ = index;
+  channel_ = 0;
+  emit structureChanged();
+  emit selectionChanged();
+  emit settingsChanged();
+}
+
+void Session::relocateDataset(std::size_t dataset, const std::vector<std::string>& paths) {
+  ProjectDataset& ds = scene_.project.datasets.at(dataset);
+  const DataSource before = ds.source;
+  ds.source.paths.clear();
+  for (const std::string& path : paths)
+    ds.source.paths.push_back(std::filesystem::absolute(path).lexically_normal().string());
+  ds.source.filesAreChannels = paths.size() > 1;
+  loadDataset(scene_, dataset, readViewerDefaults());
+  if (!scene_.datasets[dataset].data) {
+    const std::string problem = scene_.datasets[dataset].problem;
+    ds.source = before;
+    loadDataset(scene_, dataset, readViewerDefaults());
+    throw Error(ErrorCode::NotFound, problem);
+  }
+  relocated_ = true;
+  emit structureChanged();
   emit settingsChanged();
 }
 
@@ -481,7 +641,8 @@ std::vector<ViewChannel> Session::viewChannels(std::size_t view) const {
 }
 
 FrameRequest Session::request(std::size_t view, std::size_t width, std::size_t height) const {
-  return viewRequest(scene_, view, width, height);
+  // What has data is drawn; the view notes what is missing.
+  return viewRequest(scene_, view, width, height, WhenMissing::Skip);
 }
 
 }  // namespace fluxel::app

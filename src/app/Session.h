@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -37,6 +38,8 @@ class Session : public QObject {
   const ProjectScene& scene() const { return scene_; }
   const std::filesystem::path& projectPath() const { return projectPath_; }
   QUndoStack& undoStack() { return undo_; }
+  // Changes not yet saved: undo steps since the save, or data relocated.
+  bool modified() const { return !undo_.isClean() || relocated_; }
 
   // Open data as a new dataset (shown in the first view), or replace
   // everything with a project. Throw Error with a readable message.
@@ -60,12 +63,29 @@ class Session : public QObject {
   void addView();
   // Closes the active view (never the last one); the layout follows.
   void closeView();
+  // Both are undo steps (the views that snap to the active one get their
+  // cameras back on undo).
   void setSynchronized(bool on);
   // What synchronized views share besides rotation.
   void setSyncShares(bool zoom, bool pan);
+  // How many views move when `view`'s camera moves: itself and, when it is
+  // synchronized, the other synchronized views (they share one frame budget).
+  std::size_t viewsMovingWith(std::size_t view) const;
+  // True when a camera move of `source` moves `view` too.
+  bool follows(std::size_t view, std::size_t source) const;
   // Shows or hides a dataset in a view, as an undo step; throws Error when
   // its size does not match the datasets the view shows already.
   void setDatasetShown(std::size_t view, std::size_t dataset, bool shown);
+  // Only this channel of the view's datasets visible (an undo step).
+  void showOnly(std::size_t dataset, std::size_t channel);
+  // A dataset's name in the panels and the project (an undo step).
+  void renameDataset(std::size_t dataset, const std::string& name);
+  // Takes a dataset out of the project and its views (an undo step; undo
+  // puts it back with its data).
+  void removeDataset(std::size_t dataset);
+  // Points a dataset at new files and reads them (missing data found
+  // elsewhere); its settings stay. Throws Error when they cannot be read.
+  void relocateDataset(std::size_t dataset, const std::vector<std::string>& paths);
   bool synchronized() const;
 
   // The name a channel is shown by: its name in the file, or "Channel N".
@@ -91,6 +111,9 @@ class Session : public QObject {
   void applyChannel(std::size_t dataset, std::size_t channel, const ChannelSettings& settings);
   // Camera moves from the mouse: not undo steps, but synchronized views follow.
   void setCamera(std::size_t view, const CameraSettings& camera);
+  // The camera a view started from: framed on its data, the user's view
+  // defaults applied; the projection stays as it is.
+  void resetCamera(std::size_t view);
 
   FrameRequest request(std::size_t view, std::size_t width, std::size_t height) const;
 
@@ -103,13 +126,26 @@ class Session : public QObject {
     std::vector<ProjectView> views;
     ViewLayout layout = ViewLayout::Single;
     std::size_t active = 0;
+    ViewSync sync;
   };
   ViewsState viewsState() const;
   void applyViews(const ViewsState& state);
+  // A dataset taken out (returned, with its views' lists before), or put
+  // back at `index`.
+  struct RemovedDataset {
+    ProjectDataset project;
+    SceneDataset loaded;
+    std::vector<ProjectView> viewsBefore;
+  };
+  RemovedDataset takeDataset(std::size_t index);
+  void putDataset(std::size_t index, RemovedDataset removed);
+  void applyDatasetName(std::size_t dataset, const std::string& name);
 
  signals:
   void structureChanged();  // datasets, channels or views added or replaced
   void settingsChanged();   // a value changed: redraw
+  // The camera of `view` moved under the mouse (synchronized views follow).
+  void cameraMoved(std::size_t view);
   void selectionChanged();
   void activeViewChanged();
   void loadProgress(double fraction);
@@ -122,6 +158,7 @@ class Session : public QObject {
   QUndoStack undo_;
   std::size_t dataset_ = 0, channel_ = 0;
   std::size_t activeView_ = 0;
+  bool relocated_ = false;
   void adopt(PreparedDataset prepared);
   void adoptScene(ProjectScene scene, const std::filesystem::path& path);
   // Runs `work` on the loader thread, then `adoptResult` here; false when a

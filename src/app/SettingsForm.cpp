@@ -6,8 +6,10 @@
 #include <QColorDialog>
 #include <QComboBox>
 #include <QDoubleSpinBox>
+#include <QEvent>
 #include <QFormLayout>
 #include <QHBoxLayout>
+#include <QKeyEvent>
 #include <QLineEdit>
 #include <QPushButton>
 #include <QSignalBlocker>
@@ -76,6 +78,41 @@ void SettingsForm::setFieldRange(const std::string& key, double min, double max)
   refresh();
 }
 
+QWidget* SettingsForm::row(const std::string& key) const {
+  const auto at = rows_.find(key);
+  return at == rows_.end() ? nullptr : at->second;
+}
+
+void SettingsForm::guard(QWidget* editor) {
+  editor->setFocusPolicy(Qt::StrongFocus);  // not the wheel's focus
+  editor->installEventFilter(this);
+  // A spin box's text field holds the focus (and hears the shortcuts).
+  if (auto* text = editor->findChild<QLineEdit*>())
+    text->installEventFilter(this);
+}
+
+bool SettingsForm::eventFilter(QObject* watched, QEvent* event) {
+  auto* w = qobject_cast<QWidget*>(watched);
+  if (!w)
+    return false;
+  if (event->type() == QEvent::Wheel && !w->hasFocus()) {
+    // Not consumed: QApplication passes an ignored wheel event on to the
+    // parents, so the scroll area scrolls.
+    event->ignore();
+    return true;
+  }
+  if (event->type() == QEvent::ShortcutOverride) {
+    // A number field would take Ctrl+Z for its own text; the window's undo
+    // (every edit is already in the model) is what the user means.
+    auto* key = static_cast<QKeyEvent*>(event);
+    if (key->matches(QKeySequence::Undo) || key->matches(QKeySequence::Redo)) {
+      event->ignore();
+      return true;
+    }
+  }
+  return false;
+}
+
 void SettingsForm::build() {
   layout_ = new QFormLayout(this);
   layout_->setFieldGrowthPolicy(QFormLayout::AllNonFixedFieldsGrow);
@@ -87,6 +124,7 @@ void SettingsForm::build() {
       row = f.editor(*this, show_[key]);
       row->setToolTip(QString::fromStdString(f.doc));
       layout_->addRow(label(key), row);
+      rows_[key] = row;
       continue;
     }
     switch (f.type) {
@@ -105,6 +143,8 @@ void SettingsForm::build() {
         spin->setKeyboardTracking(false);
         h->addWidget(slider, 1);
         h->addWidget(spin);
+        guard(slider);
+        guard(spin);
         // Slider position ↔ value, through the field's current range.
         auto toValue = [this, key](int pos) {
           for (const FormField& g : fields_) {
@@ -183,6 +223,7 @@ void SettingsForm::build() {
           spins[i]->setRange(f.min, f.max);
           spins[i]->setDecimals(1);
           spins[i]->setKeyboardTracking(false);
+          guard(spins[i]);
           h->addWidget(spins[i]);
         }
         for (int i = 0; i < 3; ++i) {
@@ -205,6 +246,7 @@ void SettingsForm::build() {
       case SettingType::Choice: {
         auto* box = new QComboBox(this);
         box->setObjectName(name + ".choice");
+        guard(box);
         for (const std::string& c : f.choices)
           box->addItem(QString::fromStdString(c));
         connect(box, &QComboBox::currentTextChanged, this,
@@ -237,6 +279,7 @@ void SettingsForm::build() {
     }
     row->setToolTip(QString::fromStdString(f.doc));
     layout_->addRow(label(key), row);
+    rows_[key] = row;
   }
 }
 
@@ -248,6 +291,21 @@ void SettingsForm::refresh() {
     } catch (const std::exception&) {
       // Nothing to show (no channel selected): leave the widget.
     }
+  }
+  // Rows that do nothing with the current values are greyed out.
+  for (const FormField& f : fields_) {
+    if (!f.enabled)
+      continue;
+    bool on = true;
+    try {
+      on = f.enabled(get_);
+    } catch (const std::exception&) {
+      on = false;
+    }
+    QWidget* r = row(f.key);
+    r->setEnabled(on);
+    if (QWidget* l = layout_->labelForField(r))
+      l->setEnabled(on);
   }
   refreshing_ = false;
 }

@@ -26,6 +26,9 @@ struct FormField {
   // widget and sets `show` to display a value; edits go to form.edit().
   using Show = std::function<void(const SettingValue&)>;
   std::function<QWidget*(class SettingsForm& form, Show& show)> editor;
+  // When the row can be edited, from the form's current values (shading's
+  // coefficients only with shading on); always when empty.
+  std::function<bool(const std::function<SettingValue(const std::string&)>& get)> enabled;
 };
 
 // A form generated from a settings schema: a linked slider and number
@@ -34,6 +37,9 @@ struct FormField {
 // through `set`; refresh() re-reads after outside changes. Widgets are
 // named "<key>.slider", "<key>.value", "<key>.check", "<key>.choice",
 // "<key>.color", "<key>.x|y|z", "<key>.list" for tests and scripting.
+// Sliders, number fields and choice boxes take the mouse wheel only once
+// they have focus (a click or Tab), so that the wheel scrolls the panel;
+// undo and redo shortcuts reach the window from inside a number field.
 class SettingsForm : public QWidget {
   Q_OBJECT
 
@@ -57,6 +63,7 @@ class SettingsForm : public QWidget {
                   s.max,
                   {},
                   [s](std::string_view text) { return parseSetting(s, text); },
+                  {},
                   {}};
       for (std::string_view c : s.choices)
         f.choices.emplace_back(c);
@@ -68,6 +75,8 @@ class SettingsForm : public QWidget {
   }
 
   void setFieldRange(const std::string& key, double min, double max);
+  // The row of `key` (its label and editor), or null.
+  QWidget* row(const std::string& key) const;
   // An edit of `key` to the model (what the widgets, and custom editors, call).
   void edit(const std::string& key, const SettingValue& value);
 
@@ -76,12 +85,15 @@ class SettingsForm : public QWidget {
 
  private:
   void build();
+  bool eventFilter(QObject* watched, QEvent* event) override;
+  void guard(QWidget* editor);
 
   std::vector<FormField> fields_;
   Getter get_;
   Setter set_;
   QFormLayout* layout_ = nullptr;
   std::map<std::string, std::function<void(const SettingValue&)>> show_;  // per key
+  std::map<std::string, QWidget*> rows_;                                  // per key
   bool refreshing_ = false;
 };
 

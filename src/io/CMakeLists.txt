@@ -8,6 +8,7 @@ add_library(fluxel_io
   MemoryBudget.cpp
   PngFile.cpp
   ReaderRegistry.cpp
+  Libraries.cpp
   tiff/TiffFile.cpp
   tiff/TiffPage.cpp
   tiff/ImageJMetadata.cpp

@@ -1,8 +1,13 @@
 #include "io/ReaderRegistry.h"
 
+#include <algorithm>
 #include <array>
+#include <cctype>
+#include <cstring>
 #include <fstream>
+#include <span>
 #include <string>
+#include <string_view>
 #include <system_error>
 
 #include "core/Error.h"
@@ -25,6 +30,57 @@ bool isFilePattern(const std::filesystem::path& path) {
   return path.filename().string().find_first_of("*?") != std::string::npos;
 }
 
+namespace {
+
+bool startsWith(std::span<const std::byte> head, std::string_view magic) {
+  return head.size() >= magic.size() && std::memcmp(head.data(), magic.data(), magic.size()) == 0;
+}
+
+std::string lowerExtension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+// What a file that no reader takes is, and what the user can do about it.
+std::string describeUnreadable(const std::filesystem::path& path, std::span<const std::byte> head) {
+  const std::string ext = lowerExtension(path);
+  const std::string volumes =
+      "Fluxel opens volumes from TIFF (ImageJ, OME, LSM), NRRD and folders of TIFF planes";
+  auto mesh = [&](const std::string& kind) {
+    return "this is " + kind + " (polygon data), not a volume. " + volumes +
+           "; meshes shown inside the volume are not supported yet";
+  };
+  auto vendor = [&](const std::string& kind) {
+    return "this is " + kind + ", which this version cannot read. " + volumes +
+           ": export the file as OME-TIFF (Fiji: Bio-Formats, then Save As OME-TIFF)";
+  };
+  if (startsWith(head, "ply\n") || startsWith(head, "ply\r"))
+    return mesh("a PLY mesh");
+  if (startsWith(head, "# HyperSurface"))
+    return mesh("an Amira HyperSurface mesh");
+  if (startsWith(head, "glTF") || ext == ".gltf" || ext == ".glb")
+    return mesh("a glTF mesh");
+  if (ext == ".stl")
+    return mesh("an STL mesh");
+  if (ext == ".obj")
+    return mesh("a Wavefront OBJ mesh");
+  if (startsWith(head, "# AmiraMesh") || ext == ".am")
+    return vendor("an AmiraMesh file");
+  if (startsWith(head, "ZISRAWFILE"))
+    return vendor("a Zeiss CZI file");
+  if (startsWith(head, "\xda\xce\xbe\x0a") || ext == ".nd2")
+    return vendor("a Nikon ND2 file");
+  if (ext == ".lif" || startsWith(head, std::string_view("\x70\x00\x00\x00", 4)))
+    return vendor("a Leica LIF file");
+  if (startsWith(head, "\x89PNG") || startsWith(head, "\xff\xd8\xff"))
+    return "this is a 2D picture (PNG or JPEG), not a volume. " + volumes;
+  return "the content is none that Fluxel reads. " + volumes;
+}
+
+}  // namespace
+
 const Reader& ReaderRegistry::readerFor(const std::filesystem::path& path) const {
   ProbeInput input{path, false, {}};
   std::array<std::byte, 512> head{};
@@ -35,7 +91,15 @@ const Reader& ReaderRegistry::readerFor(const std::filesystem::path& path) const
       throw Error(ErrorCode::NotFound, path, "no such file or folder");
     }
     input.isDirectory = std::filesystem::is_directory(status);
-    if (!input.isDirectory) {
+    if (input.isDirectory) {
+      for (const char* marker : {".zattrs", ".zgroup", "zarr.json"}) {
+        if (std::filesystem::exists(path / marker, ec)) {
+          throw Error(ErrorCode::Unsupported, path,
+                      "this folder is a Zarr store (OME-Zarr), which this version cannot read; "
+                      "convert it to OME-TIFF, or open a folder of TIFF planes");
+        }
+      }
+    } else {
       std::ifstream file(path, std::ios::binary);
       if (!file)
         throw Error(ErrorCode::Unreadable, path, "cannot open the file for reading");
@@ -51,7 +115,7 @@ const Reader& ReaderRegistry::readerFor(const std::filesystem::path& path) const
   }
   throw Error(ErrorCode::UnknownFormat, path,
               input.isDirectory ? "the folder holds no image planes that a reader recognises"
-                                : "the content is neither TIFF nor NRRD");
+                                : describeUnreadable(path, input.head));
 }
 
 Dataset openDataset(const std::filesystem::path& path, const ReadOptions& options) {

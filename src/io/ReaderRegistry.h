@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "core/Dataset.h"
@@ -36,5 +37,13 @@ Dataset openChannels(const std::vector<std::filesystem::path>& paths,
 
 // True when the last component of `path` holds a wildcard (* or ?).
 bool isFilePattern(const std::filesystem::path& path);
+
+// Files picked together (a multi-selection, a drop) that are the z planes of
+// one stack: single-page TIFFs of one folder. Returns the source that reads
+// exactly them, the folder itself or a pattern in it ("folder/ch0*.tif");
+// nullopt when they are not single-plane TIFFs (separate channels, then).
+// Throws Error when they are planes but no pattern picks out just them.
+std::optional<std::filesystem::path> planeSequenceOf(
+    const std::vector<std::filesystem::path>& files);
 
 }  // namespace fluxel

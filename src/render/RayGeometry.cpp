@@ -96,7 +96,10 @@ RayGeometry makeRayGeometry(const FrameRequest& request) {
   // zoom narrows the view rather than moving the camera, so the depth range
   // (and with it depth cueing) does not change with zoom.
   const float distance = ortho ? 3.0f * radius : radius / std::sin(halfFov);
-  const float halfHeight = ortho ? radius / zoom : distance * std::tan(halfFov) / zoom;
+  // Zoom 1 fits the bounding sphere in both directions: across the height of
+  // a landscape frame, across the width of a portrait one.
+  const float fit = aspect < 1.0f ? 1.0f / aspect : 1.0f;
+  const float halfHeight = fit * (ortho ? radius / zoom : distance * std::tan(halfFov) / zoom);
 
   const glm::mat4 rotation = cameraRotation(cam.rotation);
   const glm::vec3 pan(-2.0f * cam.panX * halfHeight, -2.0f * cam.panY * halfHeight, -distance);

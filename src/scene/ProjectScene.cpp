@@ -112,11 +112,10 @@ std::size_t addPrepared(ProjectScene& scene, PreparedDataset prepared,
   if (scene.project.views.empty()) {
     ProjectView view;
     // Framed on what the data show, unless the user's defaults say otherwise.
-    view.settings.camera.zoom =
-        framingZoom(*scene.datasets.back().data, scene.project.datasets.back().channels);
     apply(defaults.view, view.settings);
     view.datasets = {index};
     scene.project.views.push_back(view);
+    scene.project.views.back().settings.camera = startingCamera(scene, 0, defaults);
   }
   return index;
 }
@@ -126,46 +125,78 @@ std::size_t addDataset(ProjectScene& scene, DataSource source, const UserDefault
 }
 
 FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::size_t width,
-                         std::size_t height) {
+                         std::size_t height, WhenMissing missing) {
   const Project& p = scene.project;
+  const std::string viewName = "view " + std::to_string(viewIndex + 1);
   if (viewIndex >= p.views.size()) {
     throw Error(ErrorCode::InvalidArgument, "the project has " + std::to_string(p.views.size()) +
-                                                " views; there is no view " +
-                                                std::to_string(viewIndex));
+                                                " views; there is no " + viewName);
   }
   const ProjectView& view = p.views[viewIndex];
   FrameRequest r;
   r.width = width;
   r.height = height;
   r.view = view.settings;
-  // Layer order counts channels across the view's datasets, in order.
+  // Layer order counts channels across the view's datasets, in order; the
+  // channels of skipped datasets leave it.
+  std::vector<std::ptrdiff_t> renumber;  // old layer index to new, -1 if gone
   for (std::size_t d : view.datasets) {
     const SceneDataset& loaded = scene.datasets.at(d);
     const ProjectDataset& ds = p.datasets.at(d);
     if (!loaded.data) {
-      throw Error(ErrorCode::NotFound, "view " + std::to_string(viewIndex) + " shows dataset '" +
-                                           ds.name + "', which has no data: " + loaded.problem);
+      if (missing == WhenMissing::Skip) {
+        renumber.insert(renumber.end(), ds.channels.size(), -1);
+        continue;
+      }
+      throw Error(ErrorCode::NotFound, viewName + " shows dataset '" + ds.name +
+                                           "', which has no data: " + loaded.problem);
     }
     const Dataset& data = *loaded.data;
     if (!r.channels.empty()) {
       const Volume& first = *r.channels.front().volume;
       if (first.extent() != data.extent() || first.spacing() != data.spacing()) {
-        throw Error(ErrorCode::Unsupported, "view " + std::to_string(viewIndex) +
+        throw Error(ErrorCode::Unsupported, viewName +
                                                 " shows datasets of different sizes or "
                                                 "spacings; one view draws data of one size");
       }
     }
-    for (std::size_t c = 0; c < data.channelCount(); ++c)
+    for (std::size_t c = 0; c < data.channelCount(); ++c) {
+      renumber.push_back(static_cast<std::ptrdiff_t>(r.channels.size()));
       r.channels.push_back({&data.volume(c, ds.frame), ds.channels.at(c)});
+    }
   }
-  if (r.channels.empty())
-    throw Error(ErrorCode::InvalidArgument, "view " + std::to_string(viewIndex) + " shows nothing");
+  if (r.channels.empty()) {
+    throw Error(ErrorCode::InvalidArgument, view.datasets.empty()
+                                                ? viewName + " shows nothing"
+                                                : viewName + " shows no dataset that has data");
+  }
+  std::vector<std::size_t> order;
+  for (std::size_t layer : r.view.layerOrder) {
+    if (layer < renumber.size() && renumber[layer] >= 0)
+      order.push_back(static_cast<std::size_t>(renumber[layer]));
+  }
+  r.view.layerOrder = std::move(order);
   return r;
 }
 
+CameraSettings startingCamera(const ProjectScene& scene, std::size_t view,
+                              const UserDefaults& defaults) {
+  ViewSettings settings;
+  for (std::size_t d : scene.project.views.at(view).datasets) {
+    if (scene.datasets.at(d).data) {
+      settings.camera.zoom =
+          framingZoom(*scene.datasets[d].data, scene.project.datasets[d].channels,
+                      scene.project.datasets[d].frame);
+      break;
+    }
+  }
+  apply(defaults.view, settings);
+  return settings.camera;
+}
+
 Image renderView(Renderer& renderer, const ProjectScene& scene, std::size_t view, std::size_t width,
-                 std::size_t height) {
-  return renderer.render(viewRequest(scene, view, width, height));
+                 std::size_t height, WhenMissing missing) {
+  return renderer.render(viewRequest(scene, view, width, height, missing));
 }
 
 namespace {
@@ -191,21 +222,21 @@ void fill(Image& image, glm::vec3 colour) {
 }  // namespace
 
 Image renderLayout(Renderer& renderer, const ProjectScene& scene, std::size_t width,
-                   std::size_t height) {
+                   std::size_t height, WhenMissing missing) {
   const Project& p = scene.project;
   const std::size_t cols = layoutColumns(p.layout), rows = layoutRows(p.layout);
   const std::size_t count = std::min(layoutViewCount(p.layout), p.views.size());
   if (count == 0)
     throw Error(ErrorCode::InvalidArgument, "the project has no views");
   if (count == 1)
-    return renderView(renderer, scene, 0, width, height);
+    return renderView(renderer, scene, 0, width, height, missing);
   const std::size_t cellW = width / cols, cellH = height / rows;
   if (cellW == 0 || cellH == 0)
     throw Error(ErrorCode::InvalidArgument, "the image is too small for the layout");
   Image image(width, height);
   fill(image, p.views.front().settings.background);
   for (std::size_t v = 0; v < count; ++v) {
-    const Image tile = renderView(renderer, scene, v, cellW, cellH);
+    const Image tile = renderView(renderer, scene, v, cellW, cellH, missing);
     blit(image, tile, (v % cols) * cellW, (v / cols) * cellH);
   }
   return image;

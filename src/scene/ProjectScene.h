@@ -68,17 +68,28 @@ PreparedDataset prepareDataset(DataSource source, const UserDefaults& defaults =
 std::size_t addPrepared(ProjectScene& scene, PreparedDataset prepared,
                         const UserDefaults& defaults = {});
 
+// What a view does with a dataset that has no data: fail naming it (the
+// command line), or draw the others (the viewer, which notes what is
+// missing). Layer order then counts the channels that remain.
+enum class WhenMissing : std::uint8_t { Fail, Skip };
+
 // One frame of a view: the channels of all its datasets (which must share
-// size and spacing). Throws Error naming the missing file or the mismatch.
+// size and spacing). Throws Error naming the missing file or the mismatch;
+// views are numbered from 1 in messages, as the viewer shows them.
 FrameRequest viewRequest(const ProjectScene& scene, std::size_t view, std::size_t width,
-                         std::size_t height);
+                         std::size_t height, WhenMissing missing = WhenMissing::Fail);
+
+// The camera a view starts from: zoomed to frame what its first dataset
+// with data shows (framingZoom), then the user's view defaults.
+CameraSettings startingCamera(const ProjectScene& scene, std::size_t view,
+                              const UserDefaults& defaults = {});
 
 // A view, or every view of the layout tiled into one image (views beyond
 // the project's are left as background).
 Image renderView(Renderer& renderer, const ProjectScene& scene, std::size_t view, std::size_t width,
-                 std::size_t height);
+                 std::size_t height, WhenMissing missing = WhenMissing::Fail);
 Image renderLayout(Renderer& renderer, const ProjectScene& scene, std::size_t width,
-                   std::size_t height);
+                   std::size_t height, WhenMissing missing = WhenMissing::Fail);
 
 // Images side by side in one row, each scaled to `cellHeight` rows, with a
 // gap of `gap` pixels: the comparison sheet of `fluxel apply`.

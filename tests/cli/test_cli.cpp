@@ -99,7 +99,31 @@ TEST(Cli, BadInputFailsWithAMessageNamingTheFile) {
       fluxel("info " + test::shellQuote((dir / "broken.tif").string()), &status);
   EXPECT_EQ(status, 1);
   EXPECT_NE(out.find("broken.tif"), std::string::npos) << out;
-  EXPECT_NE(out.find("neither TIFF nor NRRD"), std::string::npos) << out;
+  EXPECT_NE(out.find("none that Fluxel reads"), std::string::npos) << out;
+  // A mesh or a vendor file is named for what it is, with what to do.
+  const std::string mesh = fluxel(
+      "info " + test::shellQuote((test::sharedData() / "meshes/fly_DA1_neuron.ply").string()),
+      &status);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(mesh.find("fly_DA1_neuron.ply"), std::string::npos) << mesh;
+  EXPECT_NE(mesh.find("PLY mesh"), std::string::npos) << mesh;
+  EXPECT_NE(mesh.find("not a volume"), std::string::npos) << mesh;
+  const std::string surf =
+      fluxel("info " + test::shellQuote((test::sharedData() / "meshes/tetrahedron.surf").string()),
+             &status);
+  EXPECT_NE(surf.find("Amira HyperSurface mesh"), std::string::npos) << surf;
+  const std::string zarr = fluxel(
+      "info " + test::shellQuote(
+                    (test::sharedData() / "formats/ome-zarr/5d_dataset_v5.ome.zarr").string()),
+      &status);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(zarr.find("Zarr store"), std::string::npos) << zarr;
+  const std::string czi = fluxel(
+      "info " +
+          test::shellQuote(
+              (test::sharedData() / "formats/czi/CellDivision_T3_Z5_CH2_X240_Y170.czi").string()),
+      &status);
+  EXPECT_NE(czi.find("Zeiss CZI file"), std::string::npos) << czi;
   fluxel("sample " + test::shellQuote((dir / "x.tif").string()) + " --size 0,1,1", &status);
   EXPECT_NE(status, 0);
 }

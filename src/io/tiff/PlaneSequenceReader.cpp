@@ -189,6 +189,62 @@ class PlaneSequenceReader final : public Reader {
 
 }  // namespace
 
+std::optional<fs::path> planeSequenceOf(const std::vector<fs::path>& files) {
+  if (files.size() < 2)
+    return std::nullopt;
+  const fs::path folder = files.front().parent_path();
+  std::vector<std::string> names;
+  for (const fs::path& f : files) {
+    std::error_code ec;
+    if (f.parent_path() != folder || !isTiffName(f) || !fs::is_regular_file(f, ec))
+      return std::nullopt;
+    try {
+      tiff::TiffFile file(f, "rm");
+      if (file.directoryCount() != 1)
+        return std::nullopt;  // a stack of its own: a channel
+    } catch (const Error&) {
+      return std::nullopt;  // not a TIFF after all: the readers will say so
+    }
+    names.push_back(f.filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  auto same = [&](const std::vector<fs::path>& found) {
+    std::vector<std::string> got;
+    for (const fs::path& f : found)
+      got.push_back(f.filename().string());
+    std::sort(got.begin(), got.end());
+    return got == names;
+  };
+  if (same(sortedPlanes(folder, {})))
+    return folder;
+  // A pattern from what the names share at both ends.
+  std::string prefix = names.front(), suffix = names.front();
+  for (const std::string& n : names) {
+    std::size_t i = 0;
+    while (i < prefix.size() && i < n.size() && prefix[i] == n[i])
+      ++i;
+    prefix.resize(i);
+    std::size_t j = 0;
+    while (j < suffix.size() && j < n.size() &&
+           suffix[suffix.size() - 1 - j] == n[n.size() - 1 - j])
+      ++j;
+    suffix = suffix.substr(suffix.size() - j);
+  }
+  const std::size_t shortest =
+      std::min_element(names.begin(), names.end(), [](const auto& a, const auto& b) {
+        return a.size() < b.size();
+      })->size();
+  if (prefix.size() + suffix.size() > shortest)
+    suffix = suffix.substr(prefix.size() + suffix.size() - shortest);
+  const std::string pattern = prefix + "*" + suffix;
+  if (pattern.find_first_of("?[") == std::string::npos && same(sortedPlanes(folder, pattern)))
+    return folder / pattern;
+  throw Error(ErrorCode::InvalidArgument, folder,
+              "the " + std::to_string(files.size()) +
+                  " selected planes are only some of the folder's: select every plane of the "
+                  "stack, or open the folder");
+}
+
 std::unique_ptr<Reader> makePlaneSequenceReader() {
   return std::make_unique<PlaneSequenceReader>();
 }
