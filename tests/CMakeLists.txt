@@ -38,7 +38,9 @@ add_executable(fluxel_app_tests app/test_viewer.cpp render/ImageCompare.cpp)
 set_target_properties(fluxel_app_tests PROPERTIES AUTOMOC ON)
 target_link_libraries(fluxel_app_tests PRIVATE fluxel_app fluxel_test_support Qt6::Test)
 fluxel_target_options(fluxel_app_tests)
-add_dependencies(fluxel_app_tests fluxel)
+add_dependencies(fluxel_app_tests fluxel fluxel-viewer)
+target_compile_definitions(fluxel_app_tests PRIVATE
+  FLUXEL_VIEWER_BINARY="$<TARGET_FILE:fluxel-viewer>")
 add_test(NAME app.viewer
          COMMAND xvfb-run -a -s "-screen 0 1600x1000x24" $<TARGET_FILE:fluxel_app_tests>)
 # Qt and Mesa keep allocations until exit; leaks of ours are caught by the

@@ -1,5 +1,7 @@
 #include "app/LayerOrderEditor.h"
 
+#include <algorithm>
+
 #include <QAbstractItemModel>
 #include <QHBoxLayout>
 #include <QListWidget>
@@ -21,7 +23,7 @@ LayerOrderEditor::LayerOrderEditor(Session& session, QWidget* parent)
   list_->setObjectName("layer_order.layers");
   list_->setDragDropMode(QAbstractItemView::InternalMove);
   list_->setDefaultDropAction(Qt::MoveAction);
-  list_->setMaximumHeight(110);
+  list_->setSizeAdjustPolicy(QAbstractScrollArea::AdjustIgnored);
   auto* buttons = new QVBoxLayout;
   up_ = new QPushButton(tr("Up"), this);
   up_->setObjectName("layer_order.up");
@@ -60,6 +62,10 @@ void LayerOrderEditor::showOrder(const std::vector<std::size_t>& order) {
     list_->setCurrentRow(selected);
   up_->setEnabled(list_->count() > 1);
   down_->setEnabled(list_->count() > 1);
+  // As tall as its rows (up to eight, then it scrolls): no blank below them.
+  const int rows = std::clamp(list_->count(), 1, 8);
+  const int rowHeight = list_->count() > 0 ? list_->sizeHintForRow(0) : fontMetrics().height() + 4;
+  list_->setFixedHeight(rows * rowHeight + 2 * list_->frameWidth());
   showing_ = false;
 }
 

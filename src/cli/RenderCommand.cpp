@@ -23,6 +23,13 @@ struct RenderCliOptions {
 };
 
 Image draw(Renderer& renderer, const ProjectScene& scene, const RenderCliOptions& o) {
+  const std::size_t views = scene.project.views.size();
+  if (o.viewIndex && *o.viewIndex >= views) {
+    throw Error(ErrorCode::InvalidArgument,
+                "the project has " + std::to_string(views) + (views == 1 ? " view" : " views") +
+                    "; there is no view " + std::to_string(*o.viewIndex) +
+                    " (--view-index counts from 0)");
+  }
   if (o.viewIndex)
     return renderView(renderer, scene, *o.viewIndex, o.scene.width, o.scene.height);
   return renderLayout(renderer, scene, o.scene.width, o.scene.height);

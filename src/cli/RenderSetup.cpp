@@ -34,6 +34,9 @@ void addSceneOptions(CLI::App& cmd, SceneOptions& o) {
       ->check(CLI::IsMember({"+x", "-x", "+y", "-y", "+z", "-z"}));
   cmd.add_flag("--mip", o.mip, "Maximum intensity projection for every channel");
   cmd.add_option("--background", o.background, "Background colour R,G,B in 0..1");
+  cmd.add_flag("--scale-bar", o.scaleBar, "Draw a scale bar (the data's unit, from the spacing)");
+  cmd.add_flag("--axes", o.axes, "Draw orientation axes (x, y, z in red, green, blue)");
+  cmd.add_flag("--bounding-box", o.boundingBox, "Draw the volume's bounding box");
   cmd.add_option("--preset", o.presets,
                  "Apply a saved channel preset (see `fluxel preset`): NAME for every channel, "
                  "NAME@N for channel N");
@@ -197,6 +200,12 @@ ProjectScene buildScene(const SceneOptions& o) {
     applySet(scene, "mip=true");
   if (!o.background.empty())
     applySet(scene, "background=" + o.background);
+  if (o.scaleBar)
+    applySet(scene, "scale_bar=true");
+  if (o.axes)
+    applySet(scene, "axes=true");
+  if (o.boundingBox)
+    applySet(scene, "bounding_box=true");
   for (const std::string& p : o.presets) {
     const std::size_t at = p.rfind('@');
     std::optional<std::size_t> only;

@@ -20,6 +20,7 @@ struct SceneOptions {
   std::string projection;  // perspective | ortho
   std::string view;        // +x ... -z
   bool mip = false;
+  bool scaleBar = false, axes = false, boundingBox = false;  // overlays
   std::string background;
   std::vector<std::string> sets;     // KEY=VALUE, from the settings schema
   std::vector<std::string> presets;  // NAME or NAME@CHANNEL

@@ -33,9 +33,23 @@ struct DataSource {
   std::optional<std::string> unit;
 };
 
+// Where a dataset sits in the scene's world frame (µm, or the data's unit),
+// beyond its spacing: voxel (i, j, k) has its centre at
+//   offset + c + R · ((i, j, k) · spacing − c),
+// c being the dataset's centre ((extent − 1) / 2 · spacing) and R the
+// rotation by `rotation` degrees about x, then y, then z. With no offset and
+// no rotation voxel 0's centre is the origin, as in Fiji, napari and Amira
+// (core/WorldFrame.h).
+struct Placement {
+  glm::dvec3 offset{0.0};
+  glm::dvec3 rotation{0.0};
+  bool operator==(const Placement&) const = default;
+};
+
 struct ProjectDataset {
   std::string name;
   DataSource source;
+  Placement placement;
   std::size_t frame = 0;                    // the time point shown
   std::vector<ChannelSettings> channels;    // one per channel of the data
   std::vector<UnknownKeys> channelUnknown;  // beside channels, when a file had any

@@ -51,6 +51,10 @@ struct ViewSettings {
   // Layered mode: channel indices from bottom to top; empty = 0, 1, 2, ...
   std::vector<std::size_t> layerOrder;
   CameraSettings camera;
+  // Overlays drawn over the picture (render/Overlays.h).
+  bool scaleBar = false;
+  bool axes = false;
+  bool boundingBox = false;
 };
 
 // The layers from bottom to top, each of `channels` once: those a layer

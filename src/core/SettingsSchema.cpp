@@ -195,6 +195,11 @@ const std::vector<Setting<ViewSettings>>& viewSettingsSchema() {
                      "Vertical pan in view heights."),
       cameraFloat<V>("camera.fov", &CameraSettings::fieldOfView, 1, 120,
                      "Vertical field of view in degrees (perspective)."),
+      boolSetting<V>("scale_bar", &V::scaleBar,
+                     "A scale bar in the lower right, in the data's unit (from the spacing)."),
+      boolSetting<V>("axes", &V::axes,
+                     "Orientation axes in the lower left: the data's x, y, z in red, green, blue."),
+      boolSetting<V>("bounding_box", &V::boundingBox, "The volume's bounding box."),
   };
   return schema;
 }

@@ -1,12 +1,12 @@
 #include "io/Libraries.h"
 
-#include <glm/detail/setup.hpp>
-#include <nlohmann/json.hpp>
 #include <png.h>
-#include <pugixml.hpp>
 #include <teem/air.h>
 #include <tiffio.h>
 #include <zlib.h>
+#include <glm/detail/setup.hpp>
+#include <nlohmann/json.hpp>
+#include <pugixml.hpp>
 
 namespace fluxel {
 
@@ -21,8 +21,8 @@ std::vector<LibraryInfo> ioLibraries() {
       {"teem", airTeemVersion, "BSD-3-Clause"},
       {"zlib", zlibVersion(), "zlib licence"},
       {"libpng", png_get_libpng_ver(nullptr), "libpng licence"},
-      {"pugixml", std::to_string(PUGIXML_VERSION / 1000) + "." +
-                      std::to_string(PUGIXML_VERSION % 1000 / 10),
+      {"pugixml",
+       std::to_string(PUGIXML_VERSION / 1000) + "." + std::to_string(PUGIXML_VERSION % 1000 / 10),
        "MIT"},
       {"nlohmann-json",
        std::to_string(NLOHMANN_JSON_VERSION_MAJOR) + "." +

@@ -1,5 +1,6 @@
 #include "io/ProjectFile.h"
 
+#include <cmath>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -154,6 +155,22 @@ class ProjectReader {
       ds.source.unit = get<std::string>(d["unit"], where + ".unit", "text");
     if (d.contains("frame"))
       ds.frame = get<std::size_t>(d["frame"], where + ".frame", "a time point index");
+    if (d.contains("placement")) {
+      const json& placement = d["placement"];
+      if (!placement.is_object())
+        fail(where + ".placement", "expected { \"offset\": [x, y, z], \"rotation\": [x, y, z] }");
+      for (const auto& [key, target] :
+           {std::pair<const char*, glm::dvec3*>{"offset", &ds.placement.offset},
+            {"rotation", &ds.placement.rotation}}) {
+        if (!placement.contains(key))
+          continue;
+        const auto v =
+            get<std::vector<double>>(placement[key], where + ".placement." + key, "[x, y, z]");
+        if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+          fail(where + ".placement." + key, "expected three numbers");
+        *target = glm::dvec3(v[0], v[1], v[2]);
+      }
+    }
     const json& channels = member(d, "channels", where);
     if (!channels.is_array())
       fail(where + ".channels", "expected a list");
@@ -173,8 +190,8 @@ class ProjectReader {
     }
     if (!anyUnknown)
       ds.channelUnknown.clear();
-    ds.unknown = jsonToUnknown(othersThan(
-        d, {"name", "paths", "files_are_channels", "spacing", "unit", "frame", "channels"}));
+    ds.unknown = jsonToUnknown(othersThan(d, {"name", "paths", "files_are_channels", "spacing",
+                                              "unit", "frame", "placement", "channels"}));
     return ds;
   }
 
@@ -302,6 +319,12 @@ std::string formatProject(const Project& p, const fs::path& file) {
     if (ds.source.unit)
       d["unit"] = *ds.source.unit;
     d["frame"] = ds.frame;
+    if (ds.placement != Placement{}) {
+      d["placement"] = {
+          {"offset", {ds.placement.offset.x, ds.placement.offset.y, ds.placement.offset.z}},
+          {"rotation",
+           {ds.placement.rotation.x, ds.placement.rotation.y, ds.placement.rotation.z}}};
+    }
     json channels = json::array();
     for (std::size_t c = 0; c < ds.channels.size(); ++c) {
       json object = json::object();

@@ -17,6 +17,7 @@ namespace fluxel {
 //   { "format": "fluxel-project", "version": 1,
 //     "datasets": [ { "name", "paths": [ { "relative", "absolute" } ],
 //                     "files_are_channels", "spacing", "unit", "frame",
+//                     "placement": { "offset": [x, y, z], "rotation": [x, y, z] },
 //                     "channels": [ { <channel keys> } ] } ],
 //     "views": [ { "datasets": [0], "synchronized", <view keys> } ],
 //     "layout": "1" | "2" | "4", "sync": { "rotation", "zoom", "pan" } }

@@ -24,6 +24,7 @@ file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/ShaderSources.cpp CONTENT "${s
 add_library(fluxel_render
   PassPlan.cpp
   RayGeometry.cpp
+  Overlays.cpp
   DefaultSettings.cpp
   BlockRanges.cpp
   CpuRenderer.cpp

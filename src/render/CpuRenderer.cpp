@@ -166,7 +166,7 @@ vec4 castRay(const Context& ctx, const RenderPass& pass, std::vector<PassChannel
 
 }  // namespace
 
-Image CpuRenderer::render(const FrameRequest& request) {
+Image CpuRenderer::draw(const FrameRequest& request) {
   checkRequest(request);
   const RayGeometry geo = makeRayGeometry(request);
   const std::vector<RenderPass> passes = planPasses(request);

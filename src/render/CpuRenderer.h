@@ -10,7 +10,9 @@ namespace fluxel {
 class CpuRenderer final : public Renderer {
  public:
   explicit CpuRenderer(unsigned threads = 0) : threads_(threads) {}
-  Image render(const FrameRequest& request) override;
+
+ protected:
+  Image draw(const FrameRequest& request) override;
 
  private:
   unsigned threads_;

@@ -44,8 +44,13 @@ FrameRequest::Region drawnRegion(const FrameRequest& request);
 class Renderer {
  public:
   virtual ~Renderer() = default;
-  // Throws Error(InvalidArgument) for an empty or inconsistent request.
-  virtual Image render(const FrameRequest& request) = 0;
+  // The frame with the view's overlays (scale bar, axes, bounding box) on
+  // it. Throws Error(InvalidArgument) for an empty or inconsistent request.
+  Image render(const FrameRequest& request);
+
+ protected:
+  // The volume alone: what each renderer implements.
+  virtual Image draw(const FrameRequest& request) = 0;
 };
 
 }  // namespace fluxel

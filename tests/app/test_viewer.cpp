@@ -2,20 +2,32 @@
 // a slider, switch modes, drag, undo, save and reopen, and a screen capture
 // against the headless render of the same project.
 #include <algorithm>
+#include <functional>
 
 #include <QAction>
 #include <QApplication>
 #include <QComboBox>
+#include <QDialog>
+#include <QDir>
 #include <QDoubleSpinBox>
+#include <QDropEvent>
 #include <QElapsedTimer>
 #include <QFile>
+#include <QLabel>
 #include <QListWidget>
+#include <QMessageBox>
+#include <QMimeData>
 #include <QPushButton>
+#include <QSettings>
 #include <QSlider>
+#include <QSpinBox>
 #include <QStatusBar>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QTimer>
+#include <QToolButton>
 #include <QTreeWidget>
+#include <QUrl>
 #include <QWheelEvent>
 
 #include "app/HistogramPanel.h"
@@ -26,6 +38,7 @@
 #include "core/Error.h"
 #include "io/ImageJWriter.h"
 #include "io/PngFile.h"
+#include "io/ProjectFile.h"
 #include "io/UserConfig.h"
 #include "process/SampleGenerator.h"
 #include "render/ImageCompare.h"
@@ -91,6 +104,44 @@ class ViewerTest : public QObject {
 
   static Image frame(MainWindow& w) { return finished(w.view()); }
 
+  static QAction* findAction(MainWindow& w, const QString& text) {
+    for (QAction* a : w.findChildren<QAction*>()) {
+      if (a->text() == text || a->text().section('\t', 0, 0) == text)
+        return a;
+    }
+    return nullptr;
+  }
+
+  // Answers the next modal dialog as a user would: `act` gets it once it
+  // shows (the code under test is inside its exec()).
+  static void whenModal(std::function<void(QWidget*)> act) {
+    auto* poll = new QTimer(qApp);
+    poll->setInterval(20);
+    QObject::connect(poll, &QTimer::timeout, qApp, [poll, act] {
+      if (QWidget* modal = QApplication::activeModalWidget()) {
+        poll->stop();
+        poll->deleteLater();
+        act(modal);
+      }
+    });
+    poll->start();
+  }
+
+  static void clickButton(QWidget* modal, QMessageBox::StandardButton which) {
+    auto* box = qobject_cast<QMessageBox*>(modal);
+    QVERIFY(box);
+    box->button(which)->click();
+  }
+
+  static void drag(RenderView& view, QPoint by) {
+    const QPoint c = view.rect().center();
+    QTest::mousePress(&view, Qt::LeftButton, {}, c);
+    QMouseEvent move(QEvent::MouseMove, QPointF(c + by), view.mapToGlobal(QPointF(c + by)),
+                     Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(&view, &move);
+    QTest::mouseRelease(&view, Qt::LeftButton, {}, c + by);
+  }
+
  private slots:
   void initTestCase() {
     QVERIFY(dir_.isValid());
@@ -117,6 +168,400 @@ class ViewerTest : public QObject {
     QCOMPARE(w->session().scene().project.datasets.size(), std::size_t{1});
   }
 
+  void withNoDataTheChannelButtonsAreOffAndNothingCrashes() {
+    MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    for (const char* name : {"channelReset", "channelSaveDefault"}) {
+      auto* button = w.findChild<QPushButton*>(name);
+      QVERIFY(button);
+      QVERIFY2(!button->isEnabled(), name);
+      button->click();  // disabled: nothing happens
+    }
+    auto* presets = w.findChild<QToolButton*>("channelPresets");
+    QVERIFY(presets && !presets->isEnabled());
+    // Reached another way, the actions refuse with a message.
+    QVERIFY(!w.savePreset("nothing"));
+    QVERIFY2(w.statusBar()->currentMessage().contains("open a volume"),
+             qPrintable(w.statusBar()->currentMessage()));
+    QVERIFY(!w.applyPreset("nothing"));
+    QCOMPARE(w.channelTitle(), QString("No channel"));
+    // Data in: the buttons come on, the title names the channel.
+    QVERIFY(w.openPaths({sample_}));
+    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading(), 30000);
+    QVERIFY(w.findChild<QPushButton*>("channelReset")->isEnabled());
+    QVERIFY(presets->isEnabled());
+    QVERIFY(w.findChild<QLabel*>("channelTitle")->text().startsWith("Channel 1"));
+  }
+
+  void quittingWithUnsavedChangesAsks() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    QAction* quit = findAction(*w, "&Quit");
+    QVERIFY(quit);
+    w->session().setChannelSetting(0, 0, "gamma", 2.0);
+    QVERIFY(w->windowTitle().contains("*"));
+    int asked = 0;
+    whenModal([&](QWidget* m) {
+      ++asked;
+      clickButton(m, QMessageBox::Cancel);
+    });
+    quit->trigger();
+    QCOMPARE(asked, 1);
+    QVERIFY2(w->isVisible(), "cancel closed the window");
+    // Save: a project with a path is written, then the window closes.
+    const QString project = dir_.filePath("quit.fluxel");
+    QVERIFY(w->saveProjectAs(project));
+    w->session().setChannelSetting(0, 0, "gamma", 2.5);
+    whenModal([&](QWidget* m) {
+      ++asked;
+      clickButton(m, QMessageBox::Save);
+    });
+    quit->trigger();
+    QCOMPARE(asked, 2);
+    QVERIFY(!w->isVisible());
+    QCOMPARE(readProject(project.toStdString()).project.datasets[0].channels[0].gamma, 2.5f);
+    // Nothing changed: no question.
+    auto again = openWindow(project);
+    QVERIFY(again);
+    findAction(*again, "&Quit")->trigger();
+    QCOMPARE(asked, 2);
+    QVERIFY(!again->isVisible());
+  }
+
+  void foldersAndSelectionsOfPlanesOpenAsOneStack() {
+    const QString folder =
+        QString::fromStdString((test::sharedData() / "planes/cellfinder_crop").string());
+    QSettings().remove("recentFiles");
+    MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(findAction(w, "Open &Folder…"));
+    const auto opened = [&]() -> const Dataset& {
+      return *w.session().scene().datasets.back().data;
+    };
+    // A folder of channel folders: one dataset, z from the planes.
+    QVERIFY(w.openPaths({folder}));
+    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading(), 60000);
+    QCOMPARE(opened().extent(), (Extent{667, 510, 30}));
+    QCOMPARE(opened().channelCount(), std::size_t{2});
+    QCOMPARE(w.session().channelName(0, 1), QString("ch1"));
+    // Every plane of ch0 picked at once: one channel of 30 planes.
+    QStringList planes;
+    for (const QFileInfo& f : QDir(folder + "/ch0").entryInfoList({"*.tif"}, QDir::Files))
+      planes << f.absoluteFilePath();
+    QCOMPARE(planes.size(), 30);
+    QVERIFY(w.openPaths(planes));
+    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading(), 60000);
+    QCOMPARE(opened().extent(), (Extent{667, 510, 30}));
+    QCOMPARE(opened().channelCount(), std::size_t{1});
+    // Open Recent holds the stack once, not its 30 files.
+    const QStringList recent = QSettings().value("recentFiles").toStringList();
+    QCOMPARE(recent.size(), 2);
+    QCOMPARE(recent.front(), QFileInfo(folder + "/ch0").absoluteFilePath());
+    // The first ten planes: a pattern that picks out just them.
+    QVERIFY(w.openPaths(planes.mid(0, 10)));
+    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading(), 60000);
+    QCOMPARE(opened().extent().z, std::size_t{10});
+    // Planes no pattern can pick: a message saying what to do.
+    QVERIFY(!w.openPaths({planes[3], planes[17]}));
+    QVERIFY2(w.statusBar()->currentMessage().contains("select every plane"),
+             qPrintable(w.statusBar()->currentMessage()));
+    // Dropped planes follow the same rules.
+    QMimeData mime;
+    QList<QUrl> urls;
+    for (const QString& p : planes)
+      urls << QUrl::fromLocalFile(p);
+    mime.setUrls(urls);
+    QDragEnterEvent enter(QPoint(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(&w, &enter);
+    QVERIFY(enter.isAccepted());
+    QDropEvent drop(QPointF(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(&w, &drop);
+    QVERIFY(w.session().loading());
+    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading(), 60000);
+    QCOMPARE(w.session().scene().datasets.size(), std::size_t{4});
+    QCOMPARE(opened().extent().z, std::size_t{30});
+    // A mesh is named for what it is.
+    const QString mesh =
+        QString::fromStdString((test::sharedData() / "meshes/fly_DA1_neuron.ply").string());
+    QVERIFY(w.openPaths({mesh}));
+    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading(), 30000);
+    QVERIFY2(w.statusBar()->currentMessage().contains("PLY mesh"),
+             qPrintable(w.statusBar()->currentMessage()));
+  }
+
+  void aPresetOnAnotherChannelKeepsThatChannelsRange() {
+    const QString nucleus = QString::fromStdString(
+        (test::sharedData() / "imagej/nucleus_confocal_widefield_2ch.tif").string());
+    auto w = openWindow(nucleus);
+    QVERIFY(w);
+    Session& session = w->session();
+    const auto channel = [&](std::size_t c) {
+      return session.scene().project.datasets[0].channels[c];
+    };
+    QVERIFY(channel(0).rangeMax > 2.0f * channel(1).rangeMax);  // very different ranges
+    QCOMPARE(w->presetRange(), PresetRange::KeepTarget);
+    session.setChannelSetting(0, 0, "gamma", 1.6);
+    QVERIFY(w->savePreset("nucleus look"));
+    session.select(0, 1);
+    const ChannelSettings before = channel(1);
+    QVERIFY(w->applyPreset("nucleus look"));
+    QCOMPARE(channel(1).gamma, 1.6f);
+    QCOMPARE(channel(1).rangeMin, before.rangeMin);
+    QCOMPARE(channel(1).rangeMax, before.rangeMax);
+    // The channel still shows: drawn alone, it is not black.
+    session.showOnly(0, 1);
+    settle(*w);
+    QVERIFY2(test::meanBrightness(frame(*w)) > 1.0, "the channel vanished");
+    // The preset's own range, on request.
+    session.undoStack().undo();  // show only
+    session.undoStack().undo();  // the preset
+    w->setPresetRange(PresetRange::Keep);
+    QVERIFY(w->applyPreset("nucleus look"));
+    QCOMPARE(channel(1).rangeMax, channel(0).rangeMax);
+    w->setPresetRange(PresetRange::KeepTarget);
+  }
+
+  void synchronizedViewsFollowADragAtInteractiveQuality() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    Session& session = w->session();
+    session.addView();
+    session.addView();
+    QCOMPARE(w->views().size(), std::size_t{3});
+    settle(*w);
+    const auto& views = session.scene().project.views;
+    const glm::vec3 own = views[2].settings.camera.rotation;
+    drag(*w->views()[0], QPoint(30, 0));
+    QVERIFY(views[1].settings.camera.rotation != views[0].settings.camera.rotation);
+    // Turning synchronization on snaps the others, as one undo step.
+    findAction(*w, "&Sync Rotation")->trigger();
+    QCOMPARE(views[1].settings.camera.rotation, views[0].settings.camera.rotation);
+    session.undoStack().undo();
+    QVERIFY(!session.synchronized());
+    QCOMPARE(views[2].settings.camera.rotation, own);
+    session.undoStack().redo();
+    QVERIFY(session.synchronized());
+    settle(*w);
+    for (RenderView* v : w->views())
+      finished(*v);
+    drag(*w->views()[0], QPoint(20, 10));
+    for (RenderView* v : w->views()) {
+      QVERIFY2(v->interactive(), qPrintable(v->objectName()));
+      // One frame budget for the three together.
+      QCOMPARE(v->frameBudgetMs(), w->views()[0]->frameBudgetMs());
+    }
+    QVERIFY(w->views()[1]->frameBudgetMs() < 40.0);
+    settle(*w);
+    for (RenderView* v : w->views())
+      QVERIFY(test::meanBrightness(finished(*v)) > 2.0);
+  }
+
+  void resetViewReturnsToTheOpeningCamera() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    const auto camera = [&] { return w->session().scene().project.views[0].settings.camera; };
+    const CameraSettings opened = camera();
+    drag(w->view(), QPoint(40, 20));
+    QWheelEvent wheel(w->view().rect().center(), w->view().mapToGlobal(w->view().rect().center()),
+                      QPoint(), QPoint(0, 360), Qt::NoButton, Qt::NoModifier, Qt::NoScrollPhase,
+                      false);
+    QApplication::sendEvent(&w->view(), &wheel);
+    QVERIFY(camera().zoom != opened.zoom);
+    findAction(*w, "&Reset View")->trigger();
+    QCOMPARE(camera().zoom, opened.zoom);
+    QCOMPARE(camera().rotation, opened.rotation);
+    // The view's keys: +, arrows, R, and 1–6 for the axes.
+    w->view().setFocus();
+    QTest::keyClick(&w->view(), Qt::Key_Plus);
+    QVERIFY(camera().zoom > opened.zoom);
+    QTest::keyClick(&w->view(), Qt::Key_Right);
+    QVERIFY(camera().rotation != opened.rotation);
+    QTest::keyClick(&w->view(), Qt::Key_R);
+    QCOMPARE(camera().zoom, opened.zoom);
+    QTest::keyClick(&w->view(), Qt::Key_3);  // along +y
+    QCOMPARE(camera().rotation, glm::vec3(90, 0, 0));
+  }
+
+  void theWheelScrollsThePanelAndUndoWorksFromANumberField() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    auto* slider = w->channelForm().findChild<QSlider*>("gamma.slider");
+    QVERIFY(slider);
+    w->activateWindow();
+    QVERIFY(QTest::qWaitForWindowActive(w.get()));
+    const int before = slider->value();
+    const QPointF at = slider->rect().center();
+    QWheelEvent wheel(at, slider->mapToGlobal(at), QPoint(), QPoint(0, -120), Qt::NoButton,
+                      Qt::NoModifier, Qt::NoScrollPhase, false);
+    QApplication::sendEvent(slider, &wheel);
+    QCOMPARE(slider->value(), before);  // not focused: the panel's
+    const float start = w->session().scene().project.datasets[0].channels[0].gamma;
+    slider->setFocus();
+    QTRY_VERIFY(slider->hasFocus());
+    QWheelEvent focused(at, slider->mapToGlobal(at), QPoint(), QPoint(0, -120), Qt::NoButton,
+                        Qt::NoModifier, Qt::NoScrollPhase, false);
+    QApplication::sendEvent(slider, &focused);
+    QVERIFY(slider->value() != before);
+    w->session().undoStack().undo();
+    QCOMPARE(w->session().scene().project.datasets[0].channels[0].gamma, start);
+    // Ctrl+Z with the focus in a number field undoes the last change.
+    auto* gamma = w->channelForm().findChild<QDoubleSpinBox*>("gamma.value");
+    gamma->setValue(2.2);
+    gamma->setFocus();
+    QTRY_VERIFY(gamma->hasFocus());
+    QTest::keyClick(gamma, Qt::Key_Z, Qt::ControlModifier);
+    QVERIFY(w->session().scene().project.datasets[0].channels[0].gamma != 2.2f);
+    // Settings that do nothing are greyed out.
+    w->session().setChannelSetting(0, 0, "shading", false);
+    QVERIFY(!w->channelForm().row("specular")->isEnabled());
+    w->session().setChannelSetting(0, 0, "shading", true);
+    QVERIFY(w->channelForm().row("specular")->isEnabled());
+    w->session().setViewSetting(0, "camera.projection", std::string("ortho"));
+    QVERIFY(!w->viewForm().row("camera.fov")->isEnabled());
+    w->session().setViewSetting(0, "camera.projection", std::string("perspective"));
+    QVERIFY(w->viewForm().row("camera.fov")->isEnabled());
+    // The layer list is as tall as its rows, no taller.
+    auto* layers = w->viewForm().findChild<QListWidget*>("layer_order.layers");
+    QVERIFY(layers);
+    QVERIFY2(layers->height() <=
+                 layers->sizeHintForRow(0) * layers->count() + 4 * layers->frameWidth() + 8,
+             qPrintable(QString("%1 px for %2 rows").arg(layers->height()).arg(layers->count())));
+  }
+
+  void theActiveViewIsFramedAndCapturesSayWhatTheyTake() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    w->session().addView();
+    settle(*w);
+    const auto corner = [](RenderView& v) {
+      const Image image = finished(v);
+      const std::uint8_t* px = &image.rgba[(image.width + 1) * 4];  // (1, 1)
+      return QColor(px[0], px[1], px[2]);
+    };
+    QCOMPARE(w->session().activeView(), std::size_t{1});
+    QCOMPARE(corner(*w->views()[1]), RenderView::activeFrameColor());
+    QVERIFY(corner(*w->views()[0]) != RenderView::activeFrameColor());
+    QTest::mouseClick(w->views()[0], Qt::LeftButton, {}, w->views()[0]->rect().center());
+    QCOMPARE(w->session().activeView(), std::size_t{0});
+    QCOMPARE(corner(*w->views()[0]), RenderView::activeFrameColor());
+    // One dialog: what to capture, with the size's shape kept.
+    bool checked = false;
+    whenModal([&](QWidget* m) {
+      auto* width = m->findChild<QSpinBox*>("captureWidth");
+      auto* height = m->findChild<QSpinBox*>("captureHeight");
+      auto* what = m->findChild<QComboBox*>("captureWhat");
+      QVERIFY(width && height && what);
+      QCOMPARE(what->count(), 2);
+      QVERIFY(what->itemText(0).contains("View 1"));
+      const double shape = static_cast<double>(width->value()) / height->value();
+      width->setValue(width->value() * 2);
+      QVERIFY(std::abs(static_cast<double>(width->value()) / height->value() - shape) < 0.01);
+      checked = true;
+      qobject_cast<QDialog*>(m)->reject();
+    });
+    findAction(*w, "Screen &Capture…")->trigger();
+    QVERIFY(checked);
+    // The whole layout: both views side by side in one picture.
+    const QString both = dir_.filePath("layout.png");
+    QVERIFY(w->captureTo(both, 200, 100, MainWindow::CaptureWhat::Layout));
+    const Image layout = readPng(both.toStdString());
+    QCOMPARE(layout.width, std::size_t{200});
+    const QString one = dir_.filePath("one.png");
+    QVERIFY(w->captureTo(one, 100, 100));
+    const Image single = readPng(one.toStdString());
+    Image left(100, 100);
+    for (std::size_t y = 0; y < 100; ++y)
+      std::copy_n(&layout.rgba[y * 200 * 4], 400, &left.rgba[y * 100 * 4]);
+    QVERIFY(test::compareImages(left, single).mean < 1.0);
+  }
+
+  void aMissingDatasetLeavesTheRestAndCanBeLocated() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    const QString copy = dir_.filePath("copy.tif");
+    QFile::remove(copy);
+    QVERIFY(QFile::copy(sample_, copy));
+    QVERIFY(w->openPaths({copy}));
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().loading(), 30000);
+    QCOMPARE(w->session().scene().project.views[0].datasets, (std::vector<std::size_t>{0, 1}));
+    w->session().setChannelSetting(1, 0, "color", glm::vec3(1, 0, 1));
+    const QString project = dir_.filePath("missing.fluxel");
+    QVERIFY(w->saveProjectAs(project));
+    QVERIFY(QFile::rename(copy, dir_.filePath("elsewhere.tif")));
+    auto again = openWindow(project);
+    QVERIFY(again);
+    QVERIFY(!again->session().scene().datasets[1].data);
+    // The dataset that is there is drawn; the status says what is left out.
+    QVERIFY2(test::meanBrightness(frame(*again)) > 2.0, "the view is blank");
+    const QString status = again->findChild<QLabel*>()->text();
+    QVERIFY(again->view().problem().isEmpty());
+    bool named = false;
+    for (QLabel* l : again->statusBar()->findChildren<QLabel*>())
+      named = named || (l->text().contains("View 1") && l->text().contains("copy.tif"));
+    QVERIFY2(named, qPrintable(status));
+    // Located: drawn again, the message gone, the project marked changed.
+    again->session().relocateDataset(1, {dir_.filePath("elsewhere.tif").toStdString()});
+    QVERIFY(again->session().scene().datasets[1].data);
+    QCOMPARE(again->session().scene().project.datasets[1].channels[0].color, glm::vec3(1, 0, 1));
+    for (QLabel* l : again->statusBar()->findChildren<QLabel*>())
+      QVERIFY2(!l->text().contains("leaves out"), qPrintable(l->text()));
+    QVERIFY(again->windowTitle().contains("*"));
+    again->session().undoStack().clear();
+    QVERIFY(again->saveProjectAs(project));
+  }
+
+  void theDataPanelRenamesRemovesAndShowsOneChannel() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    Session& session = w->session();
+    session.showOnly(0, 1);
+    const auto& channels = session.scene().project.datasets[0].channels;
+    QVERIFY(!channels[0].visible && channels[1].visible && !channels[2].visible);
+    session.undoStack().undo();  // one step
+    QVERIFY(channels[0].visible && channels[1].visible && channels[2].visible);
+    session.renameDataset(0, "fish head");
+    QCOMPARE(session.scene().project.datasets[0].name, std::string("fish head"));
+    auto* panel = w->findChild<QTreeWidget*>("dataPanel");
+    QCOMPARE(panel->topLevelItem(0)->text(0), QString("fish head"));
+    session.removeDataset(0);
+    QVERIFY(session.scene().project.datasets.empty());
+    QVERIFY(session.scene().project.views[0].datasets.empty());
+    QVERIFY(!w->findChild<QPushButton*>("channelReset")->isEnabled());
+    session.undoStack().undo();
+    QCOMPARE(session.scene().project.datasets.size(), std::size_t{1});
+    QVERIFY(session.scene().datasets[0].data);
+    QCOMPARE(session.scene().project.views[0].datasets, (std::vector<std::size_t>{0}));
+    settle(*w);
+    QVERIFY(test::meanBrightness(frame(*w)) > 2.0);
+  }
+
+  void helpShortcutsAndAbout() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    const QString about = aboutHtml(w->view().rendererName());
+    for (const char* name : {"Qt", "libtiff", "teem", "LGPL", "MIT", "cpu: "})
+      QVERIFY2(about.contains(name), name);
+    QVERIFY(keyboardShortcutsHtml().contains("look along"));
+    QVERIFY(findAction(*w, "&User Guide"));
+    QFile guide(":/docs/user-guide.md");
+    QVERIFY(guide.open(QIODevice::ReadOnly));
+    QVERIFY(guide.readAll().contains("Open Folder"));
+  }
+
+  void theViewerBinaryHelpsAndFailsCleanlyWithoutOpenGl() {
+    std::string log;
+    QCOMPARE(test::runCommand(test::shellQuote(FLUXEL_VIEWER_BINARY) + " --help", &log), 0);
+    QVERIFY2(log.find("Usage: fluxel-viewer") != std::string::npos, log.c_str());
+    const int status =
+        test::runCommand("QT_QPA_PLATFORM=offscreen " + test::shellQuote(FLUXEL_VIEWER_BINARY) +
+                             " " + test::shellQuote(sample_.toStdString()),
+                         &log);
+    QCOMPARE(status, 1);
+    QVERIFY2(log.find("no OpenGL") != std::string::npos, log.c_str());
+  }
+
   void aSliderChangesTheModelAndThePixels() {
     auto w = openWindow(sample_);
     QVERIFY(w);
@@ -130,7 +575,12 @@ class ViewerTest : public QObject {
     QCOMPARE(now, 10.0f);
     settle(*w);
     const Image after = frame(*w);
-    QVERIFY2(test::compareImages(before, after).mean > 0.5, "the picture did not change");
+    // Channel 1 (the fibres) twice as bright: its pixels change, a few a lot.
+    const test::ImageDiff changed = test::compareImages(before, after);
+    QVERIFY2(changed.mean > 0.1 && changed.max > 20,
+             qPrintable(QString("the picture did not change: mean %1, max %2")
+                            .arg(changed.mean)
+                            .arg(changed.max)));
     // Undo restores the value (one step for the whole drag).
     w->session().undoStack().undo();
     QCOMPARE(w->session().scene().project.datasets[0].channels[0].luminance, old);
@@ -478,7 +928,12 @@ class ViewerTest : public QObject {
     const QString project = dir_.filePath("background.fluxel");
     QVERIFY(w->saveProjectAs(project));
     w->session().setChannelSetting(0, 0, "gamma", 1.0);
-    // Cancelled: the window keeps what it had.
+    // A project replaces unsaved work: asked first. Cancel opens nothing.
+    whenModal([](QWidget* m) { clickButton(m, QMessageBox::Cancel); });
+    QVERIFY(!w->openPaths({project}));
+    QVERIFY(!w->session().loading());
+    // Cancelled while loading: the window keeps what it had.
+    whenModal([](QWidget* m) { clickButton(m, QMessageBox::Discard); });
     QVERIFY(w->openPaths({project}));
     QVERIFY(w->session().loading());
     QVERIFY(!w->openPaths({project}));  // one load at a time
@@ -487,6 +942,7 @@ class ViewerTest : public QObject {
     QVERIFY(w->statusBar()->currentMessage().contains("cancelled"));
     QCOMPARE(w->session().scene().project.datasets[0].channels[0].gamma, 1.0f);
     // Let through, it replaces the scene; missing data are noted.
+    whenModal([](QWidget* m) { clickButton(m, QMessageBox::Discard); });
     QVERIFY(w->openPaths({project}));
     QTRY_VERIFY_WITH_TIMEOUT(!w->session().loading(), 30000);
     QCOMPARE(w->session().scene().project.datasets[0].channels[0].gamma, 1.8f);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <random>
 
@@ -194,6 +195,44 @@ TEST_P(Analytic, VoxelsOutsideLowHighNeverContribute) {
     for (std::size_t p = 0; p < 40 * 40; ++p)
       lit += image.rgba[p * 4] + image.rgba[p * 4 + 1];
     EXPECT_EQ(lit, 0u) << (mip ? "mip" : "composited");
+  }
+}
+
+// Zoom 1 fits the bounding sphere in the frame's shorter direction: a cube
+// seen face on in a portrait frame is whole, with background on both sides.
+TEST_P(Analytic, ZoomOneFitsPortraitAndLandscapeFrames) {
+  Volume v = Volume::allocate(VoxelType::UInt8, {16, 16, 16});
+  std::fill(v.voxels<std::uint8_t>().begin(), v.voxels<std::uint8_t>().end(), std::uint8_t{255});
+  ChannelSettings s = identity();
+  s.mip = true;
+  for (const auto& [width, height] : {std::pair<std::size_t, std::size_t>{60, 120}, {120, 60}}) {
+    FrameRequest r;
+    r.width = width;
+    r.height = height;
+    r.jitter = false;
+    r.view.camera.projection = Projection::Orthographic;
+    r.channels = {{&v, s}};
+    const Image image = render(r);
+    // The cube's face spans half its side over the sphere's radius of the
+    // shorter side: 8 / (8√3) of 30 pixels either way of the centre.
+    const std::size_t shorter = std::min(width, height);
+    const double expected =
+        2.0 * 8.0 / (8.0 * std::sqrt(3.0)) * (static_cast<double>(shorter) / 2.0);
+    std::size_t litColumns = 0, litRows = 0;
+    for (std::size_t x = 0; x < width; ++x) {
+      bool lit = false;
+      for (std::size_t y = 0; y < height; ++y)
+        lit = lit || image.rgba[(y * width + x) * 4] > 128;
+      litColumns += lit ? 1 : 0;
+    }
+    for (std::size_t y = 0; y < height; ++y) {
+      bool lit = false;
+      for (std::size_t x = 0; x < width; ++x)
+        lit = lit || image.rgba[(y * width + x) * 4] > 128;
+      litRows += lit ? 1 : 0;
+    }
+    EXPECT_NEAR(static_cast<double>(litColumns), expected, 2.0) << width << "×" << height;
+    EXPECT_NEAR(static_cast<double>(litRows), expected, 2.0) << width << "×" << height;
   }
 }
 

@@ -89,6 +89,7 @@ TEST(ProjectFile, EverySettingSurvivesTheRoundTrip) {
   Project p;
   p.datasets.push_back({"a",
                         {{data.string()}, false, glm::dvec3(0.5, 0.25, 2.0), "µm"},
+                        {{10.0, -2.5, 4.0}, {0.0, 30.0, 0.0}},
                         0,
                         {ChannelSettings{}, ChannelSettings{}},
                         {},
@@ -135,6 +136,7 @@ TEST(ProjectFile, EverySettingSurvivesTheRoundTrip) {
   EXPECT_EQ(q.datasets[0].source.paths, p.datasets[0].source.paths);
   EXPECT_EQ(*q.datasets[0].source.spacing, *p.datasets[0].source.spacing);
   EXPECT_EQ(*q.datasets[0].source.unit, "µm");
+  EXPECT_EQ(q.datasets[0].placement, p.datasets[0].placement);
   EXPECT_EQ(q.layout, ViewLayout::SideBySide);
   EXPECT_TRUE(q.views[1].synchronized);
   EXPECT_FALSE(q.sync.rotation);

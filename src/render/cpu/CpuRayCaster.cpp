@@ -242,7 +242,7 @@ void CpuRayCaster::clearCache() {
   impl_->skipCache.clear();
 }
 
-Image CpuRayCaster::render(const FrameRequest& request) {
+Image CpuRayCaster::draw(const FrameRequest& request) {
   checkRequest(request);
   Impl& impl = *impl_;
   ++impl.frame;

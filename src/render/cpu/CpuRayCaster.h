@@ -24,10 +24,12 @@ class CpuRayCaster final : public Renderer {
  public:
   explicit CpuRayCaster(CpuRayCasterOptions options = {});
   ~CpuRayCaster() override;
-  Image render(const FrameRequest& request) override;
 
   // Drops the copies of volumes that are no longer drawn.
   void clearCache();
+
+ protected:
+  Image draw(const FrameRequest& request) override;
 
  private:
   struct Impl;

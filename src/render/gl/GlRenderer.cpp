@@ -176,7 +176,7 @@ void GlRenderer::clearCache() {
   impl_->cache.clear();
 }
 
-Image GlRenderer::render(const FrameRequest& request) {
+Image GlRenderer::draw(const FrameRequest& request) {
   checkRequest(request);
   const RayGeometry geo = makeRayGeometry(request);
   const std::vector<RenderPass> passes = planPasses(request);

@@ -23,10 +23,12 @@ class GlRenderer final : public Renderer {
  public:
   explicit GlRenderer(GlRendererOptions options = {});
   ~GlRenderer() override;
-  Image render(const FrameRequest& request) override;
 
   // Drops the textures of volumes that are no longer drawn.
   void clearCache();
+
+ protected:
+  Image draw(const FrameRequest& request) override;
 
  private:
   struct Impl;
