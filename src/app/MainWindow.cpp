@@ -9,6 +9,7 @@
 #include <QDialog>
 #include <QDialogButtonBox>
 #include <QDockWidget>
+#include <QDoubleSpinBox>
 #include <QDragEnterEvent>
 #include <QDropEvent>
 #include <QFileDialog>
@@ -800,9 +801,58 @@ void MainWindow::dataPanelMenu(const QPoint& at) {
     if (ok && !name.trimmed().isEmpty())
       session_.renameDataset(d, name.trimmed().toStdString());
   });
+  menu.addAction(tr("Placement…"), this, [this, d] { placementDialog(d); });
   menu.addAction(tr("Locate…"), this, [this, d] { locateDataset(d); });
   menu.addAction(tr("Remove Dataset"), this, [this, d] { session_.removeDataset(d); });
   menu.exec(data_->viewport()->mapToGlobal(at));
+}
+
+void MainWindow::placementDialog(std::size_t dataset) {
+  // Where the dataset sits in the view's world frame, beyond its spacing.
+  const ProjectDataset& ds = session_.scene().project.datasets.at(dataset);
+  const SceneDataset& loaded = session_.scene().datasets.at(dataset);
+  const QString unit = loaded.data && !loaded.data->unit().empty()
+                           ? QString::fromStdString(loaded.data->unit())
+                           : tr("voxel units");
+  QDialog dialog(this);
+  dialog.setObjectName("placementDialog");
+  dialog.setWindowTitle(tr("Placement of %1").arg(QString::fromStdString(ds.name)));
+  auto* form = new QFormLayout(&dialog);
+  auto* note = new QLabel(tr("Voxel 0 sits at the offset; the rotation turns the dataset "
+                             "about its centre (degrees about x, then y, then z)."),
+                          &dialog);
+  note->setWordWrap(true);
+  form->addRow(note);
+  QDoubleSpinBox* offset[3];
+  QDoubleSpinBox* rotation[3];
+  for (int a = 0; a < 3; ++a) {
+    offset[a] = new QDoubleSpinBox(&dialog);
+    offset[a]->setObjectName(QString("placement.offset.%1").arg(QChar("xyz"[a])));
+    offset[a]->setRange(-1e6, 1e6);
+    offset[a]->setDecimals(3);
+    offset[a]->setValue(ds.placement.offset[a]);
+    rotation[a] = new QDoubleSpinBox(&dialog);
+    rotation[a]->setObjectName(QString("placement.rotation.%1").arg(QChar("xyz"[a])));
+    rotation[a]->setRange(-360, 360);
+    rotation[a]->setDecimals(2);
+    rotation[a]->setValue(ds.placement.rotation[a]);
+  }
+  for (int a = 0; a < 3; ++a)
+    form->addRow(tr("Offset %1 (%2)").arg(QChar("xyz"[a])).arg(unit), offset[a]);
+  for (int a = 0; a < 3; ++a)
+    form->addRow(tr("Rotation about %1 (°)").arg(QChar("xyz"[a])), rotation[a]);
+  auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
+  connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
+  connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+  form->addRow(buttons);
+  if (dialog.exec() != QDialog::Accepted)
+    return;
+  Placement p;
+  for (int a = 0; a < 3; ++a) {
+    p.offset[a] = offset[a]->value();
+    p.rotation[a] = rotation[a]->value();
+  }
+  session_.setPlacement(dataset, p);
 }
 
 void MainWindow::locateDataset(std::size_t dataset) {

@@ -90,6 +90,7 @@ class MainWindow : public QMainWindow {
   void captureDialog();
   void dataPanelMenu(const QPoint& at);
   void locateDataset(std::size_t dataset);
+  void placementDialog(std::size_t dataset);
   void buildHelpMenu();
   void updateStatus();
   void addRecent(const QStringList& paths);

@@ -145,7 +145,34 @@ class RenameDatasetCommand : public QUndoCommand {
   std::string before_, after_;
 };
 
+class PlacementCommand : public QUndoCommand {
+ public:
+  PlacementCommand(Session& session, std::size_t dataset, Placement before, Placement after)
+      : session_(session), dataset_(dataset), before_(before), after_(after) {
+    setText(Session::tr("place dataset"));
+  }
+  void redo() override { session_.applyPlacement(dataset_, after_); }
+  void undo() override { session_.applyPlacement(dataset_, before_); }
+
+ private:
+  Session& session_;
+  std::size_t dataset_;
+  Placement before_, after_;
+};
+
 }  // namespace
+
+void Session::setPlacement(std::size_t dataset, const Placement& placement) {
+  const Placement before = scene_.project.datasets.at(dataset).placement;
+  if (before == placement)
+    return;
+  undo_.push(new PlacementCommand(*this, dataset, before, placement));
+}
+
+void Session::applyPlacement(std::size_t dataset, const Placement& placement) {
+  scene_.project.datasets.at(dataset).placement = placement;
+  emit settingsChanged();
+}
 
 void Session::setChannel(std::size_t dataset, std::size_t channel,
                          const ChannelSettings& settings) {
@@ -283,15 +310,15 @@ void Session::openData(const std::vector<std::string>& paths, bool filesAreChann
 
 void Session::adopt(PreparedDataset prepared) {
   addPrepared(scene_, std::move(prepared), readViewerDefaults());
-  // A dataset opened later joins the first view when it fits there.
+  // A dataset opened later joins the first view, placed in its world frame
+  // beside what it shows.
   const std::size_t added = scene_.project.datasets.size() - 1;
   ProjectView& first = scene_.project.views.front();
   if (std::find(first.datasets.begin(), first.datasets.end(), added) == first.datasets.end()) {
-    const Dataset& data = *scene_.datasets[added].data;
-    const SceneDataset& shown = scene_.datasets[first.datasets.front()];
-    if (shown.data && shown.data->extent() == data.extent() &&
-        shown.data->spacing() == data.spacing())
-      first.datasets.push_back(added);
+    first.datasets.push_back(added);
+    // Several grids in one view: the camera frames them all.
+    if (viewNeedsPlacing(scene_, 0))
+      first.settings.camera.zoom = startingCamera(scene_, 0, readViewerDefaults()).zoom;
   }
   dataset_ = added;
   channel_ = 0;
@@ -383,20 +410,6 @@ void Session::setDatasetShown(std::size_t view, std::size_t dataset, bool shown)
   const auto& list = scene_.project.views.at(view).datasets;
   if (shown == (std::find(list.begin(), list.end(), dataset) != list.end()))
     return;
-  if (shown) {
-    const SceneDataset& added = scene_.datasets.at(dataset);
-    for (std::size_t d : list) {
-      const SceneDataset& other = scene_.datasets.at(d);
-      if (added.data && other.data &&
-          (added.data->extent() != other.data->extent() ||
-           added.data->spacing() != other.data->spacing())) {
-        throw Error(ErrorCode::Unsupported,
-                    "'" + scene_.project.datasets[dataset].name + "' is not the size of '" +
-                        scene_.project.datasets[d].name +
-                        "': one view draws data of one size; show it in another view");
-      }
-    }
-  }
   undo_.push(new ShowDatasetCommand(*this, view, dataset, shown));
 }
 

@@ -73,8 +73,8 @@ class Session : public QObject {
   std::size_t viewsMovingWith(std::size_t view) const;
   // True when a camera move of `source` moves `view` too.
   bool follows(std::size_t view, std::size_t source) const;
-  // Shows or hides a dataset in a view, as an undo step; throws Error when
-  // its size does not match the datasets the view shows already.
+  // Shows or hides a dataset in a view, as an undo step. Datasets of other
+  // sizes and spacings are placed in one world frame (scene/ProjectScene.h).
   void setDatasetShown(std::size_t view, std::size_t dataset, bool shown);
   // Only this channel of the view's datasets visible (an undo step).
   void showOnly(std::size_t dataset, std::size_t channel);
@@ -83,6 +83,9 @@ class Session : public QObject {
   // Takes a dataset out of the project and its views (an undo step; undo
   // puts it back with its data).
   void removeDataset(std::size_t dataset);
+  // Where a dataset sits in the world frame (an undo step).
+  void setPlacement(std::size_t dataset, const Placement& placement);
+  void applyPlacement(std::size_t dataset, const Placement& placement);
   // Points a dataset at new files and reads them (missing data found
   // elsewhere); its settings stay. Throws Error when they cannot be read.
   void relocateDataset(std::size_t dataset, const std::vector<std::string>& paths);

@@ -10,6 +10,7 @@ add_library(fluxel_process
   Histogram.cpp
   AutoLevels.cpp
   HistogramImage.cpp
+  Resample.cpp
 )
 target_include_directories(fluxel_process PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(fluxel_process PUBLIC fluxel_core PRIVATE Threads::Threads)

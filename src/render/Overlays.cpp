@@ -78,7 +78,8 @@ std::u32string decode(const std::string& text) {
       out += static_cast<char32_t>(b);
       ++i;
     } else if ((b & 0xE0) == 0xC0 && i + 1 < text.size()) {
-      out += static_cast<char32_t>(((b & 0x1F) << 6) | (static_cast<unsigned char>(text[i + 1]) & 0x3F));
+      out += static_cast<char32_t>(((b & 0x1F) << 6) |
+                                   (static_cast<unsigned char>(text[i + 1]) & 0x3F));
       i += 2;
     } else {
       ++i;
@@ -125,12 +126,10 @@ class Canvas {
   // each pixel it covers blended once, the same pixels whatever the region.
   void line(glm::vec2 a, glm::vec2 b, long width, glm::vec3 color, float alpha) {
     const long half = width / 2;
-    const long x0 = std::max(static_cast<long>(region_.x),
-                             std::lround(std::min(a.x, b.x)) - half),
+    const long x0 = std::max(static_cast<long>(region_.x), std::lround(std::min(a.x, b.x)) - half),
                x1 = std::min(static_cast<long>(region_.x + image_.width),
                              std::lround(std::max(a.x, b.x)) + width - half),
-               y0 = std::max(static_cast<long>(region_.y),
-                             std::lround(std::min(a.y, b.y)) - half),
+               y0 = std::max(static_cast<long>(region_.y), std::lround(std::min(a.y, b.y)) - half),
                y1 = std::min(static_cast<long>(region_.y + image_.height),
                              std::lround(std::max(a.y, b.y)) + width - half);
     if (x0 >= x1 || y0 >= y1)
@@ -240,7 +239,8 @@ void drawOverlays(Image& image, const FrameRequest& request) {
     std::array<glm::vec2, 8> corner{};
     bool visible = true;
     for (int i = 0; i < 8; ++i) {
-      const glm::vec3 p((i & 1 ? 1.0f : -1.0f) * g.halfSize.x, (i & 2 ? 1.0f : -1.0f) * g.halfSize.y,
+      const glm::vec3 p((i & 1 ? 1.0f : -1.0f) * g.halfSize.x,
+                        (i & 2 ? 1.0f : -1.0f) * g.halfSize.y,
                         (i & 4 ? 1.0f : -1.0f) * g.halfSize.z);
       visible = project(p, corner[static_cast<std::size_t>(i)]) && visible;
     }
@@ -277,8 +277,9 @@ void drawOverlays(Image& image, const FrameRequest& request) {
       const glm::vec3 v = turn * a.direction;
       const glm::vec2 tip = origin + glm::vec2(v.x, -v.y) * static_cast<float>(length);
       canvas.line(origin, tip, lineWidth + 1, a.color, 1.0f);
-      const glm::vec2 label = origin + glm::vec2(v.x, -v.y) * (static_cast<float>(length) + 4.0f +
-                                                               5.0f * static_cast<float>(fontScale));
+      const glm::vec2 label =
+          origin + glm::vec2(v.x, -v.y) *
+                       (static_cast<float>(length) + 4.0f + 5.0f * static_cast<float>(fontScale));
       canvas.text(std::lround(label.x) - 2 * fontScale, std::lround(label.y) - 3 * fontScale,
                   std::u32string(1, a.name), fontScale, a.color, shadow);
     }

@@ -4,5 +4,5 @@ add_library(fluxel_scene
   ProjectScene.cpp
 )
 target_include_directories(fluxel_scene PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(fluxel_scene PUBLIC fluxel_core fluxel_io fluxel_render)
+target_link_libraries(fluxel_scene PUBLIC fluxel_core fluxel_io fluxel_process fluxel_render)
 fluxel_target_options(fluxel_scene)

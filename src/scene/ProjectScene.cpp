@@ -6,6 +6,7 @@
 
 #include "core/Error.h"
 #include "io/ReaderRegistry.h"
+#include "process/Resample.h"
 #include "render/DefaultSettings.h"
 
 namespace fluxel {
@@ -124,6 +125,97 @@ std::size_t addDataset(ProjectScene& scene, DataSource source, const UserDefault
   return addPrepared(scene, prepareDataset(std::move(source), defaults), defaults);
 }
 
+const Volume& PlacedVolumes::get(const Volume& source, const glm::dmat4& worldToVoxel,
+                                 const WorldGrid& grid) {
+  std::vector<double> key = {static_cast<double>(source.id()),
+                             static_cast<double>(source.version()),
+                             grid.origin.x,
+                             grid.origin.y,
+                             grid.origin.z,
+                             grid.spacing.x,
+                             grid.spacing.y,
+                             grid.spacing.z,
+                             static_cast<double>(grid.extent.x),
+                             static_cast<double>(grid.extent.y),
+                             static_cast<double>(grid.extent.z)};
+  for (int c = 0; c < 4; ++c) {
+    for (int r = 0; r < 4; ++r)
+      key.push_back(worldToVoxel[c][r]);
+  }
+  Entry& e = entries_[key];
+  if (!e.volume)
+    e.volume = std::make_unique<Volume>(resample(source, worldToVoxel, grid));
+  e.lastRequest = request_;
+  e.lastUse = std::chrono::steady_clock::now();
+  return *e.volume;
+}
+
+void PlacedVolumes::endRequest() {
+  ++request_;
+  const auto now = std::chrono::steady_clock::now();
+  for (auto it = entries_.begin(); it != entries_.end();) {
+    const bool old = request_ - it->second.lastRequest > 16 &&
+                     now - it->second.lastUse > std::chrono::seconds(30);
+    it = old ? entries_.erase(it) : std::next(it);
+  }
+}
+
+namespace {
+
+// The view's datasets that have data, and each one's spacing in the unit of
+// the first (known units of length converted; others taken as they are).
+struct ShownDataset {
+  std::size_t index;
+  const Dataset* data;
+  glm::dvec3 spacing;
+};
+
+std::vector<ShownDataset> shownDatasets(const ProjectScene& scene, std::size_t view) {
+  std::vector<ShownDataset> shown;
+  double worldUnit = 0.0;
+  for (std::size_t d : scene.project.views.at(view).datasets) {
+    const SceneDataset& loaded = scene.datasets.at(d);
+    if (!loaded.data)
+      continue;
+    const double unit = micrometresPer(loaded.data->unit());
+    if (shown.empty())
+      worldUnit = unit;
+    const double scale = unit > 0.0 && worldUnit > 0.0 ? unit / worldUnit : 1.0;
+    shown.push_back({d, &*loaded.data, loaded.data->spacing() * scale});
+  }
+  return shown;
+}
+
+}  // namespace
+
+bool viewNeedsPlacing(const ProjectScene& scene, std::size_t view) {
+  const std::vector<ShownDataset> shown = shownDatasets(scene, view);
+  for (const ShownDataset& d : shown) {
+    const Placement& p = scene.project.datasets[d.index].placement;
+    if (p.rotation != glm::dvec3(0.0))
+      return true;
+    const ShownDataset& first = shown.front();
+    if (d.data->extent() != first.data->extent() || d.spacing != first.spacing ||
+        p.offset != scene.project.datasets[first.index].placement.offset)
+      return true;
+  }
+  return false;
+}
+
+WorldGrid viewGrid(const ProjectScene& scene, std::size_t view) {
+  std::vector<PlacedExtent> placed;
+  double voxels = 0.0;
+  for (const ShownDataset& d : shownDatasets(scene, view)) {
+    placed.push_back({d.data->extent(), d.spacing, scene.project.datasets[d.index].placement});
+    const Extent e = d.data->extent();
+    voxels += static_cast<double>(e.x) * static_cast<double>(e.y) * static_cast<double>(e.z);
+  }
+  // Room for twice the voxels shown (a finer dataset over a larger one),
+  // and never less than 16 M voxels.
+  const auto budget = static_cast<std::size_t>(std::max(2.0 * voxels, 16777216.0));
+  return unionGrid(placed, budget);
+}
+
 FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::size_t width,
                          std::size_t height, WhenMissing missing) {
   const Project& p = scene.project;
@@ -137,6 +229,9 @@ FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::
   r.width = width;
   r.height = height;
   r.view = view.settings;
+  const bool placing = viewNeedsPlacing(scene, viewIndex);
+  const WorldGrid grid = placing ? viewGrid(scene, viewIndex) : WorldGrid{};
+  const std::vector<ShownDataset> shown = shownDatasets(scene, viewIndex);
   // Layer order counts channels across the view's datasets, in order; the
   // channels of skipped datasets leave it.
   std::vector<std::ptrdiff_t> renumber;  // old layer index to new, -1 if gone
@@ -152,19 +247,21 @@ FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::
                                            "', which has no data: " + loaded.problem);
     }
     const Dataset& data = *loaded.data;
-    if (!r.channels.empty()) {
-      const Volume& first = *r.channels.front().volume;
-      if (first.extent() != data.extent() || first.spacing() != data.spacing()) {
-        throw Error(ErrorCode::Unsupported, viewName +
-                                                " shows datasets of different sizes or "
-                                                "spacings; one view draws data of one size");
-      }
+    glm::dmat4 worldToVoxel(1.0);
+    if (placing) {
+      const auto at = std::find_if(shown.begin(), shown.end(),
+                                   [d](const ShownDataset& s) { return s.index == d; });
+      worldToVoxel = glm::inverse(voxelToWorld(data.extent(), at->spacing, ds.placement));
     }
     for (std::size_t c = 0; c < data.channelCount(); ++c) {
       renumber.push_back(static_cast<std::ptrdiff_t>(r.channels.size()));
-      r.channels.push_back({&data.volume(c, ds.frame), ds.channels.at(c)});
+      const Volume& own = data.volume(c, ds.frame);
+      r.channels.push_back(
+          {placing ? &scene.placed->get(own, worldToVoxel, grid) : &own, ds.channels.at(c)});
     }
   }
+  if (placing)
+    scene.placed->endRequest();
   if (r.channels.empty()) {
     throw Error(ErrorCode::InvalidArgument, view.datasets.empty()
                                                 ? viewName + " shows nothing"
@@ -183,6 +280,8 @@ CameraSettings startingCamera(const ProjectScene& scene, std::size_t view,
                               const UserDefaults& defaults) {
   ViewSettings settings;
   for (std::size_t d : scene.project.views.at(view).datasets) {
+    if (viewNeedsPlacing(scene, view))
+      break;  // zoom 1 frames them all
     if (scene.datasets.at(d).data) {
       settings.camera.zoom =
           framingZoom(*scene.datasets[d].data, scene.project.datasets[d].channels,

@@ -1,7 +1,10 @@
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <functional>
+#include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -9,6 +12,7 @@
 #include "core/Dataset.h"
 #include "core/Image.h"
 #include "core/Project.h"
+#include "core/WorldFrame.h"
 #include "io/ReadOptions.h"
 #include "io/UserConfig.h"
 #include "render/FrameRequest.h"
@@ -23,10 +27,40 @@ struct SceneDataset {
   std::string problem;  // why there is no data
 };
 
+// Volumes of datasets resampled onto a view's world grid, reused while
+// their source, placement and grid stay (viewRequest). Entries not used by
+// the last 16 requests for over 30 s are dropped.
+class PlacedVolumes {
+ public:
+  const Volume& get(const Volume& source, const glm::dmat4& worldToVoxel, const WorldGrid& grid);
+  void endRequest();
+  std::size_t size() const { return entries_.size(); }
+
+ private:
+  struct Entry {
+    std::unique_ptr<Volume> volume;
+    std::uint64_t lastRequest = 0;
+    std::chrono::steady_clock::time_point lastUse;
+  };
+  std::map<std::vector<double>, Entry> entries_;
+  std::uint64_t request_ = 0;
+};
+
 struct ProjectScene {
   Project project;
   std::vector<SceneDataset> datasets;  // parallel to project.datasets
+  // Shared, not copied with a request: the scene is const where it draws.
+  std::shared_ptr<PlacedVolumes> placed = std::make_shared<PlacedVolumes>();
 };
+
+// True when a view's datasets must be resampled onto one world grid to be
+// drawn together: they differ in extent, spacing or placement, or one is
+// rotated. Datasets without data are left out.
+bool viewNeedsPlacing(const ProjectScene& scene, std::size_t view);
+
+// The world grid of a view's datasets (core/WorldFrame.h), spacings in the
+// first dataset's unit.
+WorldGrid viewGrid(const ProjectScene& scene, std::size_t view);
 
 // Reads a data source as the project describes it (reader overrides
 // included); throws Error naming the file.
@@ -73,14 +107,19 @@ std::size_t addPrepared(ProjectScene& scene, PreparedDataset prepared,
 // missing). Layer order then counts the channels that remain.
 enum class WhenMissing : std::uint8_t { Fail, Skip };
 
-// One frame of a view: the channels of all its datasets (which must share
-// size and spacing). Throws Error naming the missing file or the mismatch;
-// views are numbered from 1 in messages, as the viewer shows them.
+// One frame of a view: the channels of all its datasets. Datasets of one
+// extent, spacing and placement are drawn from their own voxels; otherwise
+// every dataset is resampled onto the view's world grid (viewGrid, cached
+// in scene.placed), so that all renderers draw them together, in depth
+// order, placed by their spacing and placement. Throws Error naming a
+// missing file; views are numbered from 1 in messages, as the viewer
+// shows them.
 FrameRequest viewRequest(const ProjectScene& scene, std::size_t view, std::size_t width,
                          std::size_t height, WhenMissing missing = WhenMissing::Fail);
 
 // The camera a view starts from: zoomed to frame what its first dataset
-// with data shows (framingZoom), then the user's view defaults.
+// with data shows (framingZoom; zoom 1, framing them all, when several
+// datasets are placed in one grid), then the user's view defaults.
 CameraSettings startingCamera(const ProjectScene& scene, std::size_t view,
                               const UserDefaults& defaults = {});
 

@@ -883,7 +883,10 @@ class ViewerTest : public QObject {
     w->session().undoStack().redo();
     QCOMPARE(view.datasets, (std::vector<std::size_t>{0, 1}));
     QTRY_COMPARE(panel->topLevelItem(0)->child(1)->checkState(0), Qt::Checked);
-    // Data of another size cannot join: a message, and the view is unchanged.
+    // Data of another size join the view too, placed in one world frame:
+    // the picture changes, and moving the new data is an undo step.
+    settle(*w);
+    const Image two = frame(*w);
     SampleOptions o;
     o.size = {40, 30, 10};
     const QString small = dir_.filePath("small.tif");
@@ -891,12 +894,20 @@ class ViewerTest : public QObject {
     QVERIFY(w->openPaths({small}));
     QTRY_VERIFY_WITH_TIMEOUT(!w->session().loading(), 30000);
     QCOMPARE(w->session().scene().project.datasets.size(), std::size_t{3});
-    QCOMPARE(view.datasets, (std::vector<std::size_t>{0, 1}));
-    QApplication::processEvents();
-    panel->topLevelItem(0)->child(2)->setCheckState(0, Qt::Checked);
-    QCOMPARE(view.datasets, (std::vector<std::size_t>{0, 1}));
-    QVERIFY(w->statusBar()->currentMessage().contains("one size"));
-    QTRY_COMPARE(panel->topLevelItem(0)->child(2)->checkState(0), Qt::Unchecked);
+    QCOMPARE(view.datasets, (std::vector<std::size_t>{0, 1, 2}));
+    QTRY_COMPARE(panel->topLevelItem(0)->child(2)->checkState(0), Qt::Checked);
+    QCOMPARE(w->session().request(0, 32, 32).channels.size(), std::size_t{9});
+    QVERIFY(w->view().problem().isEmpty());
+    settle(*w);
+    const Image three = frame(*w);
+    QVERIFY2(test::compareImages(two, three).mean > 0.2, "the new data do not show");
+    const Placement moved{{30.0, 0.0, 0.0}, {0.0, 0.0, 0.0}};
+    w->session().setPlacement(2, moved);
+    QCOMPARE(w->session().scene().project.datasets[2].placement, moved);
+    settle(*w);
+    QVERIFY(test::compareImages(three, frame(*w)).mean > 0.05);
+    w->session().undoStack().undo();
+    QCOMPARE(w->session().scene().project.datasets[2].placement, Placement{});
   }
 
   void savingAndReopeningAProject() {

@@ -95,10 +95,10 @@ TEST(Overlays, AxesRunAsTheVoxelAxesOnScreen) {
     return n;
   };
   // The origin sits at (margin + length) from the lower left corner: 37, 263.
-  EXPECT_GT(count(40, 70, 258, 268, 0), 20u);   // red to the right
-  EXPECT_EQ(count(0, 34, 258, 268, 0), 0u);     // not to the left
-  EXPECT_GT(count(32, 42, 266, 290, 1), 20u);   // green downwards
-  EXPECT_EQ(count(32, 42, 230, 258, 1), 0u);    // not upwards
+  EXPECT_GT(count(40, 70, 258, 268, 0), 20u);  // red to the right
+  EXPECT_EQ(count(0, 34, 258, 268, 0), 0u);    // not to the left
+  EXPECT_GT(count(32, 42, 266, 290, 1), 20u);  // green downwards
+  EXPECT_EQ(count(32, 42, 230, 258, 1), 0u);   // not upwards
   // Turned a quarter about y (the +x view): z now runs across the screen.
   r.view.camera.rotation = {0.0f, -90.0f, 0.0f};
   const Image turned = CpuRenderer().render(r);
