@@ -5,6 +5,7 @@ set(CMAKE_AUTOMOC ON)
 add_library(fluxel_app
   Session.cpp
   RenderView.cpp
+  SliceView.cpp
   SettingsForm.cpp
   MainWindow.cpp
   MainWindowPanels.cpp

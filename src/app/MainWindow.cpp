@@ -43,6 +43,7 @@
 #include "app/LayerOrderEditor.h"
 #include "app/RenderView.h"
 #include "app/SettingsForm.h"
+#include "app/SliceView.h"
 #include "core/Error.h"
 #include "core/Project.h"
 #include "io/Libraries.h"
@@ -192,6 +193,15 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   propertiesDock->setObjectName("propertiesDock");
   propertiesDock->setWidget(tabs);
   addDockWidget(Qt::RightDockWidgetArea, propertiesDock);
+
+  // Orthogonal slices through a point, for checking against the raw data.
+  sliceView_ = new SliceView(session_, this);
+  sliceView_->setObjectName("sliceView");
+  sliceDock_ = new QDockWidget(tr("Slices"), this);
+  sliceDock_->setObjectName("sliceDock");
+  sliceDock_->setWidget(sliceView_);
+  addDockWidget(Qt::BottomDockWidgetArea, sliceDock_);
+  sliceDock_->hide();
 
   status_ = new QLabel(this);
   statusBar()->addPermanentWidget(status_);
@@ -386,6 +396,10 @@ void MainWindow::buildActions() {
           session_.resetCamera(session_.activeView());
       },
       false);
+  QAction* slices = sliceDock_->toggleViewAction();
+  slices->setText(tr("S&lice Views"));
+  slices->setShortcut(QKeySequence(tr("Ctrl+Shift+L")));
+  viewMenu->addAction(slices);
   viewMenu->addSeparator();
   newViewAction_ = add(
       viewMenu, tr("&New View"), QKeySequence(tr("Ctrl+Shift+N")), [this] { session_.addView(); },

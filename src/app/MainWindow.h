@@ -11,6 +11,7 @@
 class QTreeWidget;
 class QTreeWidgetItem;
 class QLabel;
+class QDockWidget;
 class QHBoxLayout;
 class QProgressBar;
 class QPushButton;
@@ -19,6 +20,7 @@ class QToolButton;
 namespace fluxel::app {
 
 class HistogramPanel;
+class SliceView;
 
 // The Help menu's texts: the keyboard shortcuts, and the About box (version,
 // renderer, libraries and their licences).
@@ -45,6 +47,8 @@ class MainWindow : public QMainWindow {
   SettingsForm& channelForm() { return *channelForm_; }
   SettingsForm& viewForm() { return *viewForm_; }
   HistogramPanel& histogramPanel() { return *histogram_; }
+  SliceView& sliceView() { return *sliceView_; }
+  QDockWidget& sliceDock() { return *sliceDock_; }
 
   // Open files (data, or one .fluxel project); errors appear as messages.
   // Data and projects load in the background (Session::loading()). A
@@ -120,6 +124,8 @@ class MainWindow : public QMainWindow {
   QPushButton* defaultButton_ = nullptr;
   QToolButton* presetsButton_ = nullptr;
   QLabel* channelTitle_ = nullptr;
+  SliceView* sliceView_ = nullptr;
+  QDockWidget* sliceDock_ = nullptr;
   PresetRange presetRange_ = PresetRange::KeepTarget;
 };
 

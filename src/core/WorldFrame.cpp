@@ -52,9 +52,9 @@ WorldGrid unionGrid(const std::vector<PlacedExtent>& datasets, std::size_t maxVo
   }
   // Grid points on the first dataset's voxel centres where its spacing is
   // the grid's: the first point at or just inside the box's low corner.
-  const glm::dvec3 first(voxelToWorld(datasets[0].extent, datasets[0].spacing,
-                                      datasets[0].placement) *
-                         glm::dvec4(0.0, 0.0, 0.0, 1.0));
+  const glm::dvec3 first(
+      voxelToWorld(datasets[0].extent, datasets[0].spacing, datasets[0].placement) *
+      glm::dvec4(0.0, 0.0, 0.0, 1.0));
   auto gridAt = [&](const glm::dvec3& s) {
     WorldGrid grid;
     grid.spacing = s;

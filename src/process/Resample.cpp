@@ -17,8 +17,8 @@ T fromDouble(double v) {
   if constexpr (std::is_floating_point_v<T>) {
     return static_cast<T>(v);
   } else {
-    return static_cast<T>(std::clamp(std::round(v), 0.0,
-                                     static_cast<double>(std::numeric_limits<T>::max())));
+    return static_cast<T>(
+        std::clamp(std::round(v), 0.0, static_cast<double>(std::numeric_limits<T>::max())));
   }
 }
 

@@ -9,6 +9,7 @@
 #include <QComboBox>
 #include <QDialog>
 #include <QDir>
+#include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QDropEvent>
 #include <QElapsedTimer>
@@ -34,6 +35,7 @@
 #include "app/MainWindow.h"
 #include "app/RenderView.h"
 #include "app/SettingsForm.h"
+#include "app/SliceView.h"
 #include "app/ViewerDefaults.h"
 #include "core/Error.h"
 #include "io/ImageJWriter.h"
@@ -537,6 +539,63 @@ class ViewerTest : public QObject {
     QVERIFY(test::meanBrightness(frame(*w)) > 2.0);
   }
 
+  void theSliceViewsShowTheDataThroughAPoint() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    QAction* toggle = findAction(*w, "S&lice Views");
+    QVERIFY(toggle);
+    QVERIFY(!w->sliceDock().isVisible());
+    toggle->trigger();
+    QVERIFY(w->sliceDock().isVisible());
+    SliceView& slices = w->sliceView();
+    QCOMPARE(slices.point(), (Extent{48, 44, 16}));  // the centre to begin
+    slices.setPoint({10, 20, 5});
+    QCOMPARE(slices.plane(SliceView::XY).size(), QSize(96, 88));
+    QCOMPARE(slices.plane(SliceView::ZY).size(), QSize(32, 88));
+    QCOMPARE(slices.plane(SliceView::XZ).size(), QSize(96, 32));
+    // Each channel in its colour over its display range, added.
+    const FrameRequest r = w->session().request(0, 1, 1);
+    auto expected = [&](std::size_t x, std::size_t y, std::size_t z) {
+      glm::vec3 sum(0.0f);
+      for (const RenderChannel& c : r.channels) {
+        const Extent e = c.volume->extent();
+        const double v = c.volume->voxels<std::uint8_t>()[(z * e.y + y) * e.x + x];
+        const double t = std::clamp(
+            (v - c.settings.rangeMin) / (c.settings.rangeMax - c.settings.rangeMin), 0.0, 1.0);
+        sum += c.settings.color * static_cast<float>(t);
+      }
+      return glm::clamp(sum, 0.0f, 1.0f) * 255.0f;
+    };
+    std::size_t lit = 0;
+    for (const auto& [x, y] : {std::pair<int, int>{10, 20}, {48, 44}, {70, 30}, {5, 80}}) {
+      const QRgb got = slices.plane(SliceView::XY).pixel(x, y);
+      const glm::vec3 want = expected(static_cast<std::size_t>(x), static_cast<std::size_t>(y), 5);
+      const glm::vec3 shown(static_cast<float>(qRed(got)), static_cast<float>(qGreen(got)),
+                            static_cast<float>(qBlue(got)));
+      QVERIFY(glm::all(glm::lessThanEqual(glm::abs(shown - want), glm::vec3(1.0f))));
+      lit += want.r + want.g + want.b > 0.0f ? 1 : 0;
+    }
+    // The point's voxel is in all three planes.
+    const QRgb centre = slices.plane(SliceView::XY).pixel(10, 20);
+    QCOMPARE(slices.plane(SliceView::ZY).pixel(5, 20), centre);  // x = 10, y = 20, z = 5
+    QCOMPARE(slices.plane(SliceView::XZ).pixel(10, 5), centre);
+    QVERIFY2(lit > 0, "every sampled voxel is dark");
+    // A click in the xy plane moves the point there; z stays.
+    const QRect xy = slices.planeRect(SliceView::XY);
+    QTest::mouseClick(&slices, Qt::LeftButton, {},
+                      xy.topLeft() + QPoint(xy.width() * 3 / 4, xy.height() / 4));
+    QVERIFY2(slices.point().x >= 70 && slices.point().x <= 73 && slices.point().y >= 20 &&
+                 slices.point().y <= 23,
+             qPrintable(QString("%1, %2").arg(slices.point().x).arg(slices.point().y)));
+    QCOMPARE(slices.point().z, std::size_t{5});
+    QVERIFY(slices.readout().contains(QString("x %1").arg(slices.point().x)));
+    QVERIFY(slices.readout().contains(w->session().channelName(0, 2)));
+    // A hidden channel leaves the slices.
+    const QImage before = slices.plane(SliceView::XY);
+    w->session().setChannelSetting(0, 1, "visible", false);
+    QVERIFY(slices.plane(SliceView::XY) != before);
+  }
+
   void helpShortcutsAndAbout() {
     auto w = openWindow(sample_);
     QVERIFY(w);
@@ -895,7 +954,8 @@ class ViewerTest : public QObject {
     QTRY_VERIFY_WITH_TIMEOUT(!w->session().loading(), 30000);
     QCOMPARE(w->session().scene().project.datasets.size(), std::size_t{3});
     QCOMPARE(view.datasets, (std::vector<std::size_t>{0, 1, 2}));
-    QTRY_COMPARE(panel->topLevelItem(0)->child(2)->checkState(0), Qt::Checked);
+    QTRY_VERIFY(panel->topLevelItem(0)->childCount() == 3 &&
+                panel->topLevelItem(0)->child(2)->checkState(0) == Qt::Checked);
     QCOMPARE(w->session().request(0, 32, 32).channels.size(), std::size_t{9});
     QVERIFY(w->view().problem().isEmpty());
     settle(*w);

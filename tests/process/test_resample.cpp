@@ -57,7 +57,7 @@ TEST(Resample, BetweenVoxelCentresValuesAreTrilinear) {
   EXPECT_EQ(out.spacing(), glm::dvec3(1.0));
   EXPECT_EQ(out.unit(), "µm");
   EXPECT_EQ(at(out, 0, 0, 0), 0);
-  EXPECT_EQ(at(out, 1, 0, 0), 50);   // halfway between x = 0 and 1
+  EXPECT_EQ(at(out, 1, 0, 0), 50);            // halfway between x = 0 and 1
   EXPECT_EQ(at(out, 3, 5, 7), 150 + 25 + 4);  // (1.5, 2.5, 3.5) rounded: 150 + 25 + 3.5
   EXPECT_EQ(at(out, 14, 14, 14), 700 + 70 + 7);
 }
