@@ -17,7 +17,9 @@ target_include_directories(fluxel_app PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_compile_definitions(fluxel_app PRIVATE FLUXEL_VERSION="${PROJECT_VERSION}")
 # The user guide, shown by Help > User Guide.
 qt_add_resources(fluxel_app "docs" PREFIX "/docs" BASE ${CMAKE_SOURCE_DIR}/docs FILES
-  ${CMAKE_SOURCE_DIR}/docs/user-guide.md ${CMAKE_SOURCE_DIR}/docs/images/viewer.png)
+  ${CMAKE_SOURCE_DIR}/docs/user-guide.md ${CMAKE_SOURCE_DIR}/docs/images/viewer.png
+  ${CMAKE_SOURCE_DIR}/docs/images/open-folder-dialog.png ${CMAKE_SOURCE_DIR}/docs/images/open-folder.png
+  ${CMAKE_SOURCE_DIR}/docs/images/overlays-and-slices.png)
 target_link_libraries(fluxel_app PUBLIC fluxel_scene fluxel_process Qt6::Widgets Qt6::OpenGLWidgets)
 fluxel_target_options(fluxel_app)
 

@@ -197,6 +197,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   // Orthogonal slices through a point, for checking against the raw data.
   sliceView_ = new SliceView(session_, this);
   sliceView_->setObjectName("sliceView");
+  sliceView_->setMinimumHeight(300);
   sliceDock_ = new QDockWidget(tr("Slices"), this);
   sliceDock_->setObjectName("sliceDock");
   sliceDock_->setWidget(sliceView_);
@@ -390,7 +391,7 @@ void MainWindow::buildActions() {
         false);
   }
   add(
-      viewMenu, tr("&Reset View") + "\tR", QKeySequence(tr("Ctrl+0")),
+      viewMenu, tr("&Reset View") + "\tR, Ctrl+0", QKeySequence(tr("Ctrl+0")),
       [this] {
         if (!session_.scene().project.views.empty())
           session_.resetCamera(session_.activeView());

@@ -135,15 +135,15 @@ void SliceView::layoutPlanes() {
   const glm::dvec3 s = gridSpacing();
   const double X = static_cast<double>(e.x) * s.x, Y = static_cast<double>(e.y) * s.y,
                Z = static_cast<double>(e.z) * s.z;
-  const double scale =
-      std::min((width() - kGap) / (X + Z), (height() - kGap) / (Y + Z));
-  const int w = std::max(1, static_cast<int>(X * scale)), h = std::max(1, static_cast<int>(Y * scale)),
+  const double scale = std::min((width() - kGap) / (X + Z), (height() - kGap) / (Y + Z));
+  const int w = std::max(1, static_cast<int>(X * scale)),
+            h = std::max(1, static_cast<int>(Y * scale)),
             d = std::max(1, static_cast<int>(Z * scale));
   rects_[XY] = QRect(0, 0, w, h);
   rects_[ZY] = QRect(w + kGap, 0, d, h);
   rects_[XZ] = QRect(0, h + kGap, w, d);
-  readoutRect_ = QRect(w + kGap, h + kGap, std::max(0, width() - w - kGap),
-                       std::max(0, height() - h - kGap));
+  readoutRect_ =
+      QRect(w + kGap, h + kGap, std::max(0, width() - w - kGap), std::max(0, height() - h - kGap));
 }
 
 QRect SliceView::planeRect(Plane p) const {
@@ -168,8 +168,9 @@ QString SliceView::readout() const {
   const std::vector<ViewChannel> names = session_.viewChannels(session_.activeView());
   for (std::size_t c = 0; c < r.channels.size(); ++c) {
     const QString name = c < names.size() ? names[c].name : tr("Channel %1").arg(c + 1);
-    text += QString("\n%1: %2").arg(name).arg(
-        valueAt(*r.channels[c].volume, point_.x, point_.y, point_.z), 0, 'g', 6);
+    text += QString("\n%1: %2")
+                .arg(name)
+                .arg(valueAt(*r.channels[c].volume, point_.x, point_.y, point_.z), 0, 'g', 6);
   }
   return text;
 }

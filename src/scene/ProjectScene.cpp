@@ -92,8 +92,11 @@ ProjectScene loadScene(Project project, const UserDefaults& defaults,
 
 PreparedDataset prepareDataset(DataSource source, const UserDefaults& defaults,
                                std::function<bool(double)> progress) {
-  for (std::string& p : source.paths)
+  for (std::string& p : source.paths) {
     p = std::filesystem::absolute(p).lexically_normal().string();
+    while (p.size() > 1 && p.back() == '/')
+      p.pop_back();  // a folder picked as "planes/": named by its own name
+  }
   ReadOptions read;
   read.progress = std::move(progress);
   PreparedDataset prepared{source, openSource(source, read), {}};

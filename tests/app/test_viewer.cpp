@@ -242,10 +242,12 @@ class ViewerTest : public QObject {
     const auto opened = [&]() -> const Dataset& {
       return *w.session().scene().datasets.back().data;
     };
-    // A folder of channel folders: one dataset, z from the planes.
-    QVERIFY(w.openPaths({folder}));
+    // A folder of channel folders: one dataset, z from the planes, named
+    // after the folder (also when picked with a trailing slash).
+    QVERIFY(w.openPaths({folder + "/"}));
     QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading(), 60000);
     QCOMPARE(opened().extent(), (Extent{667, 510, 30}));
+    QCOMPARE(w.session().scene().project.datasets[0].name, std::string("cellfinder_crop"));
     QCOMPARE(opened().channelCount(), std::size_t{2});
     QCOMPARE(w.session().channelName(0, 1), QString("ch1"));
     // Every plane of ch0 picked at once: one channel of 30 planes.
