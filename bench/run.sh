@@ -95,3 +95,19 @@ print("  %-34s %9.2f fps (%.0f ms; %.0f%% of the resolution)" % ("dragging, inte
 print("  %-34s %9.1f ms (rendering all tiles; %.0f ms until complete)" % ("at rest, full quality",
       j["full_quality_ms"], j["full_quality_wall_ms"]))
 print("  target >= 10 fps while dragging: %s" % ("met" if j["interactive_fps"] >= 10 else "not met"))'
+
+# Four synchronized views of the sample in a 2 × 2 layout of 1024² in all,
+# the drag in the first: every view follows at interactive quality, the
+# four sharing one frame budget. Target: at least 5 updates per second.
+echo "== viewer: four synchronized views of $SAMPLE (2 × 2, 1024² in all)"
+XDG_CONFIG_HOME=$(mktemp -d) QT_QPA_PLATFORM=xcb xvfb-run -a -s "-screen 0 1400x1200x24" \
+  "$VIEWER" --bench-views 4 20 "$SAMPLE" 2>/dev/null | /usr/bin/python3 -c '
+import json, sys
+j = json.load(sys.stdin)
+print("  %-34s %9.2f updates/s (%.0f ms; %.0f%% of the resolution; all interactive: %s)" % (
+      "dragging, four views", j["interactive_fps"], j["interactive_ms"],
+      100 * j["interactive_scale"], j["all_views_interactive"]))
+print("  %-34s %9.1f ms (rendering all tiles of all views; %.0f ms until complete)" % (
+      "at rest, full quality", j["full_quality_ms"], j["full_quality_wall_ms"]))
+ok = j["interactive_fps"] >= 5 and j["all_views_interactive"]
+print("  target >= 5 updates/s, every view interactive: %s" % ("met" if ok else "not met"))'

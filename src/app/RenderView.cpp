@@ -278,7 +278,7 @@ void RenderView::refineTiles(std::size_t width, std::size_t height) {
   }
 }
 
-Image RenderView::capture(std::size_t width, std::size_t height) {
+Image RenderView::inContext(const std::function<Image()>& render) {
   makeCurrent();
   struct Done {
     RenderView* view;
@@ -286,18 +286,16 @@ Image RenderView::capture(std::size_t width, std::size_t height) {
   } done{this};
   if (!renderer_)
     makeRenderer();
-  return renderer_->render(session_.request(view_, width, height));
+  return render();
+}
+
+Image RenderView::capture(std::size_t width, std::size_t height) {
+  return inContext([&] { return renderer_->render(session_.request(view_, width, height)); });
 }
 
 Image RenderView::captureLayout(std::size_t width, std::size_t height) {
-  makeCurrent();
-  struct Done {
-    RenderView* view;
-    ~Done() { view->doneCurrent(); }
-  } done{this};
-  if (!renderer_)
-    makeRenderer();
-  return renderLayout(*renderer_, session_.scene(), width, height, WhenMissing::Skip);
+  return inContext(
+      [&] { return renderLayout(*renderer_, session_.scene(), width, height, WhenMissing::Skip); });
 }
 
 void RenderView::interacting() {

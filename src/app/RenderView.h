@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <memory>
 
 #include <vector>
@@ -89,6 +90,8 @@ class RenderView : public QOpenGLWidget {
 
  private:
   void interacting();
+  // Runs `render` with this widget's context current and a renderer made.
+  Image inContext(const std::function<Image()>& render);
   void setProblem(const QString& problem);
   // The quick picture: interactive resolution and sample rate, into preview_.
   void renderPreview(std::size_t width, std::size_t height, std::uint32_t frameIndex);

@@ -130,34 +130,29 @@ class RemoveDatasetCommand : public QUndoCommand {
   Session::RemovedDataset removed_;
 };
 
-class RenameDatasetCommand : public QUndoCommand {
+// One property of a dataset (its name, its placement) changed: `apply`
+// puts either value in place.
+template <typename Value>
+class DatasetValueCommand : public QUndoCommand {
  public:
-  RenameDatasetCommand(Session& session, std::size_t dataset, std::string before, std::string after)
-      : session_(session), dataset_(dataset), before_(std::move(before)), after_(std::move(after)) {
-    setText(Session::tr("rename dataset"));
+  using Apply = void (Session::*)(std::size_t, const Value&);
+  DatasetValueCommand(Session& session, Apply apply, std::size_t dataset, Value before, Value after,
+                      const QString& text)
+      : session_(session),
+        apply_(apply),
+        dataset_(dataset),
+        before_(std::move(before)),
+        after_(std::move(after)) {
+    setText(text);
   }
-  void redo() override { session_.applyDatasetName(dataset_, after_); }
-  void undo() override { session_.applyDatasetName(dataset_, before_); }
+  void redo() override { (session_.*apply_)(dataset_, after_); }
+  void undo() override { (session_.*apply_)(dataset_, before_); }
 
  private:
   Session& session_;
+  Apply apply_;
   std::size_t dataset_;
-  std::string before_, after_;
-};
-
-class PlacementCommand : public QUndoCommand {
- public:
-  PlacementCommand(Session& session, std::size_t dataset, Placement before, Placement after)
-      : session_(session), dataset_(dataset), before_(before), after_(after) {
-    setText(Session::tr("place dataset"));
-  }
-  void redo() override { session_.applyPlacement(dataset_, after_); }
-  void undo() override { session_.applyPlacement(dataset_, before_); }
-
- private:
-  Session& session_;
-  std::size_t dataset_;
-  Placement before_, after_;
+  Value before_, after_;
 };
 
 }  // namespace
@@ -166,7 +161,8 @@ void Session::setPlacement(std::size_t dataset, const Placement& placement) {
   const Placement before = scene_.project.datasets.at(dataset).placement;
   if (before == placement)
     return;
-  undo_.push(new PlacementCommand(*this, dataset, before, placement));
+  undo_.push(new DatasetValueCommand<Placement>(*this, &Session::applyPlacement, dataset, before,
+                                                placement, tr("place dataset")));
 }
 
 void Session::applyPlacement(std::size_t dataset, const Placement& placement) {
@@ -554,7 +550,8 @@ void Session::renameDataset(std::size_t dataset, const std::string& name) {
   const std::string before = scene_.project.datasets.at(dataset).name;
   if (name.empty() || name == before)
     return;
-  undo_.push(new RenameDatasetCommand(*this, dataset, before, name));
+  undo_.push(new DatasetValueCommand<std::string>(*this, &Session::applyDatasetName, dataset,
+                                                  before, name, tr("rename dataset")));
 }
 
 void Session::applyDatasetName(std::size_t dataset, const std::string& name) {

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <limits>
 
+#include <glm/mat3x3.hpp>
+
 #include "core/Parallel.h"
 #include "process/Histogram.h"
 
@@ -82,12 +84,34 @@ void fill(const Volume& source, Volume& out, const Mapping& m, T outside, unsign
     z = std::clamp<std::ptrdiff_t>(z, 0, sz - 1);
     return static_cast<double>(in[static_cast<std::size_t>((z * sy + y) * sx + x)]);
   };
+  // Only the grid points within the source's box need reading: its corners
+  // in grid indices bound them (the mapping is affine).
+  const glm::dmat3 toGrid = glm::inverse(glm::dmat3(m.dx, m.dy, m.dz));
+  glm::dvec3 lo(std::numeric_limits<double>::max()), hi(std::numeric_limits<double>::lowest());
+  for (int c = 0; c < 8; ++c) {
+    const glm::dvec3 corner(c & 1 ? high.x : low.x, c & 2 ? high.y : low.y, c & 4 ? high.z : low.z);
+    const glm::dvec3 g = toGrid * (corner - m.origin);
+    lo = glm::min(lo, g);
+    hi = glm::max(hi, g);
+  }
+  auto first = [](double v) { return static_cast<std::size_t>(std::max(0.0, std::floor(v))); };
+  auto last = [](double v, std::size_t n) {
+    return static_cast<std::size_t>(std::clamp(std::ceil(v) + 1.0, 0.0, static_cast<double>(n)));
+  };
+  const std::size_t i0 = first(lo.x), i1 = last(hi.x, oe.x), j0 = first(lo.y),
+                    j1 = last(hi.y, oe.y), k0 = first(lo.z), k1 = last(hi.z, oe.z);
   parallelFor(0, oe.z, threads, [&](std::size_t k) {
     for (std::size_t j = 0; j < oe.y; ++j) {
       T* row = &dst[(k * oe.y + j) * oe.x];
+      if (k < k0 || k >= k1 || j < j0 || j >= j1 || i0 >= i1) {
+        std::fill(row, row + oe.x, outside);
+        continue;
+      }
+      std::fill(row, row + i0, outside);
+      std::fill(row + i1, row + oe.x, outside);
       const glm::dvec3 start =
           m.origin + m.dy * static_cast<double>(j) + m.dz * static_cast<double>(k);
-      for (std::size_t i = 0; i < oe.x; ++i) {
+      for (std::size_t i = i0; i < i1; ++i) {
         const glm::dvec3 p = start + m.dx * static_cast<double>(i);
         if (glm::any(glm::lessThan(p, low)) || glm::any(glm::greaterThan(p, high))) {
           row[i] = outside;

@@ -860,14 +860,6 @@ class ViewerTest : public QObject {
     sync->trigger();
     QVERIFY(w->session().synchronized());
 
-    auto drag = [&](RenderView& view, QPoint by) {
-      const QPoint c = view.rect().center();
-      QTest::mousePress(&view, Qt::LeftButton, {}, c);
-      QMouseEvent move(QEvent::MouseMove, QPointF(c + by), view.mapToGlobal(QPointF(c + by)),
-                       Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
-      QApplication::sendEvent(&view, &move);
-      QTest::mouseRelease(&view, Qt::LeftButton, {}, c + by);
-    };
     const auto& views = w->session().scene().project.views;
     drag(*w->views()[0], QPoint(40, 10));
     QVERIFY(views[0].settings.camera.rotation != glm::vec3(0.0f));
