@@ -147,8 +147,12 @@ void MainWindow::rebuildDataPanel() {
   const Project& p = session_.scene().project;
   for (std::size_t d = 0; d < p.datasets.size(); ++d) {
     auto* top = new QTreeWidgetItem(data_, {QString::fromStdString(p.datasets[d].name)});
-    if (!session_.scene().datasets[d].data)
+    if (!session_.scene().datasets[d].data) {
+      // No data: said in the panel, with why in the tooltip (Locate… fixes it).
+      top->setText(0, tr("%1 — no data").arg(QString::fromStdString(p.datasets[d].name)));
+      top->setForeground(0, QBrush(Qt::gray));
       top->setToolTip(0, QString::fromStdString(session_.scene().datasets[d].problem));
+    }
     for (std::size_t c = 0; c < p.datasets[d].channels.size(); ++c) {
       auto* item = new QTreeWidgetItem(top, {session_.channelName(d, c)});
       item->setData(0, Qt::UserRole, static_cast<qulonglong>(d));

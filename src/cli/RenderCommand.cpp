@@ -28,7 +28,7 @@ Image draw(Renderer& renderer, const ProjectScene& scene, const RenderCliOptions
     throw Error(ErrorCode::InvalidArgument,
                 "the project has " + std::to_string(views) + (views == 1 ? " view" : " views") +
                     "; there is no view " + std::to_string(*o.viewIndex) +
-                    " (--view-index counts from 0)");
+                    " (--view-index counts from 0: 0 is View 1)");
   }
   if (o.viewIndex)
     return renderView(renderer, scene, *o.viewIndex, o.scene.width, o.scene.height);
@@ -56,8 +56,10 @@ void addRenderCommand(CLI::App& app) {
   addSceneOptions(*cmd, options->scene);
   cmd->add_option("-o,--output", options->output, "Output PNG")->required();
   addRendererOption(*cmd, options->renderer);
-  cmd->add_option("--view-index", options->viewIndex,
-                  "Render one view of a project (from 0); without it, the whole layout");
+  cmd->add_option(
+      "--view-index", options->viewIndex,
+      "Render one view of a project, counted from 0 (0 is View 1 of the viewer); without "
+      "it, the whole layout");
   cmd->add_option("--save-project", options->saveProject,
                   "Also save the project behind the picture (.fluxel)");
   cmd->callback([options] { run(*options); });

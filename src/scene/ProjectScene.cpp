@@ -222,7 +222,7 @@ WorldGrid viewGrid(const ProjectScene& scene, std::size_t view) {
 FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::size_t width,
                          std::size_t height, WhenMissing missing) {
   const Project& p = scene.project;
-  const std::string viewName = "view " + std::to_string(viewIndex + 1);
+  const std::string viewName = "View " + std::to_string(viewIndex + 1);
   if (viewIndex >= p.views.size()) {
     throw Error(ErrorCode::InvalidArgument, "the project has " + std::to_string(p.views.size()) +
                                                 " views; there is no " + viewName);

@@ -92,6 +92,8 @@ TEST_F(ProjectCli, AProjectWithMissingDataSaysWhichFile) {
   fs::rename(dir_ / "s.tif", dir_ / "moved" / "s.tif");
   EXPECT_NE(run("render " + q(dir_ / "p.fluxel") + " -o " + q(dir_ / "b.png"), &log), 0);
   EXPECT_NE(log.find("data file missing: " + (dir_ / "s.tif").string()), std::string::npos) << log;
+  // Views numbered as the viewer shows them.
+  EXPECT_NE(log.find("View 1 shows dataset 's.tif'"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(dir_ / "b.png"));
 }
 
