@@ -61,6 +61,19 @@ HistogramPanel::HistogramPanel(Session& session, QWidget* parent)
     redrawOverlay();
     update();
   });
+  // The worker reads the voxels: it stops before they go.
+  connect(&session_, &Session::dataAboutToChange, this, [this] {
+    if (!worker_)
+      return;
+    task_->cancel();
+    worker_->wait();
+    delete worker_;
+    worker_ = nullptr;
+    ++job_;  // its finished signal, if queued, is stale
+    volumeId_ = 0;
+    progress_->hide();
+    cancel_->hide();
+  });
   compute();
 }
 

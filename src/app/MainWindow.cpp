@@ -803,6 +803,8 @@ void MainWindow::dataPanelMenu(const QPoint& at) {
   const std::size_t d = static_cast<std::size_t>(data_->indexOfTopLevelItem(top));
   QMenu menu(this);
   menu.setObjectName("dataMenu");
+  // While data load the datasets may change under a dialog: wait for them.
+  menu.setEnabled(!session_.loading());
   if (item->parent()) {
     const std::size_t c = item->data(0, Qt::UserRole + 1).toULongLong();
     menu.addAction(tr("Show Only This Channel"), this, [this, d, c] { session_.showOnly(d, c); });
@@ -826,9 +828,21 @@ void MainWindow::placementDialog(std::size_t dataset) {
   // Where the dataset sits in the view's world frame, beyond its spacing.
   const ProjectDataset& ds = session_.scene().project.datasets.at(dataset);
   const SceneDataset& loaded = session_.scene().datasets.at(dataset);
-  const QString unit = loaded.data && !loaded.data->unit().empty()
-                           ? QString::fromStdString(loaded.data->unit())
-                           : tr("voxel units");
+  // Offsets are in the world's unit: that of the first dataset the active
+  // view draws (units of length convert to it).
+  QString unit = loaded.data && !loaded.data->unit().empty()
+                     ? QString::fromStdString(loaded.data->unit())
+                     : tr("voxel units");
+  if (session_.activeView() < session_.scene().project.views.size()) {
+    for (std::size_t d : session_.scene().project.views[session_.activeView()].datasets) {
+      const SceneDataset& shown = session_.scene().datasets.at(d);
+      if (shown.data) {
+        if (!shown.data->unit().empty())
+          unit = QString::fromStdString(shown.data->unit());
+        break;
+      }
+    }
+  }
   QDialog dialog(this);
   dialog.setObjectName("placementDialog");
   dialog.setWindowTitle(tr("Placement of %1").arg(QString::fromStdString(ds.name)));
@@ -871,19 +885,39 @@ void MainWindow::placementDialog(std::size_t dataset) {
 }
 
 void MainWindow::locateDataset(std::size_t dataset) {
-  const ProjectDataset& ds = session_.scene().project.datasets.at(dataset);
+  if (session_.loading() || dataset >= session_.scene().project.datasets.size())
+    return;
+  const ProjectDataset& ds = session_.scene().project.datasets[dataset];
+  const QString name = QString::fromStdString(ds.name);
   const QString was = QString::fromStdString(ds.source.paths.empty() ? "" : ds.source.paths[0]);
-  QStringList paths = QFileDialog::getOpenFileNames(
-      this, tr("Locate %1").arg(QString::fromStdString(ds.name)), QFileInfo(was).path(),
-      tr("Volumes (*.tif *.tiff *.lsm *.nrrd *.nhdr);;All (*)"));
+  // A folder (of planes) is located as a folder; files as files, several
+  // planes of one folder as one stack, as Open does.
+  QStringList paths;
+  if (QFileInfo(was).suffix().isEmpty() && !ds.source.filesAreChannels) {
+    const QString dir =
+        QFileDialog::getExistingDirectory(this, tr("Locate %1").arg(name), QFileInfo(was).path());
+    if (!dir.isEmpty())
+      paths << dir;
+  } else {
+    paths =
+        QFileDialog::getOpenFileNames(this, tr("Locate %1").arg(name), QFileInfo(was).path(),
+                                      tr("Volumes (*.tif *.tiff *.lsm *.nrrd *.nhdr);;All (*)"));
+  }
   if (paths.isEmpty())
     return;
   try {
-    std::vector<std::string> files;
+    std::vector<std::filesystem::path> chosen;
     for (const QString& p : paths)
-      files.push_back(p.toStdString());
+      chosen.emplace_back(p.toStdString());
+    std::vector<std::string> files;
+    if (const auto stack = planeSequenceOf(chosen)) {
+      files.push_back(stack->string());
+    } else {
+      for (const QString& p : paths)
+        files.push_back(p.toStdString());
+    }
     session_.relocateDataset(dataset, files);
-    statusBar()->showMessage(tr("Found %1").arg(QString::fromStdString(ds.name)), 5000);
+    statusBar()->showMessage(tr("Found %1").arg(name), 5000);
   } catch (const Error& e) {
     showError(tr("Cannot read"), QString::fromUtf8(e.what()));
   }

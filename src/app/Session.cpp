@@ -130,6 +130,37 @@ class RemoveDatasetCommand : public QUndoCommand {
   Session::RemovedDataset removed_;
 };
 
+// A dataset opened into the session: undo takes it out (keeping its data
+// for redo) and gives the views back as they were. Undo runs in order, so
+// the views are exactly as this step left them when it is undone.
+class AddDatasetCommand : public QUndoCommand {
+ public:
+  AddDatasetCommand(Session& session, std::size_t dataset, Session::ViewsState before,
+                    Session::ViewsState after, const QString& name)
+      : session_(session), dataset_(dataset), before_(std::move(before)), after_(std::move(after)) {
+    setText(Session::tr("open %1").arg(name));
+  }
+  void redo() override {
+    if (first_) {  // the session has just added it
+      first_ = false;
+      return;
+    }
+    session_.putDataset(dataset_, std::move(removed_));
+    session_.applyViews(after_);
+  }
+  void undo() override {
+    removed_ = session_.takeDataset(dataset_);
+    session_.applyViews(before_);
+  }
+
+ private:
+  Session& session_;
+  std::size_t dataset_;
+  Session::ViewsState before_, after_;
+  Session::RemovedDataset removed_;
+  bool first_ = true;
+};
+
 // One property of a dataset (its name, its placement) changed: `apply`
 // puts either value in place.
 template <typename Value>
@@ -305,6 +336,7 @@ void Session::openData(const std::vector<std::string>& paths, bool filesAreChann
 }
 
 void Session::adopt(PreparedDataset prepared) {
+  const ViewsState before = viewsState();
   addPrepared(scene_, std::move(prepared), readViewerDefaults());
   // A dataset opened later joins the first view, placed in its world frame
   // beside what it shows.
@@ -318,6 +350,14 @@ void Session::adopt(PreparedDataset prepared) {
   }
   dataset_ = added;
   channel_ = 0;
+  // An undo step: the project has changed, and undo takes the data out.
+  // The first data of an untitled session are where it starts: nothing to
+  // save yet.
+  const bool starting = added == 0 && projectPath_.empty() && undo_.count() == 0;
+  undo_.push(new AddDatasetCommand(*this, added, before, viewsState(),
+                                   QString::fromStdString(scene_.project.datasets[added].name)));
+  if (starting)
+    undo_.setClean();
   emit structureChanged();
   emit selectionChanged();
   emit settingsChanged();
@@ -333,6 +373,7 @@ std::vector<std::string> Session::openProject(const std::filesystem::path& path)
 }
 
 void Session::adoptScene(ProjectScene scene, const std::filesystem::path& path) {
+  emit dataAboutToChange();
   scene_ = std::move(scene);
   projectPath_ = path;
   relocated_ = false;
@@ -566,6 +607,7 @@ void Session::removeDataset(std::size_t dataset) {
 }
 
 Session::RemovedDataset Session::takeDataset(std::size_t index) {
+  emit dataAboutToChange();
   Project& p = scene_.project;
   RemovedDataset removed{std::move(p.datasets.at(index)), std::move(scene_.datasets.at(index)),
                          p.views};
@@ -614,6 +656,7 @@ void Session::relocateDataset(std::size_t dataset, const std::vector<std::string
   for (const std::string& path : paths)
     ds.source.paths.push_back(std::filesystem::absolute(path).lexically_normal().string());
   ds.source.filesAreChannels = paths.size() > 1;
+  emit dataAboutToChange();  // nothing may still read the old voxels
   loadDataset(scene_, dataset, readViewerDefaults());
   if (!scene_.datasets[dataset].data) {
     const std::string problem = scene_.datasets[dataset].problem;

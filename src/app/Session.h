@@ -41,8 +41,8 @@ class Session : public QObject {
   // Changes not yet saved: undo steps since the save, or data relocated.
   bool modified() const { return !undo_.isClean() || relocated_; }
 
-  // Open data as a new dataset (shown in the first view), or replace
-  // everything with a project. Throw Error with a readable message.
+  // Open data as a new dataset (shown in the first view; an undo step), or
+  // replace everything with a project. Throw Error with a readable message.
   void openData(const std::vector<std::string>& paths, bool filesAreChannels = false);
   // Returns the notes to show: missing data files, newer format.
   std::vector<std::string> openProject(const std::filesystem::path& path);
@@ -149,6 +149,9 @@ class Session : public QObject {
   void settingsChanged();   // a value changed: redraw
   // The camera of `view` moved under the mouse (synchronized views follow).
   void cameraMoved(std::size_t view);
+  // Voxels are about to be freed or replaced (a dataset relocated, removed,
+  // a project opened): work reading them must stop first.
+  void dataAboutToChange();
   void selectionChanged();
   void activeViewChanged();
   void loadProgress(double fraction);

@@ -58,13 +58,44 @@ glm::dvec3 SliceView::gridSpacing() const {
   }
 }
 
+// What the planes show: the voxels (ids, versions) and each channel's
+// colour, visibility and display range. Camera moves leave it alone.
+std::vector<double> SliceView::content() const {
+  std::vector<double> key;
+  try {
+    const FrameRequest r = session_.request(session_.activeView(), 1, 1);
+    for (const RenderChannel& c : r.channels) {
+      key.insert(key.end(),
+                 {static_cast<double>(c.volume->id()), static_cast<double>(c.volume->version()),
+                  c.settings.visible ? 1.0 : 0.0, c.settings.color.r, c.settings.color.g,
+                  c.settings.color.b, c.settings.rangeMin, c.settings.rangeMax});
+    }
+  } catch (const Error&) {
+  }
+  return key;
+}
+
 void SliceView::invalidate() {
+  if (!isVisible()) {
+    shown_.clear();  // looked at again when shown
+    return;
+  }
+  const std::vector<double> now = content();
+  if (now == shown_ && !shown_.empty())
+    return;  // a camera move, another view: nothing to redraw here
+  shown_ = now;
   stale_ = {true, true, true};
   const Extent e = gridExtent();
-  if (e.x > 0 && (point_.x >= e.x || point_.y >= e.y || point_.z >= e.z || point_ == Extent{}))
+  if (e.x > 0 && (!pointSet_ || point_.x >= e.x || point_.y >= e.y || point_.z >= e.z)) {
     point_ = {e.x / 2, e.y / 2, e.z / 2};  // new data: the centre
+    pointSet_ = true;
+  }
   layoutPlanes();
   update();
+}
+
+void SliceView::showEvent(QShowEvent*) {
+  invalidate();
 }
 
 void SliceView::setPoint(Extent p) {
@@ -79,6 +110,7 @@ void SliceView::setPoint(Extent p) {
   stale_[ZY] = stale_[ZY] || p.x != point_.x;
   stale_[XZ] = stale_[XZ] || p.y != point_.y;
   point_ = p;
+  pointSet_ = true;
   update();
   emit pointChanged();
 }
@@ -165,7 +197,12 @@ QString SliceView::readout() const {
                      .arg(e.x)
                      .arg(e.y)
                      .arg(e.z);
-  const std::vector<ViewChannel> names = session_.viewChannels(session_.activeView());
+  // The request holds the channels of the datasets that have data, in order.
+  std::vector<ViewChannel> names;
+  for (const ViewChannel& c : session_.viewChannels(session_.activeView())) {
+    if (session_.scene().datasets.at(c.dataset).data)
+      names.push_back(c);
+  }
   for (std::size_t c = 0; c < r.channels.size(); ++c) {
     const QString name = c < names.size() ? names[c].name : tr("Channel %1").arg(c + 1);
     text += QString("\n%1: %2")

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cstddef>
+#include <vector>
 
 #include <QImage>
 #include <QRect>
@@ -48,9 +49,11 @@ class SliceView : public QWidget {
   void mouseMoveEvent(QMouseEvent* event) override;
   void wheelEvent(QWheelEvent* event) override;
   void resizeEvent(QResizeEvent* event) override;
+  void showEvent(QShowEvent* event) override;
 
  private:
   void invalidate();
+  std::vector<double> content() const;
   void layoutPlanes();
   void pick(QPoint at);
   Extent gridExtent() const;
@@ -58,6 +61,8 @@ class SliceView : public QWidget {
 
   Session& session_;
   Extent point_{};
+  bool pointSet_ = false;
+  std::vector<double> shown_;  // content() the planes were drawn from
   std::array<QImage, 3> planes_;
   std::array<bool, 3> stale_{true, true, true};
   std::array<QRect, 3> rects_;

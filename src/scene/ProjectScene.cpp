@@ -198,7 +198,10 @@ bool viewNeedsPlacing(const ProjectScene& scene, std::size_t view) {
     if (p.rotation != glm::dvec3(0.0))
       return true;
     const ShownDataset& first = shown.front();
+    // The same voxels in the world, but written in other units, still need
+    // one grid: the renderers take channels of one spacing as they are.
     if (d.data->extent() != first.data->extent() || d.spacing != first.spacing ||
+        d.data->spacing() != first.data->spacing() ||
         p.offset != scene.project.datasets[first.index].placement.offset)
       return true;
   }
@@ -263,8 +266,7 @@ FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::
           {placing ? &scene.placed->get(own, worldToVoxel, grid) : &own, ds.channels.at(c)});
     }
   }
-  if (placing)
-    scene.placed->endRequest();
+  scene.placed->endRequest();  // also when no view resamples any more
   if (r.channels.empty()) {
     throw Error(ErrorCode::InvalidArgument, view.datasets.empty()
                                                 ? viewName + " shows nothing"

@@ -592,10 +592,47 @@ class ViewerTest : public QObject {
     QCOMPARE(slices.point().z, std::size_t{5});
     QVERIFY(slices.readout().contains(QString("x %1").arg(slices.point().x)));
     QVERIFY(slices.readout().contains(w->session().channelName(0, 2)));
+    // A camera move leaves the planes as they are (not drawn again).
+    const qint64 drawn = slices.plane(SliceView::XY).cacheKey();
+    drag(w->view(), QPoint(25, 5));
+    QCOMPARE(slices.plane(SliceView::XY).cacheKey(), drawn);
     // A hidden channel leaves the slices.
     const QImage before = slices.plane(SliceView::XY);
     w->session().setChannelSetting(0, 1, "visible", false);
     QVERIFY(slices.plane(SliceView::XY) != before);
+  }
+
+  void openingDataIsAnUndoStep() {
+    auto w = openWindow(sample_);
+    QVERIFY(w);
+    Session& session = w->session();
+    QVERIFY(!session.modified());  // the first data of an untitled session
+    const QString project = dir_.filePath("opened.fluxel");
+    QVERIFY(w->saveProjectAs(project));
+    QVERIFY(w->openPaths({sample_}));
+    QTRY_VERIFY_WITH_TIMEOUT(!session.loading(), 30000);
+    QVERIFY2(session.modified(), "data added to a saved project are a change to save");
+    QVERIFY(w->windowTitle().contains("*"));
+    const auto& views = session.scene().project.views;
+    QCOMPARE(views[0].datasets, (std::vector<std::size_t>{0, 1}));
+    session.undoStack().undo();
+    QCOMPARE(session.scene().project.datasets.size(), std::size_t{1});
+    QCOMPARE(views[0].datasets, (std::vector<std::size_t>{0}));
+    session.undoStack().redo();
+    QCOMPARE(session.scene().project.datasets.size(), std::size_t{2});
+    QVERIFY(session.scene().datasets[1].data);
+    QCOMPARE(views[0].datasets, (std::vector<std::size_t>{0, 1}));
+    // Remove one, open another, and undo both: the views are as they were.
+    session.removeDataset(0);
+    QVERIFY(w->openPaths({sample_}));
+    QTRY_VERIFY_WITH_TIMEOUT(!session.loading(), 30000);
+    QCOMPARE(views[0].datasets, (std::vector<std::size_t>{0, 1}));
+    session.undoStack().undo();  // the open
+    session.undoStack().undo();  // the removal
+    QCOMPARE(session.scene().project.datasets.size(), std::size_t{2});
+    QCOMPARE(views[0].datasets, (std::vector<std::size_t>{0, 1}));
+    settle(*w);
+    QVERIFY(test::meanBrightness(frame(*w)) > 2.0);
   }
 
   void helpShortcutsAndAbout() {

@@ -71,6 +71,20 @@ TEST(WorldPlacement, DatasetsOfOneGridAreDrawnFromTheirOwnVoxels) {
   EXPECT_TRUE(viewNeedsPlacing(scene, 0));
 }
 
+TEST(WorldPlacement, TheSameSpacingInOtherUnitsIsOneGrid) {
+  // 1 µm and 1000 nm: the same place in the world, written differently; the
+  // view draws them on one grid in µm.
+  ProjectScene scene = twoGrids();
+  scene.datasets[1].data = slab({20, 20, 10}, 1000.0, 6, 8);
+  scene.datasets[1].data->setSpacing(glm::dvec3(1000.0), "nm");
+  EXPECT_TRUE(viewNeedsPlacing(scene, 0));
+  const FrameRequest r = viewRequest(scene, 0, 32, 32);
+  EXPECT_EQ(r.channels[0].volume->spacing(), glm::dvec3(1.0));
+  EXPECT_EQ(r.channels[1].volume->extent(), (Extent{20, 20, 10}));
+  EXPECT_EQ(r.channels[1].volume->voxels<std::uint8_t>()[(7 * 20 + 5) * 20 + 5], 255);
+  EXPECT_NO_THROW(CpuRenderer().render(r));
+}
+
 TEST(WorldPlacement, DatasetsOfOtherGridsShareTheViewsGrid) {
   ProjectScene scene = twoGrids();
   ASSERT_TRUE(viewNeedsPlacing(scene, 0));
