@@ -266,6 +266,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   rebuildForms();
   updateTitle();
   resize(1280, 820);
+  // The render view gets the room; panels as narrow as they read well.
+  resizeDocks({sceneDock, propertiesDock}, {210, 360}, Qt::Horizontal);
   QSettings settings;
   restoreState(settings.value("window/state").toByteArray());
 }
