@@ -465,16 +465,25 @@ void Session::applyDatasetShown(std::size_t view, std::size_t dataset, bool show
   emit settingsChanged();
 }
 
+namespace {
+
+// The views of `state` with the active one's camera shared as `state.sync` says.
+void snapCameras(Session::ViewsState& state, std::size_t active) {
+  Project snapped;
+  snapped.views = std::move(state.views);
+  snapped.sync = state.sync;
+  synchronizeViews(snapped, active);
+  state.views = std::move(snapped.views);
+}
+
+}  // namespace
+
 void Session::setSynchronized(bool on) {
   ViewsState after = viewsState();
   for (ProjectView& v : after.views)
     v.synchronized = on;
   after.sync.rotation = true;
-  Project snapped;
-  snapped.views = std::move(after.views);
-  snapped.sync = after.sync;
-  synchronizeViews(snapped, activeView_);
-  after.views = std::move(snapped.views);
+  snapCameras(after, activeView_);
   undo_.push(new ViewsCommand(*this, viewsState(), std::move(after),
                               on ? tr("synchronize views") : tr("unsynchronize views")));
 }
@@ -483,11 +492,7 @@ void Session::setSyncShares(bool zoom, bool pan) {
   ViewsState after = viewsState();
   after.sync.zoom = zoom;
   after.sync.pan = pan;
-  Project snapped;
-  snapped.views = std::move(after.views);
-  snapped.sync = after.sync;
-  synchronizeViews(snapped, activeView_);
-  after.views = std::move(snapped.views);
+  snapCameras(after, activeView_);
   undo_.push(new ViewsCommand(*this, viewsState(), std::move(after), tr("synchronize cameras")));
 }
 
