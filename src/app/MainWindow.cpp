@@ -231,6 +231,22 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     }
     addRecent(pendingRecent_);
   });
+  // Resampling datasets of other grids for a view: the same bar and Cancel.
+  connect(&session_, &Session::placingStarted, this, [this](const QString& message) {
+    loadBar_->setValue(0);
+    loadBar_->show();
+    loadCancel_->show();
+    loadingMessage_ = message;
+    statusBar()->showMessage(message);
+  });
+  connect(&session_, &Session::placingFinished, this, [this](const QString& error) {
+    loadBar_->hide();
+    loadCancel_->hide();
+    if (statusBar()->currentMessage() == loadingMessage_)
+      statusBar()->clearMessage();
+    if (!error.isEmpty())
+      showError(tr("Not placed"), error);
+  });
   connect(&session_, &Session::projectOpened, this, [this](const QStringList& notes) {
     if (!notes.isEmpty() && !pendingRecent_.isEmpty())
       showError(tr("Opened %1").arg(QFileInfo(pendingRecent_[0]).fileName()), notes.join("\n"));

@@ -13,6 +13,7 @@
 #include "core/Error.h"
 #include "io/ProjectFile.h"
 #include "io/UserConfig.h"
+#include "process/Resample.h"
 
 namespace fluxel::app {
 
@@ -247,7 +248,21 @@ class Session::Loader : public QThread {
   std::function<void(const Progress&)> work_;
 };
 
-Session::Session(QObject* parent) : QObject(parent) {}
+Session::Session(QObject* parent) : QObject(parent) {
+  // Every change may bring datasets of other grids into a view: their
+  // resampled volumes are made in the background. A change after a
+  // cancelled placing tries again.
+  auto changed = [this] {
+    placingCancelled_ = false;
+    placeLater();
+  };
+  connect(this, &Session::structureChanged, this, changed);
+  connect(this, &Session::settingsChanged, this, [this] {
+    if (!placing_)
+      placeLater();
+  });
+  connect(&undo_, &QUndoStack::indexChanged, this, changed);
+}
 
 Session::~Session() {
   if (loader_) {
@@ -272,9 +287,15 @@ bool Session::startLoading(std::function<void(const std::function<bool(double)>&
       return;
     Loader* done = loader_;
     loader_ = nullptr;
+    const bool placed = placing_;
+    placing_ = false;
     QString error = done->error;
-    if (done->cancelled)
-      error = tr("Loading was cancelled.");
+    if (done->cancelled) {
+      error = placed ? tr("Placing the datasets in one world frame was cancelled; the view is "
+                          "drawn again once what it shows changes.")
+                     : tr("Loading was cancelled.");
+      placingCancelled_ = placed;
+    }
     if (error.isEmpty()) {
       try {
         adoptResult();
@@ -283,10 +304,56 @@ bool Session::startLoading(std::function<void(const std::function<bool(double)>&
       }
     }
     done->deleteLater();
-    emit loadFinished(error);
+    if (placed) {
+      emit placingFinished(error);
+      emit settingsChanged();  // the views draw (or say why not)
+    } else {
+      emit loadFinished(error);
+      placeLater();  // what the new data need, if anything
+    }
   });
   loader_->start();
   return true;
+}
+
+void Session::placeLater() {
+  if (placeScheduled_)
+    return;
+  placeScheduled_ = true;
+  QMetaObject::invokeMethod(
+      this,
+      [this] {
+        placeScheduled_ = false;
+        placeInBackground();
+      },
+      Qt::QueuedConnection);
+}
+
+void Session::placeInBackground() {
+  if (loader_ || placingCancelled_)
+    return;  // a load ends with placeLater(); a cancel waits for a change
+  std::vector<PlacementJob> jobs = missingPlacements(scene_);
+  if (jobs.empty())
+    return;
+  auto results = std::make_shared<std::vector<std::unique_ptr<Volume>>>(jobs.size());
+  placing_ = true;
+  startLoading(
+      [jobs, results](const std::function<bool(double)>& progress) {
+        // The sources are the scene's; the UI draws nothing from them until
+        // this is done (request() refuses while placing).
+        for (std::size_t i = 0; i < jobs.size(); ++i) {
+          if (!progress(static_cast<double>(i) / static_cast<double>(jobs.size())))
+            throw Error(ErrorCode::Cancelled, "placing was cancelled");
+          (*results)[i] = std::make_unique<Volume>(
+              resample(*jobs[i].source, jobs[i].worldToVoxel, jobs[i].grid));
+        }
+        progress(1.0);
+      },
+      [this, jobs, results] {
+        for (std::size_t i = 0; i < jobs.size(); ++i)
+          scene_.placed->put(jobs[i].key, std::move((*results)[i]));
+      });
+  emit placingStarted(tr("Placing the datasets in one world frame…"));
 }
 
 void Session::openDataInBackground(const std::vector<std::string>& paths, bool filesAreChannels) {
@@ -699,6 +766,15 @@ std::vector<ViewChannel> Session::viewChannels(std::size_t view) const {
 }
 
 FrameRequest Session::request(std::size_t view, std::size_t width, std::size_t height) const {
+  // Resampling for the world frame runs in the background (placeLater),
+  // never here: until its volumes are in, the view says so.
+  if (placing_ || (view < scene_.project.views.size() && viewNeedsPlacing(scene_, view) &&
+                   !missingPlacements(scene_).empty())) {
+    throw Error(ErrorCode::InvalidArgument,
+                placingCancelled_ ? "placing the datasets in one world frame was cancelled: "
+                                    "show, hide or move a dataset to draw the view again"
+                                  : "placing the datasets in one world frame…");
+  }
   // What has data is drawn; the view notes what is missing.
   return viewRequest(scene_, view, width, height, WhenMissing::Skip);
 }

@@ -52,6 +52,9 @@ class Session : public QObject {
   void openDataInBackground(const std::vector<std::string>& paths, bool filesAreChannels = false);
   void openProjectInBackground(const std::filesystem::path& path);
   bool loading() const { return loader_ != nullptr; }
+  // Datasets of other grids being resampled onto a view's world grid (in
+  // the background, with progress and cancel like a load), or about to be.
+  bool placing() const { return placing_ || placeScheduled_; }
   void cancelLoading();
   void saveProject(const std::filesystem::path& path);
 
@@ -156,6 +159,8 @@ class Session : public QObject {
   void activeViewChanged();
   void loadProgress(double fraction);
   void loadFinished(const QString& error);
+  void placingStarted(const QString& message);
+  void placingFinished(const QString& error);
   void projectOpened(const QStringList& notes);
 
  private:
@@ -165,6 +170,9 @@ class Session : public QObject {
   std::size_t dataset_ = 0, channel_ = 0;
   std::size_t activeView_ = 0;
   bool relocated_ = false;
+  bool placing_ = false, placeScheduled_ = false, placingCancelled_ = false;
+  void placeLater();
+  void placeInBackground();
   void adopt(PreparedDataset prepared);
   void adoptScene(ProjectScene scene, const std::filesystem::path& path);
   // Runs `work` on the loader thread, then `adoptResult` here; false when a

@@ -128,8 +128,8 @@ std::size_t addDataset(ProjectScene& scene, DataSource source, const UserDefault
   return addPrepared(scene, prepareDataset(std::move(source), defaults), defaults);
 }
 
-const Volume& PlacedVolumes::get(const Volume& source, const glm::dmat4& worldToVoxel,
-                                 const WorldGrid& grid) {
+std::vector<double> PlacedVolumes::key(const Volume& source, const glm::dmat4& worldToVoxel,
+                                       const WorldGrid& grid) {
   std::vector<double> key = {static_cast<double>(source.id()),
                              static_cast<double>(source.version()),
                              grid.origin.x,
@@ -145,12 +145,24 @@ const Volume& PlacedVolumes::get(const Volume& source, const glm::dmat4& worldTo
     for (int r = 0; r < 4; ++r)
       key.push_back(worldToVoxel[c][r]);
   }
-  Entry& e = entries_[key];
+  return key;
+}
+
+const Volume& PlacedVolumes::get(const Volume& source, const glm::dmat4& worldToVoxel,
+                                 const WorldGrid& grid) {
+  Entry& e = entries_[key(source, worldToVoxel, grid)];
   if (!e.volume)
     e.volume = std::make_unique<Volume>(resample(source, worldToVoxel, grid));
   e.lastRequest = request_;
   e.lastUse = std::chrono::steady_clock::now();
   return *e.volume;
+}
+
+void PlacedVolumes::put(const std::vector<double>& key, std::unique_ptr<Volume> volume) {
+  Entry& e = entries_[key];
+  e.volume = std::move(volume);
+  e.lastRequest = request_;
+  e.lastUse = std::chrono::steady_clock::now();
 }
 
 void PlacedVolumes::endRequest() {
@@ -222,6 +234,41 @@ WorldGrid viewGrid(const ProjectScene& scene, std::size_t view) {
   return unionGrid(placed, budget);
 }
 
+namespace {
+
+// A dataset's map from world to voxel coordinates as the view places it.
+glm::dmat4 worldToVoxelOf(const ProjectScene& scene, const std::vector<ShownDataset>& shown,
+                          std::size_t dataset) {
+  const auto at = std::find_if(shown.begin(), shown.end(),
+                               [dataset](const ShownDataset& s) { return s.index == dataset; });
+  return glm::inverse(
+      voxelToWorld(at->data->extent(), at->spacing, scene.project.datasets[dataset].placement));
+}
+
+}  // namespace
+
+std::vector<PlacementJob> missingPlacements(const ProjectScene& scene) {
+  std::vector<PlacementJob> jobs;
+  for (std::size_t v = 0; v < scene.project.views.size(); ++v) {
+    if (!viewNeedsPlacing(scene, v))
+      continue;
+    const WorldGrid grid = viewGrid(scene, v);
+    const std::vector<ShownDataset> shown = shownDatasets(scene, v);
+    for (const ShownDataset& d : shown) {
+      const glm::dmat4 toVoxel = worldToVoxelOf(scene, shown, d.index);
+      for (std::size_t c = 0; c < d.data->channelCount(); ++c) {
+        const Volume& source = d.data->volume(c, scene.project.datasets[d.index].frame);
+        std::vector<double> key = PlacedVolumes::key(source, toVoxel, grid);
+        const bool listed = std::any_of(jobs.begin(), jobs.end(),
+                                        [&](const PlacementJob& j) { return j.key == key; });
+        if (!listed && !scene.placed->contains(key))
+          jobs.push_back({&source, toVoxel, grid, std::move(key)});
+      }
+    }
+  }
+  return jobs;
+}
+
 FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::size_t width,
                          std::size_t height, WhenMissing missing) {
   const Project& p = scene.project;
@@ -253,12 +300,7 @@ FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::
                                            "', which has no data: " + loaded.problem);
     }
     const Dataset& data = *loaded.data;
-    glm::dmat4 worldToVoxel(1.0);
-    if (placing) {
-      const auto at = std::find_if(shown.begin(), shown.end(),
-                                   [d](const ShownDataset& s) { return s.index == d; });
-      worldToVoxel = glm::inverse(voxelToWorld(data.extent(), at->spacing, ds.placement));
-    }
+    const glm::dmat4 worldToVoxel = placing ? worldToVoxelOf(scene, shown, d) : glm::dmat4(1.0);
     for (std::size_t c = 0; c < data.channelCount(); ++c) {
       renumber.push_back(static_cast<std::ptrdiff_t>(r.channels.size()));
       const Volume& own = data.volume(c, ds.frame);

@@ -32,7 +32,15 @@ struct SceneDataset {
 // the last 16 requests for over 30 s are dropped.
 class PlacedVolumes {
  public:
+  // What identifies a resampled volume: the source (id, version), the
+  // mapping and the grid.
+  static std::vector<double> key(const Volume& source, const glm::dmat4& worldToVoxel,
+                                 const WorldGrid& grid);
+  // The resampled volume, made here when missing.
   const Volume& get(const Volume& source, const glm::dmat4& worldToVoxel, const WorldGrid& grid);
+  // Made elsewhere (on a worker thread, see missingPlacements).
+  bool contains(const std::vector<double>& key) const { return entries_.count(key) > 0; }
+  void put(const std::vector<double>& key, std::unique_ptr<Volume> volume);
   void endRequest();
   std::size_t size() const { return entries_.size(); }
 
@@ -61,6 +69,18 @@ bool viewNeedsPlacing(const ProjectScene& scene, std::size_t view);
 // The world grid of a view's datasets (core/WorldFrame.h), spacings in the
 // first dataset's unit.
 WorldGrid viewGrid(const ProjectScene& scene, std::size_t view);
+
+// A volume a view needs resampled that scene.placed does not hold yet. The
+// source stays the scene's: run `resample(*source, worldToVoxel, grid)`
+// anywhere while the scene keeps its data, then put() it under `key`.
+struct PlacementJob {
+  const Volume* source = nullptr;
+  glm::dmat4 worldToVoxel{1.0};
+  WorldGrid grid;
+  std::vector<double> key;
+};
+// Every such volume of every view, each once.
+std::vector<PlacementJob> missingPlacements(const ProjectScene& scene);
 
 // Reads a data source as the project describes it (reader overrides
 // included); throws Error naming the file.

@@ -87,6 +87,8 @@ class ViewerTest : public QObject {
   // Waits until the view is back at full quality and has drawn.
   static void settle(MainWindow& w) {
     QTest::qWait(50);
+    // Datasets of other grids are placed in the background first.
+    QTRY_VERIFY_WITH_TIMEOUT(!w.session().placing() && !w.session().loading(), 30000);
     QTRY_VERIFY_WITH_TIMEOUT(!w.view().interactive() && !w.view().refining(), 10000);
     QApplication::processEvents();
   }
@@ -987,6 +989,9 @@ class ViewerTest : public QObject {
     QCOMPARE(view.datasets, (std::vector<std::size_t>{0, 1, 2}));
     QTRY_VERIFY(panel->topLevelItem(0)->childCount() == 3 &&
                 panel->topLevelItem(0)->child(2)->checkState(0) == Qt::Checked);
+    // Resampled onto the view's world grid in the background: until then
+    // the view says so instead of drawing.
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().placing() && !w->session().loading(), 30000);
     QCOMPARE(w->session().request(0, 32, 32).channels.size(), std::size_t{9});
     QVERIFY(w->view().problem().isEmpty());
     settle(*w);
@@ -995,6 +1000,13 @@ class ViewerTest : public QObject {
     const Placement moved{{30.0, 0.0, 0.0}, {0.0, 0.0, 0.0}};
     w->session().setPlacement(2, moved);
     QCOMPARE(w->session().scene().project.datasets[2].placement, moved);
+    QVERIFY(w->session().placing());
+    try {
+      w->session().request(0, 32, 32);
+      QFAIL("a view was drawn before its datasets were placed");
+    } catch (const Error& e) {
+      QVERIFY2(QString(e.what()).contains("placing"), e.what());
+    }
     settle(*w);
     QVERIFY(test::compareImages(three, frame(*w)).mean > 0.05);
     w->session().undoStack().undo();
