@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <memory>
+#include <new>
 #include <optional>
 
 #include <QThread>
@@ -294,7 +295,12 @@ bool Session::startLoading(std::function<void(const std::function<bool(double)>&
       error = placed ? tr("Placing the datasets in one world frame was cancelled; the view is "
                           "drawn again once what it shows changes.")
                      : tr("Loading was cancelled.");
-      placingCancelled_ = placed;
+    }
+    // A placing that did not finish is not tried again until something
+    // changes; the views say why meanwhile.
+    if (placed && !error.isEmpty()) {
+      placingCancelled_ = true;
+      placingProblem_ = error.toStdString();
     }
     if (error.isEmpty()) {
       try {
@@ -332,7 +338,12 @@ void Session::placeLater() {
 void Session::placeInBackground() {
   if (loader_ || placingCancelled_)
     return;  // a load ends with placeLater(); a cancel waits for a change
-  std::vector<PlacementJob> jobs = missingPlacements(scene_);
+  std::vector<PlacementJob> jobs;
+  try {
+    jobs = missingPlacements(scene_);
+  } catch (const Error&) {
+    return;  // the views say what is wrong when they ask for their frames
+  }
   if (jobs.empty())
     return;
   auto results = std::make_shared<std::vector<std::unique_ptr<Volume>>>(jobs.size());
@@ -344,8 +355,16 @@ void Session::placeInBackground() {
         for (std::size_t i = 0; i < jobs.size(); ++i) {
           if (!progress(static_cast<double>(i) / static_cast<double>(jobs.size())))
             throw Error(ErrorCode::Cancelled, "placing was cancelled");
-          (*results)[i] = std::make_unique<Volume>(
-              resample(*jobs[i].source, jobs[i].worldToVoxel, jobs[i].grid));
+          try {
+            (*results)[i] = std::make_unique<Volume>(
+                resample(*jobs[i].source, jobs[i].worldToVoxel, jobs[i].grid));
+          } catch (const std::bad_alloc&) {
+            throw Error(ErrorCode::TooLarge,
+                        "not enough memory to place the datasets on one grid of " +
+                            std::to_string(jobs[i].grid.extent.x) + " × " +
+                            std::to_string(jobs[i].grid.extent.y) + " × " +
+                            std::to_string(jobs[i].grid.extent.z) + " voxels");
+          }
         }
         progress(1.0);
       },
@@ -771,8 +790,7 @@ FrameRequest Session::request(std::size_t view, std::size_t width, std::size_t h
   if (placing_ || (view < scene_.project.views.size() && viewNeedsPlacing(scene_, view) &&
                    !missingPlacements(scene_).empty())) {
     throw Error(ErrorCode::InvalidArgument,
-                placingCancelled_ ? "placing the datasets in one world frame was cancelled: "
-                                    "show, hide or move a dataset to draw the view again"
+                placingCancelled_ ? placingProblem_ + " Show, hide or move a dataset to try again."
                                   : "placing the datasets in one world frame…");
   }
   // What has data is drawn; the view notes what is missing.

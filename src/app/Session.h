@@ -171,6 +171,7 @@ class Session : public QObject {
   std::size_t activeView_ = 0;
   bool relocated_ = false;
   bool placing_ = false, placeScheduled_ = false, placingCancelled_ = false;
+  std::string placingProblem_;  // why the last placing did not finish
   void placeLater();
   void placeInBackground();
   void adopt(PreparedDataset prepared);

@@ -1011,6 +1011,28 @@ class ViewerTest : public QObject {
     QVERIFY(test::compareImages(three, frame(*w)).mean > 0.05);
     w->session().undoStack().undo();
     QCOMPARE(w->session().scene().project.datasets[2].placement, Placement{});
+    // Cancelled, the placing leaves the view saying so; the next change
+    // places again.
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().placing() && !w->session().loading(), 30000);
+    const auto cancel =
+        connect(&w->session(), &Session::placingStarted, &w->session(), &Session::cancelLoading);
+    w->session().setPlacement(2, {{55.0, 10.0, 0.0}, {0.0, 0.0, 0.0}});  // not cached yet
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().placing() && !w->session().loading(), 30000);
+    disconnect(cancel);
+    QVERIFY2(w->statusBar()->currentMessage().contains("cancelled"),
+             qPrintable(w->statusBar()->currentMessage()));
+    try {
+      w->session().request(0, 32, 32);
+      QFAIL("a view was drawn from datasets that were not placed");
+    } catch (const Error& e) {
+      QVERIFY2(QString(e.what()).contains("cancelled"), e.what());
+    }
+    settle(*w);
+    QVERIFY(!w->view().problem().isEmpty());
+    w->session().undoStack().undo();
+    settle(*w);
+    QVERIFY2(w->view().problem().isEmpty(), qPrintable(w->view().problem()));
+    QCOMPARE(w->session().request(0, 32, 32).channels.size(), std::size_t{9});
   }
 
   void savingAndReopeningAProject() {
