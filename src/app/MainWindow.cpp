@@ -232,18 +232,20 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     addRecent(pendingRecent_);
   });
   // Resampling datasets of other grids for a view: the same bar and Cancel.
+  // The bar says what it measures, so that a message just shown (a file
+  // that could not be read) stays in the status bar.
   connect(&session_, &Session::placingStarted, this, [this](const QString& message) {
     loadBar_->setValue(0);
+    loadBar_->setFormat(message + " %p%");
+    loadBar_->setMaximumWidth(420);
     loadBar_->show();
     loadCancel_->show();
-    loadingMessage_ = message;
-    statusBar()->showMessage(message);
   });
   connect(&session_, &Session::placingFinished, this, [this](const QString& error) {
     loadBar_->hide();
     loadCancel_->hide();
-    if (statusBar()->currentMessage() == loadingMessage_)
-      statusBar()->clearMessage();
+    loadBar_->setFormat("%p%");
+    loadBar_->setMaximumWidth(200);
     if (!error.isEmpty())
       showError(tr("Not placed"), error);
   });
@@ -570,7 +572,10 @@ bool MainWindow::openPaths(const QStringList& paths) {
   if (paths.isEmpty())
     return false;
   if (session_.loading()) {
-    showError(tr("Busy"), tr("Still loading the previous data."));
+    showError(tr("Busy"), session_.placing()
+                              ? tr("Still placing the datasets in one world frame: wait a moment, "
+                                   "or press Cancel.")
+                              : tr("Still loading the previous data."));
     return false;
   }
   const bool project = paths.size() == 1 && paths[0].endsWith(".fluxel");

@@ -290,7 +290,11 @@ Image RenderView::inContext(const std::function<Image()>& render) {
 }
 
 Image RenderView::capture(std::size_t width, std::size_t height) {
-  return inContext([&] { return renderer_->render(session_.request(view_, width, height)); });
+  return inContext([&] {
+    FrameRequest r = session_.request(view_, width, height);
+    r.marker.reset();  // the slice point is for the screen, not for figures
+    return renderer_->render(r);
+  });
 }
 
 Image RenderView::captureLayout(std::size_t width, std::size_t height) {

@@ -794,7 +794,17 @@ FrameRequest Session::request(std::size_t view, std::size_t width, std::size_t h
                                   : "placing the datasets in one world frame…");
   }
   // What has data is drawn; the view notes what is missing.
-  return viewRequest(scene_, view, width, height, WhenMissing::Skip);
+  FrameRequest r = viewRequest(scene_, view, width, height, WhenMissing::Skip);
+  if (view == activeView_)
+    r.marker = sliceMarker_;
+  return r;
+}
+
+void Session::setSliceMarker(std::optional<glm::vec3> point) {
+  if (point == sliceMarker_)
+    return;
+  sliceMarker_ = point;
+  emit settingsChanged();
 }
 
 }  // namespace fluxel::app

@@ -122,6 +122,10 @@ class Session : public QObject {
   void resetCamera(std::size_t view);
 
   FrameRequest request(std::size_t view, std::size_t width, std::size_t height) const;
+  // The slice views' point (voxels of the active view's grid), marked in the
+  // active view while the slices show; none otherwise.
+  void setSliceMarker(std::optional<glm::vec3> point);
+  const std::optional<glm::vec3>& sliceMarker() const { return sliceMarker_; }
 
   // Applied by the undo commands.
   void applyChannelSetting(std::size_t dataset, std::size_t channel, const std::string& key,
@@ -170,6 +174,7 @@ class Session : public QObject {
   std::size_t dataset_ = 0, channel_ = 0;
   std::size_t activeView_ = 0;
   bool relocated_ = false;
+  std::optional<glm::vec3> sliceMarker_;
   bool placing_ = false, placeScheduled_ = false, placingCancelled_ = false;
   std::string placingProblem_;  // why the last placing did not finish
   void placeLater();

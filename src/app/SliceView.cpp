@@ -89,6 +89,7 @@ void SliceView::invalidate() {
   if (e.x > 0 && (!pointSet_ || point_.x >= e.x || point_.y >= e.y || point_.z >= e.z)) {
     point_ = {e.x / 2, e.y / 2, e.z / 2};  // new data: the centre
     pointSet_ = true;
+    showMarker();
   }
   layoutPlanes();
   update();
@@ -96,6 +97,18 @@ void SliceView::invalidate() {
 
 void SliceView::showEvent(QShowEvent*) {
   invalidate();
+  showMarker();
+}
+
+void SliceView::hideEvent(QHideEvent*) {
+  session_.setSliceMarker(std::nullopt);
+}
+
+void SliceView::showMarker() {
+  if (isVisible() && pointSet_) {
+    session_.setSliceMarker(glm::vec3(static_cast<float>(point_.x), static_cast<float>(point_.y),
+                                      static_cast<float>(point_.z)));
+  }
 }
 
 void SliceView::setPoint(Extent p) {
@@ -112,6 +125,7 @@ void SliceView::setPoint(Extent p) {
   point_ = p;
   pointSet_ = true;
   update();
+  showMarker();
   emit pointChanged();
 }
 

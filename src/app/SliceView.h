@@ -20,7 +20,8 @@ class Session;
 // (range_min to range_max, nothing else of the transfer function), added,
 // at the data's physical aspect. A click or drag in a plane moves the point
 // within it; the wheel steps through the plane's own axis. The corner
-// cell reads out the point and every channel's value there. Datasets of
+// cell reads out the point and every channel's value there; the point is
+// marked with a crosshair in the active view while the slices show. Datasets of
 // other grids are sliced on the view's world grid, as the views draw them.
 class SliceView : public QWidget {
   Q_OBJECT
@@ -50,9 +51,12 @@ class SliceView : public QWidget {
   void wheelEvent(QWheelEvent* event) override;
   void resizeEvent(QResizeEvent* event) override;
   void showEvent(QShowEvent* event) override;
+  void hideEvent(QHideEvent* event) override;
 
  private:
   void invalidate();
+  // The point, marked in the active view while the slices show.
+  void showMarker();
   std::vector<double> content() const;
   void layoutPlanes();
   void pick(QPoint at);

@@ -2,6 +2,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "core/Image.h"
@@ -36,6 +37,10 @@ struct FrameRequest {
   struct Region {
     std::size_t x = 0, y = 0, width = 0, height = 0;
   } region;
+  // A point to mark with a small crosshair along the data's axes, in voxel
+  // coordinates of the channels' grid (the viewer's slice point); drawn
+  // with the overlays (render/Overlays.h).
+  std::optional<glm::vec3> marker;
 };
 
 // The part of the frame a request draws: its region, or the whole frame.

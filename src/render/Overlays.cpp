@@ -209,7 +209,7 @@ std::string scaleBarLabel(double length, const std::string& unit) {
 
 void drawOverlays(Image& image, const FrameRequest& request) {
   const ViewSettings& view = request.view;
-  if (!view.scaleBar && !view.axes && !view.boundingBox)
+  if (!view.scaleBar && !view.axes && !view.boundingBox && !request.marker)
     return;
   if (request.channels.empty() || !request.channels[0].volume)
     return;
@@ -252,6 +252,21 @@ void drawOverlays(Image& image, const FrameRequest& request) {
                         corner[static_cast<std::size_t>(i | bit)], lineWidth, ink, 0.55f);
         }
       }
+    }
+  }
+
+  if (request.marker) {
+    // Voxel (i, j, k)'s centre in the world of RayGeometry: x along +x, y
+    // along -y, z along -z, the volume's centre at the origin.
+    const glm::vec3 v = *request.marker + 0.5f;
+    const glm::vec3 p(v.x * g.spacing.x - g.halfSize.x, g.halfSize.y - v.y * g.spacing.y,
+                      g.halfSize.z - v.z * g.spacing.z);
+    const float arm = 0.08f * std::max(g.halfSize.x, std::max(g.halfSize.y, g.halfSize.z));
+    const glm::vec3 yellow(1.0f, 0.86f, 0.0f);
+    for (const glm::vec3 axis : {glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)}) {
+      glm::vec2 a{}, b{};
+      if (project(p - axis * arm, a) && project(p + axis * arm, b))
+        canvas.line(a, b, lineWidth + 1, yellow, 1.0f);
     }
   }
 

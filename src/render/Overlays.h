@@ -10,10 +10,10 @@ namespace fluxel {
 // data's x, y and z in red, green and blue, as the voxel axes run), and a
 // scale bar in the lower right (a round length in the data's unit, from the
 // spacing, measured at the depth of the volume's centre). Light on a dark
-// background, dark on a light one. `image` is the drawn region of the
-// request (drawnRegion): the overlays are laid out on the whole frame, so
-// tiles join into exactly the whole frame's pixels. Every renderer calls
-// this after drawing (Renderer::render).
+// background, dark on a light one. A request's marker (a point of the
+// data) is drawn as a small yellow crosshair along the data's axes. `image` is the drawn region of
+// the request (drawnRegion): the overlays are laid out on the whole frame, so tiles join into
+// exactly the whole frame's pixels. Every renderer calls this after drawing (Renderer::render).
 void drawOverlays(Image& image, const FrameRequest& request);
 
 // The scale bar's length in the data's unit for a frame that shows

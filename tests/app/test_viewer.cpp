@@ -247,7 +247,7 @@ class ViewerTest : public QObject {
     // A folder of channel folders: one dataset, z from the planes, named
     // after the folder (also when picked with a trailing slash).
     QVERIFY(w.openPaths({folder + "/"}));
-    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading(), 60000);
+    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading() && !w.session().placing(), 60000);
     QCOMPARE(opened().extent(), (Extent{667, 510, 30}));
     QCOMPARE(w.session().scene().project.datasets[0].name, std::string("cellfinder_crop"));
     QCOMPARE(opened().channelCount(), std::size_t{2});
@@ -258,7 +258,7 @@ class ViewerTest : public QObject {
       planes << f.absoluteFilePath();
     QCOMPARE(planes.size(), 30);
     QVERIFY(w.openPaths(planes));
-    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading(), 60000);
+    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading() && !w.session().placing(), 60000);
     QCOMPARE(opened().extent(), (Extent{667, 510, 30}));
     QCOMPARE(opened().channelCount(), std::size_t{1});
     // Open Recent holds the stack once, not its 30 files.
@@ -267,7 +267,7 @@ class ViewerTest : public QObject {
     QCOMPARE(recent.front(), QFileInfo(folder + "/ch0").absoluteFilePath());
     // The first ten planes: a pattern that picks out just them.
     QVERIFY(w.openPaths(planes.mid(0, 10)));
-    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading(), 60000);
+    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading() && !w.session().placing(), 60000);
     QCOMPARE(opened().extent().z, std::size_t{10});
     // Planes no pattern can pick: a message saying what to do.
     QVERIFY(!w.openPaths({planes[3], planes[17]}));
@@ -285,14 +285,14 @@ class ViewerTest : public QObject {
     QDropEvent drop(QPointF(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
     QApplication::sendEvent(&w, &drop);
     QVERIFY(w.session().loading());
-    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading(), 60000);
+    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading() && !w.session().placing(), 60000);
     QCOMPARE(w.session().scene().datasets.size(), std::size_t{4});
     QCOMPARE(opened().extent().z, std::size_t{30});
     // A mesh is named for what it is.
     const QString mesh =
         QString::fromStdString((test::sharedData() / "meshes/fly_DA1_neuron.ply").string());
     QVERIFY(w.openPaths({mesh}));
-    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading(), 30000);
+    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading() && !w.session().placing(), 30000);
     QVERIFY2(w.statusBar()->currentMessage().contains("PLY mesh"),
              qPrintable(w.statusBar()->currentMessage()));
   }
@@ -598,10 +598,27 @@ class ViewerTest : public QObject {
     const qint64 drawn = slices.plane(SliceView::XY).cacheKey();
     drag(w->view(), QPoint(25, 5));
     QCOMPARE(slices.plane(SliceView::XY).cacheKey(), drawn);
+    // The point is marked in the active view, but not in captures.
+    const Extent at = slices.point();
+    QVERIFY(w->session().sliceMarker());
+    QCOMPARE(
+        *w->session().sliceMarker(),
+        glm::vec3(static_cast<float>(at.x), static_cast<float>(at.y), static_cast<float>(at.z)));
+    QVERIFY(w->session().request(0, 32, 32).marker);
     // A hidden channel leaves the slices.
     const QImage before = slices.plane(SliceView::XY);
     w->session().setChannelSetting(0, 1, "visible", false);
     QVERIFY(slices.plane(SliceView::XY) != before);
+    const QString marked = dir_.filePath("marked.png"), plain = dir_.filePath("plain.png");
+    QVERIFY(w->captureTo(marked, 120, 90));
+    // Closed, the slices leave no mark.
+    toggle->trigger();
+    QVERIFY(!w->sliceDock().isVisible());
+    QVERIFY(!w->session().sliceMarker());
+    QVERIFY(!w->session().request(0, 32, 32).marker);
+    QVERIFY(w->captureTo(plain, 120, 90));
+    QCOMPARE(test::compareImages(readPng(marked.toStdString()), readPng(plain.toStdString())).max,
+             0);
   }
 
   void openingDataIsAnUndoStep() {

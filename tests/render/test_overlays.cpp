@@ -141,6 +141,38 @@ TEST(Overlays, TheBoundingBoxFramesTheVolume) {
   EXPECT_EQ(lit, 0u);
 }
 
+TEST(Overlays, TheMarkerSitsOnItsVoxel) {
+  // 20³ voxels of 1 µm seen face on, orthographic: 100 / (10√3) = 5.77
+  // pixels per µm from the centre of the 200-pixel frame; voxel (i, j)'s
+  // centre at x = i + 0.5 − 10 µm, y = 10 − (j + 0.5) µm.
+  const Volume v = emptyVolume({20, 20, 20});
+  FrameRequest r = request(v, 200, 200);
+  const double perUnit = 100.0 / (10.0 * std::sqrt(3.0));
+  for (const glm::vec3 voxel : {glm::vec3(10, 10, 10), glm::vec3(2, 3, 10), glm::vec3(17, 15, 4)}) {
+    r.marker = voxel;
+    const Image image = CpuRenderer().render(r);
+    const double px = 100.0 + (voxel.x + 0.5 - 10.0) * perUnit - 0.5;
+    const double py = 100.0 - (10.0 - (voxel.y + 0.5)) * perUnit - 0.5;
+    bool found = false;
+    for (long dy = -1; dy <= 1; ++dy) {
+      for (long dx = -1; dx <= 1; ++dx) {
+        const auto x = static_cast<std::size_t>(std::lround(px) + dx);
+        const auto y = static_cast<std::size_t>(std::lround(py) + dy);
+        const std::uint8_t* p = &image.rgba[(y * 200 + x) * 4];
+        found = found || (p[0] > 200 && p[1] > 180 && p[2] < 60);
+      }
+    }
+    EXPECT_TRUE(found) << voxel.x << "," << voxel.y << "," << voxel.z;
+  }
+  r.marker.reset();
+  const Image none = CpuRenderer().render(r);
+  EXPECT_EQ(*std::max_element(none.rgba.begin(), none.rgba.end()), 255);  // alpha only
+  std::size_t lit = 0;
+  for (std::size_t p = 0; p < 200 * 200; ++p)
+    lit += none.rgba[p * 4];
+  EXPECT_EQ(lit, 0u);
+}
+
 TEST(Overlays, TilesJoinIntoTheWholeFrame) {
   Volume v = Volume::allocate(VoxelType::UInt8, {24, 20, 16});
   for (std::size_t i = 0; i < v.voxels<std::uint8_t>().size(); ++i)
@@ -148,6 +180,7 @@ TEST(Overlays, TilesJoinIntoTheWholeFrame) {
   v.setUnit("µm");
   FrameRequest r = request(v, 130, 90);
   r.view.scaleBar = r.view.axes = r.view.boundingBox = true;
+  r.marker = glm::vec3(5.0f, 12.0f, 7.0f);
   r.view.camera.rotation = {25.0f, -40.0f, 10.0f};
   r.view.camera.projection = Projection::Perspective;
   CpuRayCaster caster;
