@@ -787,8 +787,7 @@ std::vector<ViewChannel> Session::viewChannels(std::size_t view) const {
 FrameRequest Session::request(std::size_t view, std::size_t width, std::size_t height) const {
   // Resampling for the world frame runs in the background (placeLater),
   // never here: until its volumes are in, the view says so.
-  if (placing_ || (view < scene_.project.views.size() && viewNeedsPlacing(scene_, view) &&
-                   !missingPlacements(scene_).empty())) {
+  if (placing_ || !missingPlacements(scene_, view).empty()) {
     throw Error(ErrorCode::InvalidArgument,
                 placingCancelled_ ? placingProblem_ + " Show, hide or move a dataset to try again."
                                   : "placing the datasets in one world frame…");

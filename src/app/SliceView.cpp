@@ -40,37 +40,25 @@ SliceView::SliceView(Session& session, QWidget* parent) : QWidget(parent), sessi
   connect(&session_, &Session::activeViewChanged, this, &SliceView::invalidate);
 }
 
-Extent SliceView::gridExtent() const {
+std::optional<FrameRequest> SliceView::current() const {
   try {
-    const FrameRequest r = session_.request(session_.activeView(), 1, 1);
-    return r.channels.front().volume->extent();
+    return session_.request(session_.activeView(), 1, 1);
   } catch (const Error&) {
-    return {};
-  }
-}
-
-glm::dvec3 SliceView::gridSpacing() const {
-  try {
-    const FrameRequest r = session_.request(session_.activeView(), 1, 1);
-    return r.channels.front().volume->spacing();
-  } catch (const Error&) {
-    return glm::dvec3(1.0);
+    return std::nullopt;
   }
 }
 
 // What the planes show: the voxels (ids, versions) and each channel's
 // colour, visibility and display range. Camera moves leave it alone.
-std::vector<double> SliceView::content() const {
+std::vector<double> SliceView::content(const std::optional<FrameRequest>& r) {
   std::vector<double> key;
-  try {
-    const FrameRequest r = session_.request(session_.activeView(), 1, 1);
-    for (const RenderChannel& c : r.channels) {
-      key.insert(key.end(),
-                 {static_cast<double>(c.volume->id()), static_cast<double>(c.volume->version()),
-                  c.settings.visible ? 1.0 : 0.0, c.settings.color.r, c.settings.color.g,
-                  c.settings.color.b, c.settings.rangeMin, c.settings.rangeMax});
-    }
-  } catch (const Error&) {
+  if (!r)
+    return key;
+  for (const RenderChannel& c : r->channels) {
+    key.insert(key.end(),
+               {static_cast<double>(c.volume->id()), static_cast<double>(c.volume->version()),
+                c.settings.visible ? 1.0 : 0.0, c.settings.color.r, c.settings.color.g,
+                c.settings.color.b, c.settings.rangeMin, c.settings.rangeMax});
   }
   return key;
 }
@@ -80,12 +68,15 @@ void SliceView::invalidate() {
     shown_.clear();  // looked at again when shown
     return;
   }
-  const std::vector<double> now = content();
+  const std::optional<FrameRequest> r = current();
+  const std::vector<double> now = content(r);
   if (now == shown_ && !shown_.empty())
     return;  // a camera move, another view: nothing to redraw here
   shown_ = now;
   stale_ = {true, true, true};
-  const Extent e = gridExtent();
+  extent_ = r ? r->channels.front().volume->extent() : Extent{};
+  spacing_ = r ? r->channels.front().volume->spacing() : glm::dvec3(1.0);
+  const Extent e = extent_;
   if (e.x > 0 && (!pointSet_ || point_.x >= e.x || point_.y >= e.y || point_.z >= e.z)) {
     point_ = {e.x / 2, e.y / 2, e.z / 2};  // new data: the centre
     pointSet_ = true;
@@ -112,7 +103,7 @@ void SliceView::showMarker() {
 }
 
 void SliceView::setPoint(Extent p) {
-  const Extent e = gridExtent();
+  const Extent e = extent_;
   if (e.x == 0)
     return;
   p = {std::min(p.x, e.x - 1), std::min(p.y, e.y - 1), std::min(p.z, e.z - 1)};
@@ -134,12 +125,10 @@ const QImage& SliceView::plane(Plane which) {
     return planes_[which];
   stale_[which] = false;
   planes_[which] = QImage();
-  FrameRequest r;
-  try {
-    r = session_.request(session_.activeView(), 1, 1);
-  } catch (const Error&) {
+  const std::optional<FrameRequest> request = current();
+  if (!request)
     return planes_[which];
-  }
+  const FrameRequest& r = *request;
   const Extent e = r.channels.front().volume->extent();
   const std::size_t w = which == ZY ? e.z : e.x;
   const std::size_t h = which == XZ ? e.z : e.y;
@@ -172,13 +161,13 @@ const QImage& SliceView::plane(Plane which) {
 }
 
 void SliceView::layoutPlanes() {
-  const Extent e = gridExtent();
+  const Extent e = extent_;
   if (e.x == 0) {
     rects_ = {};
     readoutRect_ = rect();
     return;
   }
-  const glm::dvec3 s = gridSpacing();
+  const glm::dvec3 s = spacing_;
   const double X = static_cast<double>(e.x) * s.x, Y = static_cast<double>(e.y) * s.y,
                Z = static_cast<double>(e.z) * s.z;
   const double scale = std::min((width() - kGap) / (X + Z), (height() - kGap) / (Y + Z));

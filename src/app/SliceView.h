@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include <QImage>
@@ -9,6 +10,7 @@
 #include <QWidget>
 
 #include "core/Volume.h"
+#include "render/FrameRequest.h"
 
 namespace fluxel::app {
 
@@ -57,13 +59,15 @@ class SliceView : public QWidget {
   void invalidate();
   // The point, marked in the active view while the slices show.
   void showMarker();
-  std::vector<double> content() const;
   void layoutPlanes();
   void pick(QPoint at);
-  Extent gridExtent() const;
-  glm::dvec3 gridSpacing() const;
+  // The active view's frame request, or none (no data, being placed).
+  std::optional<FrameRequest> current() const;
+  static std::vector<double> content(const std::optional<FrameRequest>& request);
 
   Session& session_;
+  Extent extent_{};  // the grid sliced, as of the last change
+  glm::dvec3 spacing_{1.0};
   Extent point_{};
   bool pointSet_ = false;
   std::vector<double> shown_;  // content() the planes were drawn from

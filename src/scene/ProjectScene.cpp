@@ -247,25 +247,40 @@ glm::dmat4 worldToVoxelOf(const ProjectScene& scene, const std::vector<ShownData
 
 }  // namespace
 
-std::vector<PlacementJob> missingPlacements(const ProjectScene& scene) {
-  std::vector<PlacementJob> jobs;
-  for (std::size_t v = 0; v < scene.project.views.size(); ++v) {
-    if (!viewNeedsPlacing(scene, v))
-      continue;
-    const WorldGrid grid = viewGrid(scene, v);
-    const std::vector<ShownDataset> shown = shownDatasets(scene, v);
-    for (const ShownDataset& d : shown) {
-      const glm::dmat4 toVoxel = worldToVoxelOf(scene, shown, d.index);
-      for (std::size_t c = 0; c < d.data->channelCount(); ++c) {
-        const Volume& source = d.data->volume(c, scene.project.datasets[d.index].frame);
-        std::vector<double> key = PlacedVolumes::key(source, toVoxel, grid);
-        const bool listed = std::any_of(jobs.begin(), jobs.end(),
-                                        [&](const PlacementJob& j) { return j.key == key; });
-        if (!listed && !scene.placed->contains(key))
-          jobs.push_back({&source, toVoxel, grid, std::move(key)});
-      }
+namespace {
+
+// Adds to `jobs` what view `v` lacks and `jobs` does not list yet.
+void addMissing(const ProjectScene& scene, std::size_t v, std::vector<PlacementJob>& jobs) {
+  if (!viewNeedsPlacing(scene, v))
+    return;
+  const WorldGrid grid = viewGrid(scene, v);
+  const std::vector<ShownDataset> shown = shownDatasets(scene, v);
+  for (const ShownDataset& d : shown) {
+    const glm::dmat4 toVoxel = worldToVoxelOf(scene, shown, d.index);
+    for (std::size_t c = 0; c < d.data->channelCount(); ++c) {
+      const Volume& source = d.data->volume(c, scene.project.datasets[d.index].frame);
+      std::vector<double> key = PlacedVolumes::key(source, toVoxel, grid);
+      const bool listed = std::any_of(jobs.begin(), jobs.end(),
+                                      [&](const PlacementJob& j) { return j.key == key; });
+      if (!listed && !scene.placed->contains(key))
+        jobs.push_back({&source, toVoxel, grid, std::move(key)});
     }
   }
+}
+
+}  // namespace
+
+std::vector<PlacementJob> missingPlacements(const ProjectScene& scene) {
+  std::vector<PlacementJob> jobs;
+  for (std::size_t v = 0; v < scene.project.views.size(); ++v)
+    addMissing(scene, v, jobs);
+  return jobs;
+}
+
+std::vector<PlacementJob> missingPlacements(const ProjectScene& scene, std::size_t view) {
+  std::vector<PlacementJob> jobs;
+  if (view < scene.project.views.size())
+    addMissing(scene, view, jobs);
   return jobs;
 }
 

@@ -79,8 +79,9 @@ struct PlacementJob {
   WorldGrid grid;
   std::vector<double> key;
 };
-// Every such volume of every view, each once.
+// Every such volume of every view, each once; or of one view only.
 std::vector<PlacementJob> missingPlacements(const ProjectScene& scene);
+std::vector<PlacementJob> missingPlacements(const ProjectScene& scene, std::size_t view);
 
 // Reads a data source as the project describes it (reader overrides
 // included); throws Error naming the file.
