@@ -4,11 +4,13 @@ find_package(Qt6 REQUIRED COMPONENTS Widgets OpenGLWidgets)
 set(CMAKE_AUTOMOC ON)
 add_library(fluxel_app
   Session.cpp
+  SessionData.cpp
   RenderView.cpp
   SliceView.cpp
   SettingsForm.cpp
   MainWindow.cpp
   MainWindowPanels.cpp
+  MainWindowDialogs.cpp
   HistogramPanel.cpp
   LayerOrderEditor.cpp
   ViewerDefaults.cpp

@@ -2,24 +2,15 @@
 
 #include <QAction>
 #include <QApplication>
-#include <QCheckBox>
 #include <QCloseEvent>
-#include <QComboBox>
-#include <QDesktopServices>
-#include <QDialog>
-#include <QDialogButtonBox>
 #include <QDockWidget>
-#include <QDoubleSpinBox>
 #include <QDragEnterEvent>
 #include <QDropEvent>
 #include <QFileDialog>
 #include <QFileInfo>
-#include <QFormLayout>
 #include <QGridLayout>
 #include <QHeaderView>
-#include <QInputDialog>
 #include <QLabel>
-#include <QLineEdit>
 #include <QMenu>
 #include <QMenuBar>
 #include <QMessageBox>
@@ -29,10 +20,8 @@
 #include <QScrollArea>
 #include <QSettings>
 #include <QSignalBlocker>
-#include <QSpinBox>
 #include <QStatusBar>
 #include <QTabWidget>
-#include <QTextBrowser>
 #include <QToolBar>
 #include <QToolButton>
 #include <QTreeWidget>
@@ -46,7 +35,6 @@
 #include "app/SliceView.h"
 #include "core/Error.h"
 #include "core/Project.h"
-#include "io/Libraries.h"
 #include "io/PngFile.h"
 #include "io/ReaderRegistry.h"
 #include "io/UserConfig.h"
@@ -457,88 +445,6 @@ void MainWindow::buildActions() {
   updateViewActions();
 }
 
-void MainWindow::buildHelpMenu() {
-  QMenu* help = menuBar()->addMenu(tr("&Help"));
-  QAction* keys = help->addAction(tr("&Keyboard Shortcuts"));
-  keys->setShortcut(QKeySequence::HelpContents);
-  connect(keys, &QAction::triggered, this, [this] {
-    QMessageBox box(QMessageBox::Information, tr("Keyboard Shortcuts"), QString(),
-                    QMessageBox::Close, this);
-    box.setObjectName("shortcutsBox");
-    box.setTextFormat(Qt::RichText);
-    box.setText(keyboardShortcutsHtml());
-    box.exec();
-  });
-  connect(help->addAction(tr("&User Guide")), &QAction::triggered, this, [this] {
-    // The guide is built into the viewer, pictures and all.
-    auto* browser = new QTextBrowser;
-    browser->setAttribute(Qt::WA_DeleteOnClose);
-    browser->setObjectName("userGuide");
-    browser->setWindowTitle(tr("Fluxel User Guide"));
-    browser->setOpenExternalLinks(true);
-    browser->setSource(QUrl("qrc:/docs/user-guide.md"), QTextDocument::MarkdownResource);
-    browser->resize(820, 900);
-    browser->show();
-  });
-  help->addSeparator();
-  connect(help->addAction(tr("&About Fluxel")), &QAction::triggered, this, [this] {
-    QMessageBox box(QMessageBox::NoIcon, tr("About Fluxel"), QString(), QMessageBox::Close, this);
-    box.setObjectName("aboutBox");
-    box.setTextFormat(Qt::RichText);
-    box.setText(aboutHtml(views_.empty() ? std::string() : view().rendererName()));
-    box.exec();
-  });
-}
-
-QString keyboardShortcutsHtml() {
-  const std::pair<const char*, const char*> rows[] = {
-      {"Left drag", "rotate (a trackball about the screen axis across the drag)"},
-      {"Right or middle drag", "pan"},
-      {"Wheel", "zoom (over a slider or number field: scrolls the panel)"},
-      {"← → ↑ ↓", "rotate by 5° (Shift: 15°)"},
-      {"+ −", "zoom in and out"},
-      {"R", "reset the view to how the data opened"},
-      {"1 … 6", "look along +x, −x, +y, −y, +z, −z"},
-      {"Ctrl+O", "open volume files (several planes of one folder: one stack)"},
-      {"Ctrl+Shift+F", "open a folder of planes (subfolders: channels)"},
-      {"Ctrl+Shift+O / Ctrl+S", "open / save a project"},
-      {"Ctrl+Shift+S", "screen capture"},
-      {"Ctrl+Z / Ctrl+Shift+Z", "undo / redo, also from a number field"},
-      {"Ctrl+Shift+N", "new view"},
-      {"Ctrl+I", "dataset information"},
-      {"Ctrl+Q", "quit (asks to save changes)"},
-  };
-  QString html = "<p>The view's keys work once the view has focus (click it).</p><table>";
-  for (const auto& [key, what] : rows) {
-    html += QString("<tr><td><b>%1</b>&nbsp;&nbsp;</td><td>%2</td></tr>")
-                .arg(QString::fromUtf8(key), QString::fromUtf8(what));
-  }
-  return html + "</table>";
-}
-
-QString aboutHtml(const std::string& renderer) {
-  QString html = QString(
-                     "<h3>Fluxel %1</h3><p>Interactive visualization of multi-channel 3D confocal "
-                     "microscopy data.</p>")
-                     .arg(FLUXEL_VERSION);
-  if (!renderer.empty())
-    html +=
-        QString("<p>Rendering with %1.</p>").arg(QString::fromStdString(renderer).toHtmlEscaped());
-  html += "<p>Built on:</p><table>";
-  auto row = [&html](const QString& name, const QString& version, const QString& licence) {
-    html += QString("<tr><td>%1&nbsp;</td><td>%2&nbsp;</td><td>%3</td></tr>")
-                .arg(name, version.toHtmlEscaped(), licence);
-  };
-  row("Qt", qVersion(), "LGPL-3.0");
-  for (const LibraryInfo& lib : ioLibraries()) {
-    row(QString::fromStdString(lib.name), QString::fromStdString(lib.version),
-        QString::fromStdString(lib.licence));
-  }
-  row("libepoxy", "", "MIT");
-  row("Mesa / the system's OpenGL", "", "MIT");
-  return html + "</table>";
-}
-
 RenderView& MainWindow::view() {
   for (RenderView* v : views_) {
     if (v->viewIndex() == session_.activeView())
@@ -669,75 +575,6 @@ bool MainWindow::captureTo(const QString& path, int width, int height, CaptureWh
   }
 }
 
-void MainWindow::captureDialog() {
-  // One dialog: what to capture, and its size with the aspect kept.
-  QDialog dialog(this);
-  dialog.setObjectName("captureDialog");
-  dialog.setWindowTitle(tr("Screen Capture"));
-  auto* form = new QFormLayout(&dialog);
-  auto* what = new QComboBox(&dialog);
-  what->setObjectName("captureWhat");
-  what->addItem(tr("Active view (View %1)").arg(session_.activeView() + 1));
-  if (views_.size() > 1)
-    what->addItem(tr("All views, as laid out"));
-  auto* width = new QSpinBox(&dialog);
-  width->setObjectName("captureWidth");
-  auto* height = new QSpinBox(&dialog);
-  height->setObjectName("captureHeight");
-  for (QSpinBox* b : {width, height})
-    b->setRange(16, 16384);
-  auto* keep = new QCheckBox(tr("Keep the shape on screen"), &dialog);
-  keep->setObjectName("captureKeepAspect");
-  keep->setChecked(true);
-  const qreal dpr = devicePixelRatioF();
-  auto onScreen = [this, what, dpr] {
-    const QSize size = what->currentIndex() == 1 ? grid_->size() : view().size();
-    return size * dpr;
-  };
-  auto aspect = [onScreen] {
-    const QSize s = onScreen();
-    return static_cast<double>(s.width()) / std::max(1, s.height());
-  };
-  const auto fitHeight = [=] {
-    if (keep->isChecked()) {
-      const QSignalBlocker b(height);
-      height->setValue(static_cast<int>(std::lround(width->value() / aspect())));
-    }
-  };
-  const auto fitWidth = [=] {
-    if (keep->isChecked()) {
-      const QSignalBlocker b(width);
-      width->setValue(static_cast<int>(std::lround(height->value() * aspect())));
-    }
-  };
-  auto reset = [=] {
-    const QSignalBlocker b1(width), b2(height);
-    width->setValue(onScreen().width());
-    height->setValue(onScreen().height());
-  };
-  reset();
-  connect(width, &QSpinBox::valueChanged, &dialog, fitHeight);
-  connect(height, &QSpinBox::valueChanged, &dialog, fitWidth);
-  connect(what, &QComboBox::currentIndexChanged, &dialog, reset);
-  connect(keep, &QCheckBox::toggled, &dialog, fitHeight);
-  form->addRow(tr("Capture"), what);
-  form->addRow(tr("Width"), width);
-  form->addRow(tr("Height"), height);
-  form->addRow(QString(), keep);
-  auto* buttons = new QDialogButtonBox(QDialogButtonBox::Save | QDialogButtonBox::Cancel, &dialog);
-  connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
-  connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
-  form->addRow(buttons);
-  if (dialog.exec() != QDialog::Accepted)
-    return;
-  const QString path = QFileDialog::getSaveFileName(this, tr("Screen Capture"), "capture.png",
-                                                    tr("PNG images (*.png)"));
-  if (!path.isEmpty()) {
-    captureTo(path, width->value(), height->value(),
-              what->currentIndex() == 1 ? CaptureWhat::Layout : CaptureWhat::ActiveView);
-  }
-}
-
 void MainWindow::showError(const QString& what, const QString& message) {
   statusBar()->showMessage(what + ": " + message, 10000);
   if (qApp->property("fluxelNoDialogs").toBool())
@@ -816,134 +653,6 @@ QString MainWindow::channelTitle() const {
   if (datasets.size() > 1)
     title += "  (" + QString::fromStdString(datasets[d].name) + ")";
   return title;
-}
-
-void MainWindow::dataPanelMenu(const QPoint& at) {
-  QTreeWidgetItem* item = data_->itemAt(at);
-  if (!item)
-    return;
-  QTreeWidgetItem* top = item->parent() ? item->parent() : item;
-  const std::size_t d = static_cast<std::size_t>(data_->indexOfTopLevelItem(top));
-  QMenu menu(this);
-  menu.setObjectName("dataMenu");
-  // While data load the datasets may change under a dialog: wait for them.
-  menu.setEnabled(!session_.loading());
-  if (item->parent()) {
-    const std::size_t c = item->data(0, Qt::UserRole + 1).toULongLong();
-    menu.addAction(tr("Show Only This Channel"), this, [this, d, c] { session_.showOnly(d, c); });
-    menu.addSeparator();
-  }
-  menu.addAction(tr("Rename Dataset…"), this, [this, d] {
-    bool ok = false;
-    const QString name = QInputDialog::getText(
-        this, tr("Rename Dataset"), tr("Name"), QLineEdit::Normal,
-        QString::fromStdString(session_.scene().project.datasets.at(d).name), &ok);
-    if (ok && !name.trimmed().isEmpty())
-      session_.renameDataset(d, name.trimmed().toStdString());
-  });
-  menu.addAction(tr("Placement…"), this, [this, d] { placementDialog(d); });
-  menu.addAction(tr("Locate…"), this, [this, d] { locateDataset(d); });
-  menu.addAction(tr("Remove Dataset"), this, [this, d] { session_.removeDataset(d); });
-  menu.exec(data_->viewport()->mapToGlobal(at));
-}
-
-void MainWindow::placementDialog(std::size_t dataset) {
-  // Where the dataset sits in the view's world frame, beyond its spacing.
-  const ProjectDataset& ds = session_.scene().project.datasets.at(dataset);
-  const SceneDataset& loaded = session_.scene().datasets.at(dataset);
-  // Offsets are in the world's unit: that of the first dataset the active
-  // view draws (units of length convert to it).
-  QString unit = loaded.data && !loaded.data->unit().empty()
-                     ? QString::fromStdString(loaded.data->unit())
-                     : tr("voxel units");
-  if (session_.activeView() < session_.scene().project.views.size()) {
-    for (std::size_t d : session_.scene().project.views[session_.activeView()].datasets) {
-      const SceneDataset& shown = session_.scene().datasets.at(d);
-      if (shown.data) {
-        if (!shown.data->unit().empty())
-          unit = QString::fromStdString(shown.data->unit());
-        break;
-      }
-    }
-  }
-  QDialog dialog(this);
-  dialog.setObjectName("placementDialog");
-  dialog.setWindowTitle(tr("Placement of %1").arg(QString::fromStdString(ds.name)));
-  auto* form = new QFormLayout(&dialog);
-  auto* note = new QLabel(tr("Voxel 0 sits at the offset; the rotation turns the dataset "
-                             "about its centre (degrees about x, then y, then z)."),
-                          &dialog);
-  note->setWordWrap(true);
-  form->addRow(note);
-  QDoubleSpinBox* offset[3];
-  QDoubleSpinBox* rotation[3];
-  for (int a = 0; a < 3; ++a) {
-    offset[a] = new QDoubleSpinBox(&dialog);
-    offset[a]->setObjectName(QString("placement.offset.%1").arg(QChar("xyz"[a])));
-    offset[a]->setRange(-1e6, 1e6);
-    offset[a]->setDecimals(3);
-    offset[a]->setValue(ds.placement.offset[a]);
-    rotation[a] = new QDoubleSpinBox(&dialog);
-    rotation[a]->setObjectName(QString("placement.rotation.%1").arg(QChar("xyz"[a])));
-    rotation[a]->setRange(-360, 360);
-    rotation[a]->setDecimals(2);
-    rotation[a]->setValue(ds.placement.rotation[a]);
-  }
-  for (int a = 0; a < 3; ++a)
-    form->addRow(tr("Offset %1 (%2)").arg(QChar("xyz"[a])).arg(unit), offset[a]);
-  for (int a = 0; a < 3; ++a)
-    form->addRow(tr("Rotation about %1 (°)").arg(QChar("xyz"[a])), rotation[a]);
-  auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
-  connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
-  connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
-  form->addRow(buttons);
-  if (dialog.exec() != QDialog::Accepted)
-    return;
-  Placement p;
-  for (int a = 0; a < 3; ++a) {
-    p.offset[a] = offset[a]->value();
-    p.rotation[a] = rotation[a]->value();
-  }
-  session_.setPlacement(dataset, p);
-}
-
-void MainWindow::locateDataset(std::size_t dataset) {
-  if (session_.loading() || dataset >= session_.scene().project.datasets.size())
-    return;
-  const ProjectDataset& ds = session_.scene().project.datasets[dataset];
-  const QString name = QString::fromStdString(ds.name);
-  const QString was = QString::fromStdString(ds.source.paths.empty() ? "" : ds.source.paths[0]);
-  // A folder (of planes) is located as a folder; files as files, several
-  // planes of one folder as one stack, as Open does.
-  QStringList paths;
-  if (QFileInfo(was).suffix().isEmpty() && !ds.source.filesAreChannels) {
-    const QString dir =
-        QFileDialog::getExistingDirectory(this, tr("Locate %1").arg(name), QFileInfo(was).path());
-    if (!dir.isEmpty())
-      paths << dir;
-  } else {
-    paths =
-        QFileDialog::getOpenFileNames(this, tr("Locate %1").arg(name), QFileInfo(was).path(),
-                                      tr("Volumes (*.tif *.tiff *.lsm *.nrrd *.nhdr);;All (*)"));
-  }
-  if (paths.isEmpty())
-    return;
-  try {
-    std::vector<std::filesystem::path> chosen;
-    for (const QString& p : paths)
-      chosen.emplace_back(p.toStdString());
-    std::vector<std::string> files;
-    if (const auto stack = planeSequenceOf(chosen)) {
-      files.push_back(stack->string());
-    } else {
-      for (const QString& p : paths)
-        files.push_back(p.toStdString());
-    }
-    session_.relocateDataset(dataset, files);
-    statusBar()->showMessage(tr("Found %1").arg(name), 5000);
-  } catch (const Error& e) {
-    showError(tr("Cannot read"), QString::fromUtf8(e.what()));
-  }
 }
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* event) {

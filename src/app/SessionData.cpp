@@ -1,0 +1,291 @@
+// The session's work off the UI thread and its data: the loader thread
+// (data, projects, and placing datasets in one world frame, which the
+// frames the views ask for wait for), and datasets taken out and put back,
+// relocated, renamed and placed. The rest of the model and its undo
+// commands are in Session.cpp.
+#include <algorithm>
+#include <atomic>
+#include <filesystem>
+#include <new>
+
+#include "app/Session.h"
+
+#include <QThread>
+
+#include "app/ViewerDefaults.h"
+#include "core/Error.h"
+#include "io/ProjectFile.h"
+#include "process/Resample.h"
+
+namespace fluxel::app {
+
+// Reads data off the UI thread: `work` runs on the worker with a progress
+// callback; the session then adopts what it produced on the UI thread.
+class Session::Loader : public QThread {
+ public:
+  using Progress = std::function<bool(double)>;
+  explicit Loader(std::function<void(const Progress&)> work) : work_(std::move(work)) {}
+  void run() override {
+    try {
+      work_([this](double f) {
+        if (onProgress)
+          onProgress(f);
+        return !cancelled;
+      });
+    } catch (const Error& e) {
+      error = QString::fromUtf8(e.what());
+    }
+  }
+  QString error;
+  std::atomic<bool> cancelled{false};
+  std::function<void(double)> onProgress;
+
+ private:
+  std::function<void(const Progress&)> work_;
+};
+
+Session::~Session() {
+  if (loader_) {
+    loader_->cancelled = true;
+    loader_->wait();
+    delete loader_;
+  }
+}
+
+bool Session::startLoading(std::function<void(const std::function<bool(double)>&)> work,
+                           std::function<void()> adoptResult) {
+  if (loader_)
+    return false;  // one at a time
+  loader_ = new Loader(std::move(work));
+  loader_->onProgress = [this](double f) {
+    QMetaObject::invokeMethod(
+        this, [this, f] { emit loadProgress(f); }, Qt::QueuedConnection);
+  };
+  const std::uint64_t job = ++loadJob_;
+  connect(loader_, &QThread::finished, this, [this, job, adoptResult = std::move(adoptResult)] {
+    if (job != loadJob_ || !loader_)
+      return;
+    Loader* done = loader_;
+    loader_ = nullptr;
+    const bool placed = placing_;
+    placing_ = false;
+    QString error = done->error;
+    if (done->cancelled) {
+      error = placed ? tr("Placing the datasets in one world frame was cancelled; the view is "
+                          "drawn again once what it shows changes.")
+                     : tr("Loading was cancelled.");
+    }
+    // A placing that did not finish is not tried again until something
+    // changes; the views say why meanwhile.
+    if (placed && !error.isEmpty()) {
+      placingCancelled_ = true;
+      placingProblem_ = error.toStdString();
+    }
+    if (error.isEmpty()) {
+      try {
+        adoptResult();
+      } catch (const Error& e) {
+        error = QString::fromUtf8(e.what());
+      }
+    }
+    done->deleteLater();
+    if (placed) {
+      emit placingFinished(error);
+      emit settingsChanged();  // the views draw (or say why not)
+    } else {
+      emit loadFinished(error);
+      placeLater();  // what the new data need, if anything
+    }
+  });
+  loader_->start();
+  return true;
+}
+
+void Session::openDataInBackground(const std::vector<std::string>& paths, bool filesAreChannels) {
+  DataSource source;
+  source.paths = paths;
+  source.filesAreChannels = filesAreChannels;
+  auto result = std::make_shared<std::optional<PreparedDataset>>();
+  startLoading(
+      [source, defaults = readViewerDefaults(),
+       result](const std::function<bool(double)>& progress) {
+        *result = prepareDataset(source, defaults, progress);
+      },
+      [this, result] { adopt(std::move(**result)); });
+}
+
+void Session::openProjectInBackground(const std::filesystem::path& path) {
+  struct Opened {
+    ProjectScene scene;
+    QStringList notes;
+  };
+  auto result = std::make_shared<Opened>();
+  startLoading(
+      [path, defaults = readViewerDefaults(), result](const std::function<bool(double)>& progress) {
+        OpenedProject opened = readProject(path);
+        for (const std::string& n : opened.notes)
+          result->notes << QString::fromStdString(n);
+        for (const MissingData& m : opened.missing)
+          result->notes << tr("Data file missing: %1").arg(QString::fromStdString(m.path));
+        result->scene = loadScene(std::move(opened.project), defaults, progress);
+      },
+      [this, path, result] {
+        adoptScene(std::move(result->scene), path);
+        emit projectOpened(result->notes);
+      });
+}
+
+void Session::cancelLoading() {
+  if (loader_)
+    loader_->cancelled = true;
+}
+
+void Session::applyPlacement(std::size_t dataset, const Placement& placement) {
+  scene_.project.datasets.at(dataset).placement = placement;
+  emit settingsChanged();
+}
+
+void Session::placeLater() {
+  if (placeScheduled_)
+    return;
+  placeScheduled_ = true;
+  QMetaObject::invokeMethod(
+      this,
+      [this] {
+        placeScheduled_ = false;
+        placeInBackground();
+      },
+      Qt::QueuedConnection);
+}
+
+void Session::placeInBackground() {
+  if (loader_ || placingCancelled_)
+    return;  // a load ends with placeLater(); a cancel waits for a change
+  std::vector<PlacementJob> jobs;
+  try {
+    jobs = missingPlacements(scene_);
+  } catch (const Error&) {
+    return;  // the views say what is wrong when they ask for their frames
+  }
+  if (jobs.empty())
+    return;
+  auto results = std::make_shared<std::vector<std::unique_ptr<Volume>>>(jobs.size());
+  placing_ = true;
+  startLoading(
+      [jobs, results](const std::function<bool(double)>& progress) {
+        // The sources are the scene's; the UI draws nothing from them until
+        // this is done (request() refuses while placing).
+        for (std::size_t i = 0; i < jobs.size(); ++i) {
+          if (!progress(static_cast<double>(i) / static_cast<double>(jobs.size())))
+            throw Error(ErrorCode::Cancelled, "placing was cancelled");
+          try {
+            (*results)[i] = std::make_unique<Volume>(
+                resample(*jobs[i].source, jobs[i].worldToVoxel, jobs[i].grid));
+          } catch (const std::bad_alloc&) {
+            throw Error(ErrorCode::TooLarge,
+                        "not enough memory to place the datasets on one grid of " +
+                            std::to_string(jobs[i].grid.extent.x) + " × " +
+                            std::to_string(jobs[i].grid.extent.y) + " × " +
+                            std::to_string(jobs[i].grid.extent.z) + " voxels");
+          }
+        }
+        progress(1.0);
+      },
+      [this, jobs, results] {
+        for (std::size_t i = 0; i < jobs.size(); ++i)
+          scene_.placed->put(jobs[i].key, std::move((*results)[i]));
+      });
+  emit placingStarted(tr("Placing the datasets in one world frame…"));
+}
+
+void Session::applyDatasetName(std::size_t dataset, const std::string& name) {
+  scene_.project.datasets.at(dataset).name = name;
+  emit structureChanged();
+}
+
+Session::RemovedDataset Session::takeDataset(std::size_t index) {
+  emit dataAboutToChange();
+  Project& p = scene_.project;
+  RemovedDataset removed{std::move(p.datasets.at(index)), std::move(scene_.datasets.at(index)),
+                         p.views};
+  p.datasets.erase(p.datasets.begin() + static_cast<std::ptrdiff_t>(index));
+  scene_.datasets.erase(scene_.datasets.begin() + static_cast<std::ptrdiff_t>(index));
+  for (ProjectView& v : p.views) {
+    std::vector<std::size_t> kept;
+    for (std::size_t d : v.datasets) {
+      if (d != index)
+        kept.push_back(d > index ? d - 1 : d);
+    }
+    v.datasets = std::move(kept);
+  }
+  if (dataset_ >= p.datasets.size() || dataset_ == index) {
+    dataset_ = p.datasets.empty() ? 0 : std::min(index, p.datasets.size() - 1);
+    channel_ = 0;
+  } else if (dataset_ > index) {
+    --dataset_;
+  }
+  emit structureChanged();
+  emit selectionChanged();
+  emit settingsChanged();
+  return removed;
+}
+
+void Session::putDataset(std::size_t index, RemovedDataset removed) {
+  Project& p = scene_.project;
+  p.datasets.insert(p.datasets.begin() + static_cast<std::ptrdiff_t>(index),
+                    std::move(removed.project));
+  scene_.datasets.insert(scene_.datasets.begin() + static_cast<std::ptrdiff_t>(index),
+                         std::move(removed.loaded));
+  // The views as they were, with what changed in them since kept.
+  for (std::size_t v = 0; v < p.views.size() && v < removed.viewsBefore.size(); ++v)
+    p.views[v].datasets = removed.viewsBefore[v].datasets;
+  dataset_ = index;
+  channel_ = 0;
+  emit structureChanged();
+  emit selectionChanged();
+  emit settingsChanged();
+}
+
+void Session::relocateDataset(std::size_t dataset, const std::vector<std::string>& paths) {
+  ProjectDataset& ds = scene_.project.datasets.at(dataset);
+  const DataSource before = ds.source;
+  ds.source.paths.clear();
+  for (const std::string& path : paths)
+    ds.source.paths.push_back(std::filesystem::absolute(path).lexically_normal().string());
+  ds.source.filesAreChannels = paths.size() > 1;
+  emit dataAboutToChange();  // nothing may still read the old voxels
+  loadDataset(scene_, dataset, readViewerDefaults());
+  if (!scene_.datasets[dataset].data) {
+    const std::string problem = scene_.datasets[dataset].problem;
+    ds.source = before;
+    loadDataset(scene_, dataset, readViewerDefaults());
+    throw Error(ErrorCode::NotFound, problem);
+  }
+  relocated_ = true;
+  emit structureChanged();
+  emit settingsChanged();
+}
+
+FrameRequest Session::request(std::size_t view, std::size_t width, std::size_t height) const {
+  // Resampling for the world frame runs in the background (placeLater),
+  // never here: until its volumes are in, the view says so.
+  if (placing_ || !missingPlacements(scene_, view).empty()) {
+    throw Error(ErrorCode::InvalidArgument,
+                placingCancelled_ ? placingProblem_ + " Show, hide or move a dataset to try again."
+                                  : "placing the datasets in one world frame…");
+  }
+  // What has data is drawn; the view notes what is missing.
+  FrameRequest r = viewRequest(scene_, view, width, height, WhenMissing::Skip);
+  if (view == activeView_)
+    r.marker = sliceMarker_;
+  return r;
+}
+
+void Session::setSliceMarker(std::optional<glm::vec3> point) {
+  if (point == sliceMarker_)
+    return;
+  sliceMarker_ = point;
+  emit settingsChanged();
+}
+
+}  // namespace fluxel::app
