@@ -11,6 +11,10 @@ add_library(fluxel_process
   AutoLevels.cpp
   HistogramImage.cpp
   Resample.cpp
+  Isosurface.cpp
+  IsosurfaceCases.cpp
+  MeshSmoothing.cpp
+  MeshDecimation.cpp
 )
 target_include_directories(fluxel_process PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(fluxel_process PUBLIC fluxel_core PRIVATE Threads::Threads)
