@@ -23,6 +23,7 @@ add_library(fluxel_io
   nrrd/NrrdReader.cpp
   mesh/MeshReader.cpp
   mesh/SurfReader.cpp
+  mesh/MeshWriter.cpp
 )
 target_include_directories(fluxel_io PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${TEEM_INCLUDE_DIR})
 target_link_libraries(fluxel_io PUBLIC fluxel_core nlohmann_json::nlohmann_json
