@@ -11,6 +11,8 @@ add_library(fluxel_process
   AutoLevels.cpp
   HistogramImage.cpp
   Resample.cpp
+  MeshInsideTest.cpp
+  Voxelize.cpp
   Isosurface.cpp
   IsosurfaceCases.cpp
   MeshSmoothing.cpp
