@@ -11,8 +11,11 @@
 #include "cli/Commands.h"
 #include "core/Error.h"
 #include "core/Parallel.h"
+#include "core/WorldFrame.h"
 #include "io/ReaderRegistry.h"
+#include "process/Isosurface.h"
 #include "process/MedianFilter.h"
+#include "process/MeshProcessing.h"
 
 namespace fluxel::cli {
 
@@ -122,6 +125,55 @@ void runMedian(const MedianBenchOptions& o) {
   std::cout << out.dump(2) << "\n";
 }
 
+struct SurfaceBenchOptions {
+  std::string file;
+  int runs = 5;
+  unsigned threads = 0;
+  std::size_t channel = 0;
+  double threshold = 0.0;
+};
+
+// Makes the isosurface of one channel (frame 0) `runs` times, the file read
+// once beforehand, and reports the median wall time and the surface.
+void runSurface(const SurfaceBenchOptions& o) {
+  const Dataset d = openDataset(o.file);
+  if (o.channel >= d.channelCount()) {
+    throw Error(ErrorCode::InvalidArgument, o.file,
+                "has no channel " + std::to_string(o.channel) + " (numbered from 0)");
+  }
+  const Volume& v = d.volume(o.channel);
+  IsosurfaceOptions options;
+  options.threshold = o.threshold;
+  options.voxelToWorld = voxelToWorld(d.extent(), d.spacing(), {});
+  options.threads = o.threads;
+  std::vector<double> ms;
+  TriangleMesh mesh;
+  for (int r = 0; r < o.runs; ++r) {
+    mesh = TriangleMesh();
+    const auto start = std::chrono::steady_clock::now();
+    mesh = isosurface(v, options);
+    const auto stop = std::chrono::steady_clock::now();
+    ms.push_back(std::chrono::duration<double, std::milli>(stop - start).count());
+  }
+  const Extent e = v.extent();
+  const nlohmann::json out{{"benchmark", "surface"},
+                           {"file", o.file},
+                           {"channel", o.channel},
+                           {"threshold", o.threshold},
+                           {"size", {e.x, e.y, e.z}},
+                           {"type", std::string(toString(v.type()))},
+                           {"threads", resolveThreads(o.threads, e.z + 1)},
+                           {"runs", o.runs},
+                           {"median_ms", median(ms)},
+                           {"min_ms", *std::min_element(ms.begin(), ms.end())},
+                           {"triangles", mesh.triangles.size()},
+                           {"vertices", mesh.positions.size()},
+                           {"area", meshArea(mesh)},
+                           {"volume", meshVolume(mesh)},
+                           {"closed", meshIsClosed(mesh)}};
+  std::cout << out.dump(2) << "\n";
+}
+
 }  // namespace
 
 void addBenchCommand(CLI::App& app) {
@@ -151,6 +203,19 @@ void addBenchCommand(CLI::App& app) {
   m->add_option("--simd", med->simd, "Code path (default: the best this CPU runs)")
       ->check(CLI::IsMember({"baseline", "avx2", "avx512"}));
   m->callback([med] { runMedian(*med); });
+
+  auto surf = std::make_shared<SurfaceBenchOptions>();
+  CLI::App* s = bench->add_subcommand(
+      "surface", "Time the isosurface of one channel (the file read once, not timed)");
+  s->add_option("file", surf->file, "Volume file")->required();
+  s->add_option("--channel", surf->channel, "Channel (from 0)")->capture_default_str();
+  s->add_option("--threshold", surf->threshold, "Surface at this value (raw voxel units)")
+      ->required();
+  s->add_option("--threads", surf->threads, "Threads (0 = all cores)")->capture_default_str();
+  s->add_option("--runs", surf->runs, "Number of timed runs")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  s->callback([surf] { runSurface(*surf); });
 }
 
 }  // namespace fluxel::cli
