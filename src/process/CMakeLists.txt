@@ -25,3 +25,6 @@ fluxel_target_options(fluxel_process)
 # into one FMA, which rounds differently (C++ compilers fuse by default where
 # the target has FMA, e.g. with -march=native or on ARM).
 target_compile_options(fluxel_process PRIVATE -ffp-contract=off)
+# Marching cubes: the inner loops over rows of inside flags (thresholding,
+# the cube cases of eight cubes at once) gain from -O3's vectorization.
+set_source_files_properties(Isosurface.cpp PROPERTIES COMPILE_OPTIONS -O3)

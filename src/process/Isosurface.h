@@ -42,7 +42,8 @@ struct IsosurfaceOptions {
 // faces (area-weighted), as the gradient of a 0/1 object is too coarse.
 // Parallel over z slabs; the result is the same whatever the thread count.
 // Reports progress through `task`, throws Cancelled; throws Error(TooLarge)
-// when the surface would need more than 2^31 vertices per slab or 2^32 in all.
+// when the surface would need more than 2^32 vertices or more memory than
+// there is (counted before anything is allocated).
 TriangleMesh isosurface(const Volume& volume, const IsosurfaceOptions& options, TaskSpan task = {});
 
 // The triangulation of one cube, by its case: bit c is set when corner c,
