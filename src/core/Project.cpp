@@ -1,6 +1,7 @@
 #include "core/Project.h"
 
 #include <algorithm>
+#include <iterator>
 
 #include "core/Error.h"
 
@@ -89,7 +90,8 @@ void apply(const SettingsPatch& patch, ViewSettings& settings) {
 }
 
 const std::vector<std::string_view>& dataDependentChannelKeys() {
-  static const std::vector<std::string_view> keys = {"visible", "color", "range_min", "range_max"};
+  static const std::vector<std::string_view> keys = {"visible",   "color", "range_min",
+                                                     "range_max", "cull",  "cull_region"};
   return keys;
 }
 
@@ -133,6 +135,44 @@ void applyPreset(const ChannelPreset& preset, ChannelSettings& target, VoxelType
       target.rangeMax = keepMax;
       break;
   }
+}
+
+const std::vector<RegionLook>& regionLooks(const ProjectDataset& dataset, std::size_t c) {
+  static const std::vector<RegionLook> none;
+  return c < dataset.regionLooks.size() ? dataset.regionLooks[c] : none;
+}
+
+std::vector<RegionLook>& regionLooks(ProjectDataset& dataset, std::size_t c) {
+  if (dataset.regionLooks.size() <= c)
+    dataset.regionLooks.resize(std::max(c + 1, dataset.channels.size()));
+  return dataset.regionLooks[c];
+}
+
+void setRegionLook(ProjectDataset& dataset, std::size_t c, std::size_t region,
+                   const std::string& key, const SettingValue& value) {
+  std::vector<RegionLook>& looks = regionLooks(dataset, c);
+  auto look = std::find_if(looks.begin(), looks.end(),
+                           [region](const RegionLook& l) { return l.region == region; });
+  if (look == looks.end()) {
+    looks.push_back({region, {}});
+    look = std::prev(looks.end());
+  }
+  for (auto& [k, v] : look->settings.values) {
+    if (k == key) {
+      v = value;
+      return;
+    }
+  }
+  look->settings.values.emplace_back(key, value);
+}
+
+ChannelSettings regionSettings(const ProjectDataset& dataset, std::size_t c, std::size_t region) {
+  ChannelSettings s = dataset.channels.at(c);
+  for (const RegionLook& look : regionLooks(dataset, c)) {
+    if (look.region == region)
+      apply(look.settings, s);
+  }
+  return s;
 }
 
 }  // namespace fluxel

@@ -47,6 +47,39 @@ struct Placement {
   bool operator==(const Placement&) const = default;
 };
 
+// A partial set of settings, key by key from the schema: a channel preset or
+// the user's defaults. Applying it changes only the keys it holds.
+struct SettingsPatch {
+  std::vector<std::pair<std::string, SettingValue>> values;
+  bool empty() const { return values.empty(); }
+};
+
+// A region of a dataset: the voxels inside a mesh of the project (placed by
+// its transform, voxelized onto the dataset's grid), or the voxels of a label
+// or mask volume on the dataset's grid (8- or 16-bit, from Fiji, ilastik or
+// Cellpose) that hold one value, or any value but 0.
+struct RegionSource {
+  std::optional<std::size_t> mesh;  // an index into Project::meshes
+  std::string labels;               // the label volume's path (absolute in memory)
+  std::uint32_t label = 0;          // labels: the value; 0: every voxel that is not 0
+  bool operator==(const RegionSource&) const = default;
+};
+
+struct ProjectRegion {
+  std::string name;
+  RegionSource source;
+  UnknownKeys unknown;
+};
+
+// What one channel looks like inside one region: the channel settings it
+// overrides there (any key but cull and cull_region), the rest being the
+// channel's own. Where regions overlap, the later region in the dataset's
+// list that has a look for the channel wins.
+struct RegionLook {
+  std::size_t region = 0;  // an index into ProjectDataset::regions
+  SettingsPatch settings;
+};
+
 struct ProjectDataset {
   std::string name;
   DataSource source;
@@ -54,8 +87,21 @@ struct ProjectDataset {
   std::size_t frame = 0;                    // the time point shown
   std::vector<ChannelSettings> channels;    // one per channel of the data
   std::vector<UnknownKeys> channelUnknown;  // beside channels, when a file had any
+  std::vector<ProjectRegion> regions;
+  // Per channel (empty, or one list per channel): its looks in regions.
+  std::vector<std::vector<RegionLook>> regionLooks;
   UnknownKeys unknown;
 };
+
+// The looks of channel `c` in regions (none when it has none).
+const std::vector<RegionLook>& regionLooks(const ProjectDataset& dataset, std::size_t c);
+std::vector<RegionLook>& regionLooks(ProjectDataset& dataset, std::size_t c);
+// Sets `key` of channel `c`'s look in `region` (adding the look).
+void setRegionLook(ProjectDataset& dataset, std::size_t c, std::size_t region,
+                   const std::string& key, const SettingValue& value);
+// Channel `c`'s settings inside region `region`: its own with the region's
+// look applied (its own alone when it has no look there).
+ChannelSettings regionSettings(const ProjectDataset& dataset, std::size_t c, std::size_t region);
 
 // Where a mesh comes from: a part of a mesh file (one material of an Amira
 // HyperSurface, or the whole of an OBJ, PLY, STL or glTF file), or a shape
@@ -113,13 +159,6 @@ const std::vector<std::string_view>& layoutNames();  // "1", "2", "4"
 // Copies what synchronized views share from `from` to every other
 // synchronized view.
 void synchronizeViews(Project& project, std::size_t from);
-
-// A partial set of settings, key by key from the schema: a channel preset or
-// the user's defaults. Applying it changes only the keys it holds.
-struct SettingsPatch {
-  std::vector<std::pair<std::string, SettingValue>> values;
-  bool empty() const { return values.empty(); }
-};
 
 SettingsPatch capture(const ChannelSettings& settings,
                       const std::vector<std::string_view>& keys = {});  // {} = every key

@@ -11,6 +11,10 @@ namespace fluxel {
 // Per-channel look: the paper's transfer function, colour and shading. All
 // intensities are normalized to [0, 1] over the channel's display range
 // (see docs/transfer-function.md for the exact definition).
+// Culling: a channel's voxels inside (or outside) one of its dataset's
+// regions are not drawn, as if they were zero (core/Project.h, ProjectRegion).
+enum class CullMode : std::uint8_t { None, Inside, Outside };
+
 struct ChannelSettings {
   bool visible = true;
   glm::vec3 color{1.0f, 1.0f, 1.0f};
@@ -27,6 +31,10 @@ struct ChannelSettings {
   bool mip = false;  // maximum intensity projection instead of compositing
   // Display range in voxel units: the value mapped to 0 and to 1.
   float rangeMin = 0.0f, rangeMax = 255.0f;
+  // Voxels inside or outside region `cullRegion` (an index into the
+  // dataset's regions) are drawn as if they were zero; the data stay.
+  CullMode cull = CullMode::None;
+  std::size_t cullRegion = 0;
 };
 
 enum class RenderMode : std::uint8_t { Layered, DepthSorted, Composite };

@@ -154,6 +154,22 @@ const std::vector<Setting<ChannelSettings>>& channelSettingsSchema() {
                       "Voxel value shown as intensity 0 (auto levels set it)."),
       floatSetting<C>("range_max", &C::rangeMax, -1e30, 1e30,
                       "Voxel value shown as intensity 1 (auto levels set it)."),
+      choiceSetting<C, CullMode>(
+          "cull", [](C& c) -> CullMode& { return c.cull; }, {"none", "inside", "outside"},
+          "Hide the channel inside or outside region cull_region, as if those voxels were "
+          "zero; the data stay as they are."),
+      {"cull_region",
+       SettingType::Float,
+       "The region (numbered from 0, as `fluxel regions` and the Data panel list a dataset's "
+       "regions) that cull hides the channel inside or outside of.",
+       0,
+       4095,
+       {},
+       [](const C& c) { return SettingValue(static_cast<double>(c.cullRegion)); },
+       [](C& c, const SettingValue& x) {
+         c.cullRegion = static_cast<std::size_t>(std::lround(std::get<double>(x)));
+       },
+       true},
   };
   return schema;
 }

@@ -40,6 +40,9 @@ const std::vector<std::function<void(json&)>>& migrations() {
           }
         }
       },
+      // 2 → 3: regions (culling and region looks). A project of version 2
+      // has none; its channels cull nothing.
+      [](json&) {},
   };
   return steps;
 }
@@ -200,24 +203,106 @@ class ProjectReader {
     if (!channels.is_array())
       fail(where + ".channels", "expected a list");
     bool anyUnknown = false;
+    if (d.contains("regions")) {
+      const json& regions = d["regions"];
+      if (!regions.is_array())
+        fail(where + ".regions", "expected a list");
+      for (std::size_t i = 0; i < regions.size(); ++i)
+        ds.regions.push_back(region(regions[i], where + ".regions[" + std::to_string(i) + "]"));
+    }
+    bool anyLooks = false;
     for (std::size_t c = 0; c < channels.size(); ++c) {
       ChannelSettings settings;
       json rest;
+      const std::string at = where + ".channels[" + std::to_string(c) + "]";
+      std::vector<RegionLook> looks;
       try {
-        rest = settingsjson::readSettings(channelSettingsSchema(), channels[c], settings,
-                                          where + ".channels[" + std::to_string(c) + "]");
+        if (channels[c].is_object() && channels[c].contains("regions")) {
+          looks = regionLooks(channels[c]["regions"], at + ".regions", ds.regions.size());
+          json object = channels[c];
+          object.erase("regions");
+          rest = settingsjson::readSettings(channelSettingsSchema(), object, settings, at);
+        } else {
+          rest = settingsjson::readSettings(channelSettingsSchema(), channels[c], settings, at);
+        }
       } catch (const Error& e) {
+        if (e.code() == ErrorCode::Inconsistent)
+          throw;
         throw Error(ErrorCode::Inconsistent, file_, e.what());
       }
+      if (settings.cull != CullMode::None && settings.cullRegion >= ds.regions.size()) {
+        fail(at + ".cull_region", "region " + std::to_string(settings.cullRegion) +
+                                      " does not exist (the dataset has " +
+                                      std::to_string(ds.regions.size()) + ")");
+      }
+      anyLooks = anyLooks || !looks.empty();
+      ds.regionLooks.push_back(std::move(looks));
       ds.channels.push_back(settings);
       ds.channelUnknown.push_back(jsonToUnknown(rest));
       anyUnknown = anyUnknown || !rest.empty();
     }
     if (!anyUnknown)
       ds.channelUnknown.clear();
-    ds.unknown = jsonToUnknown(othersThan(d, {"name", "paths", "files_are_channels", "spacing",
-                                              "unit", "frame", "placement", "channels"}));
+    if (!anyLooks)
+      ds.regionLooks.clear();
+    ds.unknown =
+        jsonToUnknown(othersThan(d, {"name", "paths", "files_are_channels", "spacing", "unit",
+                                     "frame", "placement", "channels", "regions"}));
     return ds;
+  }
+
+  ProjectRegion region(const json& r, const std::string& where) const {
+    if (!r.is_object())
+      fail(where, "expected { \"mesh\": N } or { \"labels\": path, \"label\": value }");
+    ProjectRegion region;
+    if (r.contains("name"))
+      region.name = get<std::string>(r["name"], where + ".name", "text");
+    if (r.contains("mesh") == r.contains("labels"))
+      fail(where, "a region is made from either a mesh or a label volume");
+    if (r.contains("mesh")) {
+      region.source.mesh = get<std::size_t>(r["mesh"], where + ".mesh", "a mesh index");
+    } else {
+      region.source.labels = resolveMesh(r["labels"], where + ".labels");
+      if (r.contains("label"))
+        region.source.label =
+            get<std::uint32_t>(r["label"], where + ".label", "a label value (0: every one)");
+    }
+    region.unknown = jsonToUnknown(othersThan(r, {"name", "mesh", "labels", "label"}));
+    return region;
+  }
+
+  std::vector<RegionLook> regionLooks(const json& list, const std::string& where,
+                                      std::size_t regions) const {
+    if (!list.is_array())
+      fail(where, "expected a list of { \"region\": N, \"settings\": { … } }");
+    std::vector<RegionLook> looks;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string at = where + "[" + std::to_string(i) + "]";
+      if (!list[i].is_object())
+        fail(at, "expected { \"region\": N, \"settings\": { … } }");
+      RegionLook look;
+      look.region =
+          get<std::size_t>(member(list[i], "region", at), at + ".region", "a region index");
+      if (look.region >= regions) {
+        fail(at + ".region", "region " + std::to_string(look.region) +
+                                 " does not exist (the dataset has " + std::to_string(regions) +
+                                 ")");
+      }
+      if (list[i].contains("settings")) {
+        try {
+          look.settings = settingsjson::patchFromJson(channelSettingsSchema(), list[i]["settings"],
+                                                      at + ".settings");
+        } catch (const Error& e) {
+          throw Error(ErrorCode::Inconsistent, file_, e.what());
+        }
+        for (const auto& [key, value] : look.settings.values) {
+          if (key == "cull" || key == "cull_region")
+            fail(at + ".settings." + key, "culling is the channel's, not a region's");
+        }
+      }
+      looks.push_back(std::move(look));
+    }
+    return looks;
   }
 
   // A mesh file's path: the first place it is found (relative to the
@@ -353,6 +438,15 @@ OpenedProject parseProject(const std::string& text, const fs::path& file) {
     for (std::size_t i = 0; i < doc["meshes"].size(); ++i)
       p.meshes.push_back(r.mesh(doc["meshes"][i], i));
   }
+  for (std::size_t d = 0; d < p.datasets.size(); ++d) {
+    for (std::size_t i = 0; i < p.datasets[d].regions.size(); ++i) {
+      const RegionSource& source = p.datasets[d].regions[i].source;
+      if (source.mesh && *source.mesh >= p.meshes.size()) {
+        r.fail("datasets[" + std::to_string(d) + "].regions[" + std::to_string(i) + "].mesh",
+               "mesh " + std::to_string(*source.mesh) + " does not exist");
+      }
+    }
+  }
   if (doc.contains("views")) {
     if (!doc["views"].is_array())
       r.fail("views", "expected a list");
@@ -426,11 +520,36 @@ std::string formatProject(const Project& p, const fs::path& file) {
     for (std::size_t c = 0; c < ds.channels.size(); ++c) {
       json object = json::object();
       settingsjson::writeSettings(channelSettingsSchema(), ds.channels[c], object);
+      if (!regionLooks(ds, c).empty()) {
+        json looks = json::array();
+        for (const RegionLook& look : regionLooks(ds, c))
+          looks.push_back(
+              {{"region", look.region}, {"settings", settingsjson::patchToJson(look.settings)}});
+        object["regions"] = looks;
+      }
       if (c < ds.channelUnknown.size())
         mergeUnknown(object, ds.channelUnknown[c]);
       channels.push_back(object);
     }
     d["channels"] = channels;
+    if (!ds.regions.empty()) {
+      json regions = json::array();
+      for (const ProjectRegion& r : ds.regions) {
+        json object = json::object();
+        object["name"] = r.name;
+        if (r.source.mesh) {
+          object["mesh"] = *r.source.mesh;
+        } else {
+          const fs::path absolute = fs::absolute(r.source.labels).lexically_normal();
+          object["labels"] = {{"relative", absolute.lexically_relative(base).string()},
+                              {"absolute", absolute.string()}};
+          object["label"] = r.source.label;
+        }
+        mergeUnknown(object, r.unknown);
+        regions.push_back(object);
+      }
+      d["regions"] = regions;
+    }
     mergeUnknown(d, ds.unknown);
     datasets.push_back(d);
   }

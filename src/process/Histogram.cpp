@@ -192,7 +192,11 @@ Histogram1D histogram(const Volume& volume, unsigned threads, TaskSpan task) {
   return h;
 }
 
-Histogram2D histogram2D(const Volume& volume, unsigned threads, TaskSpan task) {
+Histogram2D histogram2D(const Volume& volume, unsigned threads, TaskSpan task, const Volume* keep) {
+  if (keep && (keep->type() != VoxelType::UInt8 || !(keep->extent() == volume.extent())))
+    throw Error(ErrorCode::InvalidArgument,
+                "a histogram's mask must be an 8-bit volume of the volume's extent");
+  const std::uint8_t* kept = keep ? keep->voxels<std::uint8_t>().data() : nullptr;
   Histogram2D h;
   const bool scan = volume.voxelCount() > 0;
   h.range = scan ? valueRange(volume, threads, task.part(0, 0.2)) : ValueRange{};
@@ -233,6 +237,8 @@ Histogram2D histogram2D(const Volume& volume, unsigned threads, TaskSpan task) {
             gradient::magnitudeRow(data, e, volume.spacing(), y, z, p.gradient.data());
             const T* row = data + r * e.x;
             for (std::size_t x = 0; x < e.x; ++x) {
+              if (kept && kept[r * e.x + x] == 0)
+                continue;
               std::ptrdiff_t i = 0;
               if constexpr (std::is_floating_point_v<T>) {
                 i = intensityBin(static_cast<double>(row[x]));

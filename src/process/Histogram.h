@@ -53,6 +53,10 @@ struct Histogram2D {
   Histogram1D intensityHistogram() const;
 };
 
-Histogram2D histogram2D(const Volume& volume, unsigned threads = 0, TaskSpan task = {});
+// `keep`, when given (an 8-bit volume of the same extent), leaves out the
+// voxels where it is 0: the histogram of what culling leaves. The value
+// range (and so the bins) stays the whole volume's.
+Histogram2D histogram2D(const Volume& volume, unsigned threads = 0, TaskSpan task = {},
+                        const Volume* keep = nullptr);
 
 }  // namespace fluxel

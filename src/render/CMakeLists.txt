@@ -26,6 +26,7 @@ file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/ShaderSources.cpp CONTENT "${s
 
 add_library(fluxel_render
   PassPlan.cpp
+  MaskedVolumes.cpp
   RayGeometry.cpp
   MeshScene.cpp
   Overlays.cpp

@@ -2,6 +2,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -14,9 +15,20 @@ namespace fluxel {
 
 // One channel to draw: its voxels (owned by the caller, alive during the
 // call) and its look. All channels of a request share extent and spacing.
+//
+// A channel may be drawn through a mask: `keep`, an 8-bit volume of the
+// same extent, is 0 where the channel's voxels are culled or belong to
+// another part of it. Every renderer then draws it exactly as if those
+// voxels were 0 (interpolation, gradients and empty-space skipping
+// included), from a copy it keeps (render/MaskedVolumes.h); the data stay as
+// they are. A channel with regions is drawn as several parts, one per
+// region look, sharing `layer`: the view channel they are parts of, what
+// layer order counts and what a layered or composite pass draws together.
 struct RenderChannel {
   const Volume* volume = nullptr;
   ChannelSettings settings;
+  const Volume* keep = nullptr;  // owned by the caller, alive during the call
+  std::ptrdiff_t layer = -1;     // -1: its own, its index in the request
 };
 
 // One mesh to draw with the channels: its triangles (owned by the caller,
@@ -69,6 +81,8 @@ struct FrameRequest {
 // The part of the frame a request draws: its region, or the whole frame.
 FrameRequest::Region drawnRegion(const FrameRequest& request);
 
+class MaskedVolumes;
+
 class Renderer {
  public:
   virtual ~Renderer() = default;
@@ -79,6 +93,12 @@ class Renderer {
  protected:
   // The volume alone: what each renderer implements.
   virtual Image draw(const FrameRequest& request) = 0;
+
+ private:
+  std::shared_ptr<MaskedVolumes> masked_;  // made on the first masked frame
 };
+
+// The layer channel `c` of the request draws in: its `layer`, or its index.
+std::size_t channelLayer(const FrameRequest& request, std::size_t c);
 
 }  // namespace fluxel

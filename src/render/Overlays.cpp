@@ -11,14 +11,30 @@
 #include <glm/geometric.hpp>
 #include <glm/mat3x3.hpp>
 
+#include "render/MaskedVolumes.h"
 #include "render/RayGeometry.h"
 
 namespace fluxel {
 
 Image Renderer::render(const FrameRequest& request) {
-  Image image = draw(request);
-  drawOverlays(image, request);
+  const bool masked = std::any_of(request.channels.begin(), request.channels.end(),
+                                  [](const RenderChannel& c) { return c.keep != nullptr; });
+  if (!masked) {
+    Image image = draw(request);
+    drawOverlays(image, request);
+    return image;
+  }
+  if (!masked_)
+    masked_ = std::make_shared<MaskedVolumes>();
+  const FrameRequest drawn = masked_->substitute(request);
+  Image image = draw(drawn);
+  drawOverlays(image, drawn);
   return image;
+}
+
+std::size_t channelLayer(const FrameRequest& request, std::size_t c) {
+  const std::ptrdiff_t layer = request.channels.at(c).layer;
+  return layer >= 0 ? static_cast<std::size_t>(layer) : c;
 }
 
 namespace {

@@ -7,46 +7,53 @@ namespace fluxel {
 std::vector<RenderPass> planPasses(const FrameRequest& request) {
   const std::size_t n = request.channels.size();
   auto visible = [&](std::size_t c) { return request.channels[c].settings.visible; };
+  auto mip = [&](std::size_t c) { return request.channels[c].settings.mip; };
   auto rate = [&](std::size_t c) {
     return std::max(request.channels[c].settings.sampleRate * request.sampleRateScale, 0.01f);
   };
   auto single = [&](std::size_t c, PassBlend blend) {
-    return RenderPass{{c}, request.channels[c].settings.mip, rate(c), blend};
+    return RenderPass{{c}, mip(c), rate(c), blend};
   };
+  // The non-MIP channels of `take` mixed per sample in one pass, then each
+  // MIP channel of `take` in a pass of its own (a maximum cannot mix along
+  // a ray).
   std::vector<RenderPass> passes;
+  auto addPasses = [&](auto take, PassBlend mixedBlend, PassBlend mipBlend) {
+    RenderPass mixed;
+    mixed.blend = mixedBlend;
+    mixed.sampleRate = 0.0f;
+    for (std::size_t c = 0; c < n; ++c) {
+      if (!visible(c) || mip(c) || !take(c))
+        continue;
+      mixed.channels.push_back(c);
+      mixed.sampleRate = std::max(mixed.sampleRate, rate(c));
+    }
+    if (!mixed.channels.empty())
+      passes.push_back(mixed);
+    for (std::size_t c = 0; c < n; ++c) {
+      if (visible(c) && mip(c) && take(c))
+        passes.push_back(single(c, mipBlend));
+    }
+  };
+  // The parts of one view channel (its regions) draw together: a layered or
+  // composite pass is a layer's, not a part's.
+  std::size_t layers = 0;
+  for (std::size_t c = 0; c < n; ++c)
+    layers = std::max(layers, channelLayer(request, c) + 1);
+  auto ofLayer = [&](std::size_t layer) {
+    return [&request, layer](std::size_t c) { return channelLayer(request, c) == layer; };
+  };
   switch (request.view.mode) {
-    case RenderMode::DepthSorted: {
-      // Non-MIP channels mix per sample; MIP channels cannot mix along a ray
-      // and are added on top as their own passes.
-      RenderPass mixed;
-      mixed.blend = PassBlend::Over;
-      mixed.sampleRate = 0.0f;
-      for (std::size_t c = 0; c < n; ++c) {
-        if (!visible(c) || request.channels[c].settings.mip)
-          continue;
-        mixed.channels.push_back(c);
-        mixed.sampleRate = std::max(mixed.sampleRate, rate(c));
-      }
-      if (!mixed.channels.empty())
-        passes.push_back(mixed);
-      for (std::size_t c = 0; c < n; ++c) {
-        if (visible(c) && request.channels[c].settings.mip)
-          passes.push_back(single(c, PassBlend::Add));
-      }
+    case RenderMode::DepthSorted:
+      addPasses([](std::size_t) { return true; }, PassBlend::Over, PassBlend::Add);
       break;
-    }
-    case RenderMode::Layered: {
-      for (std::size_t c : layerStack(request.view.layerOrder, n)) {
-        if (visible(c))
-          passes.push_back(single(c, PassBlend::Over));
-      }
+    case RenderMode::Layered:
+      for (std::size_t layer : layerStack(request.view.layerOrder, layers))
+        addPasses(ofLayer(layer), PassBlend::Over, PassBlend::Over);
       break;
-    }
     case RenderMode::Composite:
-      for (std::size_t c = 0; c < n; ++c) {
-        if (visible(c))
-          passes.push_back(single(c, PassBlend::Add));
-      }
+      for (std::size_t layer = 0; layer < layers; ++layer)
+        addPasses(ofLayer(layer), PassBlend::Add, PassBlend::Add);
       break;
   }
   return passes;
@@ -54,20 +61,32 @@ std::vector<RenderPass> planPasses(const FrameRequest& request) {
 
 void planMarches(const FrameRequest& request, const std::vector<RenderPass>& passes,
                  std::vector<March>& marches, std::vector<SlotBlend>& blends) {
-  auto marchFor = [&](std::size_t channel, float rate) -> std::size_t {
+  // A march mixes the channels of one pass at most (its mixed slot): the
+  // pass that owns each march's mixed slot, -1 for none.
+  std::vector<std::ptrdiff_t> mixedPass;
+  auto marchFor = [&](std::size_t channel, float rate, std::ptrdiff_t mixing) -> std::size_t {
     const std::size_t texture = channel / kChannelsPerMarch;
     for (std::size_t i = 0; i < marches.size(); ++i) {
-      if (marches[i].texture == texture && marches[i].sampleRate == rate)
+      if (marches[i].texture == texture && marches[i].sampleRate == rate &&
+          (mixing < 0 || mixedPass[i] < 0 || mixedPass[i] == mixing))
         return i;
     }
     marches.push_back(March{texture, rate, {}, {}, 0, -1, 0});
+    mixedPass.push_back(-1);
     return marches.size() - 1;
   };
-  for (const RenderPass& pass : passes) {
-    const bool mixed = !pass.mip && request.view.mode == RenderMode::DepthSorted;
+  for (std::size_t p = 0; p < passes.size(); ++p) {
+    const RenderPass& pass = passes[p];
+    // Depth mode mixes its pass of every channel; the other modes mix the
+    // parts of a channel with regions.
+    const bool mixed =
+        !pass.mip && (request.view.mode == RenderMode::DepthSorted || pass.channels.size() > 1);
+    const std::ptrdiff_t mixing = mixed ? static_cast<std::ptrdiff_t>(p) : -1;
     std::vector<std::size_t> used;  // marches this pass has a slot in
     for (std::size_t c : pass.channels) {
-      const std::size_t mi = marchFor(c, pass.sampleRate);
+      const std::size_t mi = marchFor(c, pass.sampleRate, mixing);
+      if (mixed)
+        mixedPass[mi] = mixing;
       March& m = marches[mi];
       int slot = -1;
       if (mixed && m.mixedSlot >= 0) {

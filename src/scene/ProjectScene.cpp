@@ -4,6 +4,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "core/Error.h"
 #include "io/MeshReader.h"
 #include "io/ReaderRegistry.h"
@@ -357,6 +359,19 @@ glm::dmat4 worldToVoxelOf(const ProjectScene& scene, const std::vector<ShownData
 
 }  // namespace
 
+VoxelGrid datasetGrid(const ProjectScene& scene, std::size_t view, std::size_t dataset) {
+  const std::vector<ShownDataset> shown = shownDatasets(scene, view);
+  const auto at = std::find_if(shown.begin(), shown.end(),
+                               [dataset](const ShownDataset& s) { return s.index == dataset; });
+  const SceneDataset& loaded = scene.datasets.at(dataset);
+  if (!loaded.data)
+    throw Error(ErrorCode::NotFound, "dataset '" + scene.project.datasets[dataset].name +
+                                         "' has no data: " + loaded.problem);
+  const Extent e = loaded.data->extent();
+  const glm::dvec3 spacing = at != shown.end() ? at->spacing : loaded.data->spacing();
+  return {e, voxelToWorld(e, spacing, scene.project.datasets[dataset].placement)};
+}
+
 namespace {
 
 // Adds to `jobs` what view `v` lacks and `jobs` does not list yet.
@@ -413,6 +428,8 @@ FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::
   // Layer order counts channels across the view's datasets, in order; the
   // channels of skipped datasets leave it.
   std::vector<std::ptrdiff_t> renumber;  // old layer index to new, -1 if gone
+  std::size_t layers = 0;
+  const glm::vec3 centre = viewDataCentre(scene, viewIndex);
   for (std::size_t d : view.datasets) {
     const SceneDataset& loaded = scene.datasets.at(d);
     const ProjectDataset& ds = p.datasets.at(d);
@@ -426,15 +443,33 @@ FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::
     }
     const Dataset& data = *loaded.data;
     const glm::dmat4 worldToVoxel = placing ? worldToVoxelOf(scene, shown, d) : glm::dmat4(1.0);
+    // The grid the channels are drawn on, where region masks are made.
+    VoxelGrid drawn{grid.extent, glm::translate(glm::dmat4(1.0), grid.origin) *
+                                     glm::scale(glm::dmat4(1.0), grid.spacing)};
+    if (!placing)
+      drawn = {data.extent(), glm::inverse(worldToVoxelOf(scene, shown, d))};
     for (std::size_t c = 0; c < data.channelCount(); ++c) {
-      renumber.push_back(static_cast<std::ptrdiff_t>(r.channels.size()));
+      const auto layer = static_cast<std::ptrdiff_t>(layers++);
+      renumber.push_back(layer);
       const Volume& own = data.volume(c, ds.frame);
-      r.channels.push_back(
-          {placing ? &scene.placed->get(own, worldToVoxel, grid) : &own, ds.channels.at(c)});
+      const Volume* volume = placing ? &scene.placed->get(own, worldToVoxel, grid) : &own;
+      if (!channelHasParts(ds, c)) {
+        r.channels.push_back({volume, ds.channels.at(c), nullptr, layer});
+        continue;
+      }
+      const std::size_t before = r.channels.size();
+      for (const ChannelPart& part : channelParts(scene, d, c, drawn, centre))
+        r.channels.push_back({volume, part.settings, part.keep, layer});
+      if (r.channels.size() == before) {  // every part hidden: the layer stays, empty
+        ChannelSettings hidden = ds.channels.at(c);
+        hidden.visible = false;
+        r.channels.push_back({volume, hidden, nullptr, layer});
+      }
     }
   }
   scene.placed->endRequest();  // also when no view resamples any more
-  if (r.channels.empty()) {
+  scene.regions->endRequest();
+  if (layers == 0) {
     throw Error(ErrorCode::InvalidArgument, view.datasets.empty()
                                                 ? viewName + " shows nothing"
                                                 : viewName + " shows no dataset that has data");
@@ -455,7 +490,6 @@ FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::
       }
     }
   }
-  const glm::vec3 centre = viewDataCentre(scene, viewIndex);
   for (std::size_t m : view.meshes) {
     const ProjectMesh& pm = p.meshes.at(m);
     const SceneMesh& loaded = scene.meshes.at(m);

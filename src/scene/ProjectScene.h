@@ -16,6 +16,7 @@
 #include "io/ReadOptions.h"
 #include "io/UserConfig.h"
 #include "render/FrameRequest.h"
+#include "scene/Regions.h"
 
 namespace fluxel {
 
@@ -68,12 +69,17 @@ struct ProjectScene {
   std::vector<SceneMesh> meshes;       // parallel to project.meshes
   // Shared, not copied with a request: the scene is const where it draws.
   std::shared_ptr<PlacedVolumes> placed = std::make_shared<PlacedVolumes>();
+  std::shared_ptr<RegionCache> regions = std::make_shared<RegionCache>();
 };
 
 // True when a view's datasets must be resampled onto one world grid to be
 // drawn together: they differ in extent, spacing or placement, or one is
 // rotated. Datasets without data are left out.
 bool viewNeedsPlacing(const ProjectScene& scene, std::size_t view);
+
+// A dataset's own voxel grid in the world frame of a view (its spacing in
+// the view's unit, its placement): where its voxel (i, j, k) is.
+VoxelGrid datasetGrid(const ProjectScene& scene, std::size_t view, std::size_t dataset);
 
 // The world grid of a view's datasets (core/WorldFrame.h), spacings in the
 // first dataset's unit.
@@ -165,7 +171,8 @@ std::size_t addPrepared(ProjectScene& scene, PreparedDataset prepared,
 // missing). Layer order then counts the channels that remain.
 enum class WhenMissing : std::uint8_t { Fail, Skip };
 
-// One frame of a view: the channels of all its datasets, and its visible
+// One frame of a view: the channels of all its datasets (a channel with
+// culling or region looks as its parts, scene/Regions.h), and its visible
 // meshes placed by their transforms (core/Mesh.h, meshToWorld). Datasets of one
 // extent, spacing and placement are drawn from their own voxels; otherwise
 // every dataset is resampled onto the view's world grid (viewGrid, cached

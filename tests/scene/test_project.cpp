@@ -104,6 +104,8 @@ TEST(ProjectFile, EverySettingSurvivesTheRoundTrip) {
                         0,
                         {ChannelSettings{}, ChannelSettings{}},
                         {},
+                        {},
+                        {},
                         {}});
   p.views.push_back({{0}, {1}, ViewSettings{}, true, {}});
   p.views.push_back({{0}, {0, 1}, ViewSettings{}, true, {}});
@@ -123,6 +125,13 @@ TEST(ProjectFile, EverySettingSurvivesTheRoundTrip) {
   const ChannelSettings channelDefaults;
   for (const auto& s : channelSettingsSchema())
     s.set(p.datasets[0].channels[1], otherValue(s, channelDefaults));
+  // Culling needs its region to exist.
+  for (std::size_t r = 0; r <= p.datasets[0].channels[1].cullRegion; ++r) {
+    ProjectRegion region;
+    region.source.labels = (dir / "labels.tif").string();
+    region.source.label = static_cast<std::uint32_t>(r + 1);
+    p.datasets[0].regions.push_back(region);
+  }
   const ViewSettings viewDefaults;
   for (const auto& s : viewSettingsSchema())
     s.set(p.views[1].settings, otherValue(s, viewDefaults));
@@ -253,9 +262,9 @@ TEST(ProjectFile, VersionOneFileStillOpens) {
   EXPECT_TRUE(p.meshes.empty());
   EXPECT_TRUE(p.views[0].meshes.empty());
   EXPECT_EQ(p.views[1].settings.peelLayers, 4);
-  // Saved again, it is a version-2 file that reads back the same.
-  const std::string saved = formatProject(p, dir / "v2.fluxel");
-  EXPECT_NE(saved.find("\"version\": 2"), std::string::npos);
+  // Saved again, it is a file of the current version that reads back the same.
+  const std::string saved = formatProject(p, dir / "v3.fluxel");
+  EXPECT_NE(saved.find("\"version\": " + std::to_string(kProjectFormatVersion)), std::string::npos);
   EXPECT_NE(saved.find("\"meshes\": []"), std::string::npos);
   const ProjectScene scene = loadScene(p);
   GlContext context;
