@@ -32,10 +32,11 @@ struct ApplyOptions {
   bool noUserDefaults = false;
 };
 
-// The project's settings on other data: the same views and channel looks,
-// with dataset `index` read from `path`. Display ranges follow the voxel
-// type when it differs (8 against 16 bit), or the new data's own auto levels
-// with --levels auto; channels the project does not describe start fresh.
+// The project's settings on other data: the same views, channel looks,
+// meshes, regions and culling, with dataset `index` read from `path`.
+// Display ranges follow the voxel type when it differs (8 against 16 bit),
+// or the new data's own auto levels with --levels auto; channels the
+// project does not describe start fresh.
 ProjectScene sceneFor(const Project& project, const SceneDataset& original, std::size_t index,
                       const std::string& path, const ApplyOptions& o,
                       const UserDefaults& defaults) {
@@ -67,6 +68,11 @@ ProjectScene sceneFor(const Project& project, const SceneDataset& original, std:
       loadDataset(scene, d, defaults);
   }
   scene.datasets[index] = SceneDataset{std::move(data), {}};
+  // The meshes, and with them the regions and culling made from them, carry
+  // over: the new sample is seen through the same regions.
+  scene.meshes.resize(scene.project.meshes.size());
+  for (std::size_t m = 0; m < scene.meshes.size(); ++m)
+    loadMesh(scene, m);
   return scene;
 }
 

@@ -12,6 +12,7 @@ add_executable(fluxel
   SettingsCommand.cpp
   BenchRenderCommand.cpp
   ApplyCommand.cpp
+  RegionsCommand.cpp
   PresetCommand.cpp
   SurfaceCommand.cpp
 )

@@ -17,6 +17,7 @@ void addHistogramCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addSettingsCommand(CLI::App& app);
 void addApplyCommand(CLI::App& app);
+void addRegionsCommand(CLI::App& app);
 void addSurfaceCommand(CLI::App& app);
 // `preset` and `defaults`.
 void addPresetCommands(CLI::App& app);

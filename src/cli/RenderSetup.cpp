@@ -54,10 +54,17 @@ void addSceneOptions(CLI::App& cmd, SceneOptions& o) {
                  "A shape to show: 'box|ellipsoid|cylinder [centre=X,Y,Z] [size=X,Y,Z] "
                  "[rotate=X,Y,Z]' (µm and degrees; by default at the data's centre, a quarter "
                  "of its size)");
+  cmd.add_option("--region,--regions", o.regions,
+                 "Regions of every dataset, numbered from 0 in the order given: mesh:N (inside "
+                 "mesh N, placed by its transform), LABELS.tif|.nrrd (one region per label "
+                 "value, same grid as the data), LABELS.tif:V,V,... (those values) or "
+                 "LABELS.tif:any (every voxel that is not 0); for cull, cull_region and "
+                 "channel.N.region.R.KEY");
   cmd.add_option("--set", o.sets,
                  "KEY=VALUE: any rendering setting (see `fluxel settings`); channel keys apply "
-                 "to every channel, or to one as channel.N.KEY; mesh keys as mesh.KEY (every "
-                 "mesh) or mesh.N.KEY");
+                 "to every channel, or to one as channel.N.KEY, and inside region R as "
+                 "region.R.KEY or channel.N.region.R.KEY; mesh keys as mesh.KEY (every mesh) or "
+                 "mesh.N.KEY");
   cmd.add_flag("--no-user-defaults", o.noUserDefaults,
                "Ignore the settings saved with `fluxel defaults`");
 }
@@ -171,6 +178,29 @@ void applySet(ProjectScene& scene, const std::string& assignment) {
   }
   if (key.rfind("channel.", 0) == 0)
     only = takeIndex(key, "channel", true);
+  if (key.rfind("region.", 0) == 0) {
+    const std::size_t region = *takeIndex(key, "region", true);
+    const auto* s = findSetting(channelSettingsSchema(), key);
+    if (!s || !regionLookKeyAllowed(key)) {
+      throw Error(ErrorCode::InvalidArgument,
+                  "--set " + assignment + ": '" + key +
+                      "' is not a channel setting a region can have (`fluxel settings` lists "
+                      "them; culling is the channel's)");
+    }
+    const SettingValue parsed = parseSetting(*s, value);
+    forChannels(scene, only, "--set " + assignment,
+                [&](ProjectScene& sc, std::size_t d, std::size_t c) {
+                  ProjectDataset& ds = sc.project.datasets[d];
+                  if (region >= ds.regions.size()) {
+                    throw Error(ErrorCode::InvalidArgument,
+                                "--set " + assignment + ": dataset '" + ds.name + "' has " +
+                                    std::to_string(ds.regions.size()) +
+                                    " regions, numbered from 0 (add them with --region)");
+                  }
+                  setRegionLook(ds, c, region, std::string(s->key), parsed);
+                });
+    return;
+  }
   const auto* s = findSetting(channelSettingsSchema(), key);
   if (!s) {
     throw Error(ErrorCode::InvalidArgument,
@@ -275,6 +305,8 @@ ProjectScene buildScene(const SceneOptions& o) {
   }
   for (const std::string& shape : o.shapes)
     addShape(scene, shape);
+  for (const std::string& r : o.regions)
+    addRegions(scene, r);
   for (const std::string& s : o.sets)
     applySet(scene, s);
   return scene;
@@ -334,6 +366,58 @@ void addShape(ProjectScene& scene, const std::string& description) {
       prepareShape(static_cast<ShapeKind>(kind - names.begin()), size, centre);
   prepared.meshes[0].settings.rotate = rotate;
   addPreparedMeshes(scene, std::move(prepared));
+}
+
+void addRegions(ProjectScene& scene, const std::string& description) {
+  std::vector<ProjectRegion> regions;
+  if (description.rfind("mesh:", 0) == 0) {
+    std::size_t m = 0;
+    const char* begin = description.data() + 5;
+    const char* end = description.data() + description.size();
+    const auto [ptr, ec] = std::from_chars(begin, end, m);
+    if (ec != std::errc() || ptr != end)
+      throw Error(ErrorCode::InvalidArgument, "--region " + description + ": expected mesh:N");
+    if (m >= scene.project.meshes.size()) {
+      throw Error(ErrorCode::InvalidArgument,
+                  "--region " + description + ": there are " +
+                      std::to_string(scene.project.meshes.size()) +
+                      " meshes, numbered from 0 (add them with --mesh or --shape)");
+    }
+    ProjectRegion r;
+    r.source.mesh = m;
+    regions.push_back(r);
+  } else {
+    // FILE, FILE:V,V,… or FILE:any; a colon is part of the path unless
+    // what follows it is a list of values or "any".
+    std::string path = description, values;
+    const std::size_t colon = description.rfind(':');
+    if (colon != std::string::npos) {
+      const std::string tail = description.substr(colon + 1);
+      if (tail == "any" ||
+          (!tail.empty() && tail.find_first_not_of("0123456789,") == std::string::npos)) {
+        path = description.substr(0, colon);
+        values = tail;
+      }
+    }
+    std::vector<std::uint32_t> chosen;
+    bool any = values == "any";
+    if (!any && !values.empty()) {
+      std::size_t start = 0;
+      while (start <= values.size()) {
+        const std::size_t comma = std::min(values.find(',', start), values.size());
+        std::uint32_t v = 0;
+        const auto [ptr, ec] = std::from_chars(values.data() + start, values.data() + comma, v);
+        if (ec != std::errc() || ptr != values.data() + comma || v < 1 || v > 65535)
+          throw Error(ErrorCode::InvalidArgument,
+                      "--region " + description + ": label values are whole numbers 1 to 65535");
+        chosen.push_back(v);
+        start = comma + 1;
+      }
+    }
+    regions = labelRegions(path, chosen, any);
+  }
+  for (ProjectDataset& ds : scene.project.datasets)
+    ds.regions.insert(ds.regions.end(), regions.begin(), regions.end());
 }
 
 FrameRequest frameRequest(const ProjectScene& scene, std::size_t width, std::size_t height) {

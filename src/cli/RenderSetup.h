@@ -24,6 +24,7 @@ struct SceneOptions {
   std::string background;
   std::vector<std::string> meshes;   // mesh files shown with the data
   std::vector<std::string> shapes;   // "KIND [centre=X,Y,Z] [size=X,Y,Z] [rotate=X,Y,Z]"
+  std::vector<std::string> regions;  // "mesh:N", "FILE", "FILE:V,V,…", "FILE:any"
   std::vector<std::string> sets;     // KEY=VALUE, from the settings schema
   std::vector<std::string> presets;  // NAME or NAME@CHANNEL
   std::string presetRange = "scale";
@@ -62,6 +63,11 @@ void applySet(ProjectScene& scene, const std::string& assignment);
 UserDefaults userDefaults(const SceneOptions& options);
 
 PresetRange parsePresetRange(const std::string& text);
+
+// Adds the regions of a --region description to every dataset: mesh:N (the
+// inside of mesh N), a label volume (one region per label value it holds),
+// FILE:V,V,… (those values) or FILE:any (every voxel that is not 0).
+void addRegions(ProjectScene& scene, const std::string& description);
 
 // Adds the shape of a --shape description to every view of the scene.
 void addShape(ProjectScene& scene, const std::string& description);

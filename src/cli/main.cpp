@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   fluxel::cli::addRenderCommand(app);
   fluxel::cli::addSettingsCommand(app);
   fluxel::cli::addApplyCommand(app);
+  fluxel::cli::addRegionsCommand(app);
   fluxel::cli::addSurfaceCommand(app);
   fluxel::cli::addPresetCommands(app);
   try {

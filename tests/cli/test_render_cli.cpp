@@ -10,6 +10,7 @@
 
 #include "core/SettingsSchema.h"
 #include "io/PngFile.h"
+#include "io/ReaderRegistry.h"
 #include "render/RenderEngine.h"
 #include "support/TestSupport.h"
 
@@ -190,6 +191,109 @@ TEST_F(RenderCli, MeshesAndShapesAreDrawnSetAndSaved) {
                &status);
   EXPECT_EQ(status, 1);
   EXPECT_NE(out.find("malformed_labels.surf"), std::string::npos) << out;
+}
+
+TEST_F(RenderCli, CullingAndRegionsFromTheCommandLine) {
+  int status = -1;
+  const std::string size = " --width 96 --height 80 --renderer cpu";
+  // The sample is 32 × 30 × 48 µm: a ball over its centre.
+  const std::string ball =
+      " --shape 'ellipsoid centre=16,15,24 size=16,16,24' --region mesh:0"
+      " --set mesh.0.visible=false";
+  std::string out = fluxel("render " + sample() + " -o " + png("plain.png") + size, &status);
+  ASSERT_EQ(status, 0) << out;
+  out = fluxel("render " + sample() + " -o " + png("culled.png") + size + ball +
+                   " --set cull=inside --save-project " + test::shellQuote(png("culled.fluxel")),
+               &status);
+  ASSERT_EQ(status, 0) << out;
+  const Image plain = readPng(png("plain.png")), culled = readPng(png("culled.png"));
+  EXPECT_NE(plain.rgba, culled.rgba);
+  // The project keeps the region and the culling: the same picture again.
+  out =
+      fluxel("render " + test::shellQuote(png("culled.fluxel")) + " -o " + png("again.png") + size,
+             &status);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_EQ(readPng(png("again.png")).rgba, culled.rgba);
+
+  // The regions as labels and a culled channel, read back.
+  out = fluxel("regions " + test::shellQuote(png("culled.fluxel")) + " --labels-out " +
+                   png("labels.tif") + " --culled 1 --culled-out " + png("culled1.tif"),
+               &status);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("region 0"), std::string::npos) << out;
+  const Dataset labels = openDataset(png("labels.tif"));
+  const Dataset data = openDataset((dir_ / "s.tif").string());
+  const Dataset cut = openDataset(png("culled1.tif"));
+  ASSERT_EQ(labels.extent(), data.extent());
+  ASSERT_EQ(labels.type(), VoxelType::UInt8);
+  const Volume& l = labels.volume(0);
+  std::size_t inside = 0;
+  for (std::size_t z = 0; z < l.extent().z; ++z) {
+    for (std::size_t y = 0; y < l.extent().y; ++y) {
+      for (std::size_t x = 0; x < l.extent().x; ++x) {
+        const bool in = l.valueAt(x, y, z) == 1;
+        inside += in ? 1 : 0;
+        ASSERT_EQ(cut.volume(0).valueAt(x, y, z), in ? 0.0 : data.volume(1).valueAt(x, y, z));
+      }
+    }
+  }
+  // Volume of the ball: 4/3 π · 8 · 8 · 12 µm³ over 0.5 · 0.5 · 2 µm³ voxels.
+  EXPECT_NEAR(static_cast<double>(inside), 4.0 / 3.0 * 3.14159265 * 8 * 8 * 12 / 0.5, 120.0);
+  EXPECT_NE(out.find(std::to_string(inside) + " voxels"), std::string::npos) << out;
+
+  // Mistakes name what is wrong.
+  out =
+      fluxel("render " + sample() + " -o " + png("x.png") + " --set channel.0.region.2.color=1,0,0",
+             &status);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(out.find("0 regions"), std::string::npos) << out;
+  out = fluxel("render " + sample() + " -o " + png("x.png") + " --region mesh:3", &status);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(out.find("there are 0 meshes"), std::string::npos) << out;
+  out = fluxel("render " + sample() + " -o " + png("x.png") + ball + " --set region.0.cull=inside",
+               &status);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(out.find("culling is the channel's"), std::string::npos) << out;
+}
+
+// Label volumes written by tifffile (as Cellpose and Fiji write them) come
+// in as regions and go out as the same labels.
+TEST(RegionsCli, LabelVolumesRoundTrip) {
+  const std::filesystem::path labels =
+      test::pythonFixture("labels", "tests/fixtures/make_label_fixtures.py");
+  const std::filesystem::path dir = test::scratchDir("cli-labels");
+  int status = -1;
+  std::string out = fluxel(
+      "sample " + test::shellQuote((dir / "s.tif").string()) + " --size 40,36,16 --channels 2",
+      &status);
+  ASSERT_EQ(status, 0) << out;
+  for (const char* name : {"cellpose16.tif", "imagej8.tif"}) {
+    const std::string back = (dir / (std::string("back-") + name)).string();
+    out = fluxel("regions " + test::shellQuote((dir / "s.tif").string()) + " --region " +
+                     test::shellQuote((labels / name).string()) + " --labels-out " +
+                     test::shellQuote(back),
+                 &status);
+    ASSERT_EQ(status, 0) << out;
+    // tifffile reads back exactly the labels it wrote.
+    const std::string check =
+        "import numpy, sys, tifffile\n"
+        "a = tifffile.imread(sys.argv[1]); b = tifffile.imread(sys.argv[2])\n"
+        "sys.exit(0 if a.shape == b.shape and (a.astype(numpy.uint32) == b).all() else 1)\n";
+    const std::filesystem::path script = dir / "same.py";
+    std::ofstream(script) << check;
+    EXPECT_EQ(test::runCommand(test::python() + " " + test::shellQuote(script.string()) + " " +
+                                   test::shellQuote((labels / name).string()) + " " +
+                                   test::shellQuote(back),
+                               &out),
+              0)
+        << name << ": " << out;
+  }
+  out = fluxel("regions " + test::shellQuote((dir / "s.tif").string()) + " --region " +
+                   test::shellQuote((labels / "wrongsize.tif").string()) + " --labels-out " +
+                   test::shellQuote((dir / "x.tif").string()),
+               &status);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(out.find("wrongsize.tif"), std::string::npos) << out;
 }
 
 TEST_F(RenderCli, InfoDescribesAMesh) {
