@@ -26,13 +26,7 @@ MATCHED=(--set range_min=0 range_max=255 low=0.0784 offset=1 high=1 alpha=0.5 lu
 WITH_MESH=(--mesh "$MESH" --set mesh.opacity=0.5)
 
 echo "== meshes: $SAMPLE at ${SIZE}² with $MESH ($triangles triangles, opacity 0.5), median of $FRAMES orbiting frames"
-bench() {  # renderer [options...]: median ms per frame, and the renderer's name
-  local renderer=$1
-  shift
-  env -u DISPLAY "$FLUXEL" bench render "$SAMPLE" --renderer "$renderer" --width "$SIZE" \
-    --height "$SIZE" --frames "$FRAMES" "${MATCHED[@]}" "$@" |
-    /usr/bin/python3 -c 'import json,sys; j=json.load(sys.stdin); print("%.1f %s" % (j["median_ms"], j["renderer"]))'
-}
+. "$(dirname "$0")/bench_render.sh"
 declare -A ms
 for renderer in auto gl; do
   read -r t name < <(bench "$renderer")

@@ -14,13 +14,7 @@ FRAMES=${REGIONS_FRAMES:-4}
 MATCHED=(--set range_min=0 range_max=255 low=0.0784 offset=1 high=1 alpha=0.5 camera.zoom=1)
 BALL=(--shape 'ellipsoid size=86,86,107' --region mesh:0 --set mesh.0.visible=false)
 echo "== culling: $SAMPLE at ${SIZE}², channels 0 and 1 culled by an ellipsoid, median of $FRAMES orbiting frames"
-bench() {  # renderer [options...]: median ms per frame, and the renderer's name
-  local renderer=$1
-  shift
-  env -u DISPLAY "$FLUXEL" bench render "$SAMPLE" --renderer "$renderer" --width "$SIZE" \
-    --height "$SIZE" --frames "$FRAMES" "${MATCHED[@]}" "$@" |
-    /usr/bin/python3 -c 'import json,sys; j=json.load(sys.stdin); print("%.1f %s" % (j["median_ms"], j["renderer"]))'
-}
+. "$(dirname "$0")/bench_render.sh"
 for renderer in auto reference; do
   [ "$renderer" = reference ] && [ "${REGIONS_REFERENCE:-0}" != 1 ] && continue
   read -r none name < <(bench "$renderer")

@@ -35,7 +35,8 @@ add_test(NAME layering.core_includes_nothing_above
 
 # The viewer through its real widgets (Qt Test), under a virtual X server.
 find_package(Qt6 REQUIRED COMPONENTS Test)
-add_executable(fluxel_app_tests app/test_viewer.cpp app/test_viewer_meshes.cpp render/ImageCompare.cpp)
+add_executable(fluxel_app_tests app/test_viewer.cpp app/test_viewer_meshes.cpp
+               app/test_viewer_regions.cpp render/ImageCompare.cpp)
 set_target_properties(fluxel_app_tests PROPERTIES AUTOMOC ON)
 target_link_libraries(fluxel_app_tests PRIVATE fluxel_app fluxel_test_support Qt6::Test)
 fluxel_target_options(fluxel_app_tests)

@@ -6,6 +6,7 @@ add_library(fluxel_app
   Session.cpp
   SessionData.cpp
   SessionMeshes.cpp
+  SessionRegions.cpp
   RenderView.cpp
   MeshDrag.cpp
   SliceView.cpp

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <QCheckBox>
 #include <QHBoxLayout>
 #include <QPainter>
 #include <QPainterPath>
@@ -16,6 +17,7 @@
 #include "process/HistogramImage.h"
 #include "render/PassPlan.h"
 #include "render/shared/ShaderMath.h"
+#include "scene/Regions.h"
 
 namespace fluxel::app {
 
@@ -23,10 +25,12 @@ namespace fluxel::app {
 // queued call, or nothing when cancelled.
 class HistogramPanel::Worker : public QThread {
  public:
-  Worker(const Volume& volume, Task& task) : volume_(volume), task_(task) {}
+  // `keep`: the voxels culling leaves (a copy the worker owns), or none.
+  Worker(const Volume& volume, std::optional<Volume> keep, Task& task)
+      : volume_(volume), keep_(std::move(keep)), task_(task) {}
   void run() override {
     try {
-      result = histogram2D(volume_, 0, task_);
+      result = histogram2D(volume_, 0, task_, keep_ ? &*keep_ : nullptr);
     } catch (const Cancelled&) {
       result.reset();
     }
@@ -35,6 +39,7 @@ class HistogramPanel::Worker : public QThread {
 
  private:
   const Volume& volume_;
+  std::optional<Volume> keep_;
   Task& task_;
 };
 
@@ -54,10 +59,17 @@ HistogramPanel::HistogramPanel(Session& session, QWidget* parent)
   column->addLayout(row);
   progress_->hide();
   cancel_->hide();
+  onlyRemaining_ = new QCheckBox(tr("Only voxels not culled"), this);
+  onlyRemaining_->setObjectName("histogramOnlyRemaining");
+  onlyRemaining_->setChecked(true);
+  onlyRemaining_->hide();
+  column->addWidget(onlyRemaining_);
+  connect(onlyRemaining_, &QCheckBox::toggled, this, &HistogramPanel::compute);
   connect(cancel_, &QPushButton::clicked, this, &HistogramPanel::cancel);
   connect(&session_, &Session::selectionChanged, this, &HistogramPanel::compute);
   connect(&session_, &Session::structureChanged, this, &HistogramPanel::compute);
   connect(&session_, &Session::settingsChanged, this, [this] {
+    compute();  // culling changed, or a culling mesh moved: nothing otherwise
     redrawOverlay();
     update();
   });
@@ -70,7 +82,7 @@ HistogramPanel::HistogramPanel(Session& session, QWidget* parent)
     delete worker_;
     worker_ = nullptr;
     ++job_;  // its finished signal, if queued, is stale
-    volumeId_ = 0;
+    key_.clear();
     progress_->hide();
     cancel_->hide();
   });
@@ -101,7 +113,20 @@ void HistogramPanel::compute() {
     return;
   }
   const Volume& volume = scene.datasets[d].data->volume(c, scene.project.datasets[d].frame);
-  if (volume.id() == volumeId_ && (histogram_ || worker_))
+  // A culled channel: the histogram of the voxels that remain (when asked).
+  bool inverted = false;
+  const Volume* mask = nullptr;
+  if (onlyRemaining_->isChecked()) {
+    try {
+      mask = cullingMask(scene, session_.activeView(), d, c, inverted);
+    } catch (const Error&) {
+      mask = nullptr;  // the view says why it cannot cull
+    }
+  }
+  onlyRemaining_->setVisible(scene.project.datasets[d].channels[c].cull != CullMode::None);
+  const std::vector<std::uint64_t> key = {volume.id(), mask ? mask->id() : 0,
+                                          mask ? mask->version() : 0, inverted ? 1u : 0u};
+  if (key == key_ && (histogram_ || worker_))
     return;
   if (worker_) {  // a histogram of another channel is on its way: drop it
     task_->cancel();
@@ -109,11 +134,19 @@ void HistogramPanel::compute() {
     delete worker_;
     worker_ = nullptr;
   }
-  volumeId_ = volume.id();
+  key_ = key;
   histogram_.reset();
   counts_ = {};
+  std::optional<Volume> keep;
+  if (mask) {
+    keep = mask->clone();
+    if (inverted) {
+      for (std::uint8_t& k : keep->voxels<std::uint8_t>())
+        k = k != 0 ? 0 : 1;
+    }
+  }
   task_ = std::make_unique<Task>();
-  worker_ = new Worker(volume, *task_);
+  worker_ = new Worker(volume, std::move(keep), *task_);
   progress_->setValue(0);
   progress_->show();
   cancel_->show();
@@ -140,7 +173,7 @@ void HistogramPanel::compute() {
                  static_cast<int>(image.width * 4), QImage::Format_RGBA8888)
               .copy();
     } else {
-      volumeId_ = 0;  // cancelled: computed again when asked
+      key_.clear();  // cancelled: computed again when asked
     }
     done->deleteLater();
     redrawOverlay();

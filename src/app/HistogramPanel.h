@@ -2,6 +2,7 @@
 
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include <QImage>
 #include <QWidget>
@@ -10,6 +11,7 @@
 #include "process/Histogram.h"
 #include "process/Task.h"
 
+class QCheckBox;
 class QProgressBar;
 class QPushButton;
 
@@ -48,7 +50,10 @@ class HistogramPanel : public QWidget {
   std::optional<Histogram2D> histogram_;
   QImage counts_;   // the log-scaled histogram
   QImage overlay_;  // the transfer function, at the widget's size
-  std::uint64_t volumeId_ = 0;
+  // What the histogram shown is of: the volume, the culling mask (id,
+  // version) and whether it is inverted.
+  std::vector<std::uint64_t> key_;
+  QCheckBox* onlyRemaining_ = nullptr;
   std::unique_ptr<Task> task_;
   class Worker;
   Worker* worker_ = nullptr;

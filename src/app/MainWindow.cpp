@@ -40,6 +40,7 @@
 #include "io/ReaderRegistry.h"
 #include "io/UserConfig.h"
 #include "render/RayGeometry.h"
+#include "scene/Regions.h"
 
 namespace fluxel::app {
 
@@ -107,6 +108,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
       session_.selectMesh(item->data(0, Qt::UserRole).toULongLong());
       return;
     }
+    if (item && item->data(0, kKindRole).toInt() == kRegionItem) {
+      session_.selectRegion(item->data(0, Qt::UserRole).toULongLong(),
+                            item->data(0, Qt::UserRole + 1).toULongLong(),
+                            item->data(0, kRegionRole).toULongLong());
+      return;
+    }
     if (!item || !item->parent() || item->data(0, kKindRole).toInt() != kDatasetItem)
       return;
     session_.select(item->data(0, Qt::UserRole).toULongLong(),
@@ -115,7 +122,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   data_->setContextMenuPolicy(Qt::CustomContextMenu);
   connect(data_, &QTreeWidget::customContextMenuRequested, this, &MainWindow::dataPanelMenu);
   connect(data_, &QTreeWidget::itemChanged, this, [this](QTreeWidgetItem* item, int) {
-    if (!item->parent())
+    if (!item->parent() || item->data(0, kKindRole).toInt() == kRegionItem)
       return;
     const bool on = item->checkState(0) == Qt::Checked;
     if (item->data(0, kKindRole).toInt() == kMeshItem) {
@@ -128,18 +135,36 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
   // The property forms follow the schema: every setting, nothing spelled twice.
   // Shading's coefficients mean something only with shading on.
-  const auto whenShaded = [](FormField& f) {
+  // With a region selected the form edits the channel's look inside it,
+  // where culling (the channel's) has no say.
+  const auto whenShaded = [this](FormField& f) {
     if (f.key == "ambient" || f.key == "diffuse" || f.key == "specular" || f.key == "shininess")
       f.enabled = [](const auto& get) { return std::get<bool>(get("shading")); };
+    if (f.key == "cull")
+      f.enabled = [this](const auto&) { return !session_.selectedRegion(); };
+    if (f.key == "cull_region") {
+      f.enabled = [this](const auto& get) {
+        return !session_.selectedRegion() && std::get<std::string>(get("cull")) != "none";
+      };
+    }
   };
   channelForm_ = new SettingsForm(
       SettingsForm::fieldsOf(channelSettingsSchema(), whenShaded),
       [this](const std::string& key) {
         const ProjectDataset& ds = session_.scene().project.datasets.at(session_.selectedDataset());
-        return findSetting(channelSettingsSchema(), key)
-            ->get(ds.channels.at(session_.selectedChannel()));
+        const auto* s = findSetting(channelSettingsSchema(), key);
+        if (const auto region = session_.selectedRegion();
+            region && *region < ds.regions.size() && regionLookKeyAllowed(key))
+          return s->get(regionSettings(ds, session_.selectedChannel(), *region));
+        return s->get(ds.channels.at(session_.selectedChannel()));
       },
       [this](const std::string& key, const SettingValue& v) {
+        if (const auto region = session_.selectedRegion()) {
+          if (regionLookKeyAllowed(key))
+            session_.setRegionSetting(session_.selectedDataset(), session_.selectedChannel(),
+                                      *region, key, v);
+          return;
+        }
         session_.setChannelSetting(session_.selectedDataset(), session_.selectedChannel(), key, v);
       });
   channelForm_->setObjectName("channelForm");
@@ -871,6 +896,12 @@ QString MainWindow::channelTitle() const {
   QString title = name == number ? number : number + " — " + name;
   if (datasets.size() > 1)
     title += "  (" + QString::fromStdString(datasets[d].name) + ")";
+  if (const auto region = session_.selectedRegion();
+      region && *region < datasets[d].regions.size()) {
+    title += tr(" · in %1")
+                 .arg(QString::fromStdString(
+                     regionName(session_.scene().project, datasets[d].regions[*region])));
+  }
   return title;
 }
 

@@ -87,8 +87,14 @@ class MainWindow : public QMainWindow {
   // The label over the mesh form: "Mesh — tetrahedron · Inside".
   QString meshTitle() const;
   // What a Data or Scene panel item stands for (its data under kKindRole).
-  enum ItemKind { kDatasetItem = 0, kMeshGroupItem = 1, kMeshItem = 2 };
+  // A region item (under a channel) holds the region's index in
+  // kRegionRole, besides its dataset and channel.
+  enum ItemKind { kDatasetItem = 0, kMeshGroupItem = 1, kMeshItem = 2, kRegionItem = 3 };
   static constexpr int kKindRole = Qt::UserRole + 2;
+  static constexpr int kRegionRole = Qt::UserRole + 3;
+  // Culls channels of the active view inside or outside a mesh: asks which
+  // (every one checked to begin with); false when cancelled.
+  bool cullDialog(std::size_t mesh, CullMode mode);
 
  protected:
   void dragEnterEvent(QDragEnterEvent* event) override;

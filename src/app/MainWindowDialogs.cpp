@@ -26,6 +26,7 @@
 #include <QTextBrowser>
 #include <QTreeWidget>
 #include <QUrl>
+#include <QVBoxLayout>
 
 #include "app/MainWindow.h"
 #include "app/RenderView.h"
@@ -201,6 +202,27 @@ void MainWindow::dataPanelMenu(const QPoint& at) {
   }
   if (item->data(0, kKindRole).toInt() == kMeshGroupItem)
     return;
+  if (item->data(0, kKindRole).toInt() == kRegionItem) {
+    const std::size_t d = item->data(0, Qt::UserRole).toULongLong();
+    const std::size_t c = item->data(0, Qt::UserRole + 1).toULongLong();
+    const std::size_t r = item->data(0, kRegionRole).toULongLong();
+    QMenu menu(this);
+    menu.setObjectName("regionMenu");
+    menu.addAction(tr("Cull Channel Inside"), this,
+                   [this, d, c, r] { session_.setCulling(d, c, CullMode::Inside, r); });
+    menu.addAction(tr("Cull Channel Outside"), this,
+                   [this, d, c, r] { session_.setCulling(d, c, CullMode::Outside, r); });
+    const ChannelSettings& s = session_.scene().project.datasets.at(d).channels.at(c);
+    if (s.cull != CullMode::None && s.cullRegion == r)
+      menu.addAction(tr("Stop Culling"), this,
+                     [this, d, c, r] { session_.setCulling(d, c, CullMode::None, r); });
+    menu.addSeparator();
+    menu.addAction(tr("Reset Look in Region"), this,
+                   [this, d, c, r] { session_.resetRegionLook(d, c, r); });
+    menu.addAction(tr("Remove Region"), this, [this, d, r] { session_.removeRegion(d, r); });
+    menu.exec(data_->viewport()->mapToGlobal(at));
+    return;
+  }
   QTreeWidgetItem* top = item->parent() ? item->parent() : item;
   const std::size_t d = static_cast<std::size_t>(data_->indexOfTopLevelItem(top));
   QMenu menu(this);
@@ -221,6 +243,21 @@ void MainWindow::dataPanelMenu(const QPoint& at) {
       session_.renameDataset(d, name.trimmed().toStdString());
   });
   menu.addAction(tr("Placement…"), this, [this, d] { placementDialog(d); });
+  menu.addAction(tr("Import Labels as Regions…"), this, [this, d] {
+    const QString path = QFileDialog::getOpenFileName(
+        this, tr("Import Labels"), QString(),
+        tr("Label or mask volumes (*.tif *.tiff *.nrrd *.nhdr);;All (*)"));
+    if (path.isEmpty())
+      return;
+    try {
+      const std::size_t n = session_.importLabelRegions(d, path.toStdString());
+      statusBar()->showMessage(tr("Added %n region(s) from %1", nullptr, static_cast<int>(n))
+                                   .arg(QFileInfo(path).fileName()),
+                               5000);
+    } catch (const Error& e) {
+      showError(tr("Cannot import the labels"), QString::fromUtf8(e.what()));
+    }
+  });
   menu.addAction(tr("Locate…"), this, [this, d] { locateDataset(d); });
   menu.addAction(tr("Remove Dataset"), this, [this, d] { session_.removeDataset(d); });
   menu.exec(data_->viewport()->mapToGlobal(at));
@@ -240,8 +277,54 @@ void MainWindow::meshMenu(std::size_t mesh, const QPoint& at) {
   });
   if (!session_.scene().project.meshes.at(mesh).source.shape)
     menu.addAction(tr("Locate…"), this, [this, mesh] { locateMesh(mesh); });
+  menu.addSeparator();
+  menu.addAction(tr("Cull Channels Inside…"), this,
+                 [this, mesh] { cullDialog(mesh, CullMode::Inside); });
+  menu.addAction(tr("Cull Channels Outside…"), this,
+                 [this, mesh] { cullDialog(mesh, CullMode::Outside); });
+  menu.addAction(tr("Use as Region"), this, [this, mesh] {
+    if (session_.useMeshAsRegion(mesh) == 0)
+      statusBar()->showMessage(tr("The mesh is a region of the view's datasets already"), 5000);
+  });
+  menu.addSeparator();
   menu.addAction(tr("Remove Mesh"), this, [this, mesh] { session_.removeMesh(mesh); });
   menu.exec(at);
+}
+
+bool MainWindow::cullDialog(std::size_t mesh, CullMode mode) {
+  const std::vector<ViewChannel> channels = session_.viewChannels(session_.activeView());
+  if (channels.empty() || mesh >= session_.scene().project.meshes.size())
+    return false;
+  QDialog dialog(this);
+  dialog.setObjectName("cullDialog");
+  dialog.setWindowTitle(mode == CullMode::Inside ? tr("Cull Channels Inside")
+                                                 : tr("Cull Channels Outside"));
+  auto* layout = new QVBoxLayout(&dialog);
+  const QString meshName = QString::fromStdString(session_.scene().project.meshes[mesh].name);
+  layout->addWidget(new QLabel((mode == CullMode::Inside ? tr("Hide these channels inside %1:")
+                                                         : tr("Hide these channels outside %1:"))
+                                   .arg(meshName),
+                               &dialog));
+  std::vector<QCheckBox*> boxes;
+  for (const ViewChannel& ch : channels) {
+    auto* box = new QCheckBox(session_.channelName(ch.dataset, ch.channel), &dialog);
+    box->setChecked(true);
+    layout->addWidget(box);
+    boxes.push_back(box);
+  }
+  auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
+  connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
+  connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+  layout->addWidget(buttons);
+  if (dialog.exec() != QDialog::Accepted)
+    return false;
+  std::vector<std::pair<std::size_t, std::size_t>> chosen;
+  for (std::size_t i = 0; i < channels.size(); ++i) {
+    if (boxes[i]->isChecked())
+      chosen.emplace_back(channels[i].dataset, channels[i].channel);
+  }
+  session_.cullWithMesh(mesh, mode, chosen);
+  return true;
 }
 
 void MainWindow::locateMesh(std::size_t mesh) {

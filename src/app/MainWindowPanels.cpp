@@ -15,11 +15,13 @@
 #include <QTreeWidget>
 
 #include "app/MainWindow.h"
+
 #include "app/SettingsForm.h"
 #include "app/ViewerDefaults.h"
 #include "core/Error.h"
 #include "core/Project.h"
 #include "io/UserConfig.h"
+#include "scene/Regions.h"
 
 namespace fluxel::app {
 
@@ -161,6 +163,26 @@ void MainWindow::rebuildDataPanel() {
       item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
       item->setCheckState(0, p.datasets[d].channels[c].visible ? Qt::Checked : Qt::Unchecked);
       item->setIcon(0, swatch(p.datasets[d].channels[c].color));
+      // The dataset's regions under each channel: the channel's look there
+      // (its own, in grey, until it has one), culling marked.
+      const ChannelSettings& own = p.datasets[d].channels[c];
+      for (std::size_t r = 0; r < p.datasets[d].regions.size(); ++r) {
+        QString text = QString::fromStdString(regionName(p, p.datasets[d].regions[r]));
+        if (own.cull != CullMode::None && own.cullRegion == r)
+          text += own.cull == CullMode::Inside ? tr(" — culled inside") : tr(" — culled outside");
+        auto* region = new QTreeWidgetItem(item, {text});
+        region->setData(0, Qt::UserRole, static_cast<qulonglong>(d));
+        region->setData(0, Qt::UserRole + 1, static_cast<qulonglong>(c));
+        region->setData(0, kKindRole, kRegionItem);
+        region->setData(0, kRegionRole, static_cast<qulonglong>(r));
+        const auto& looks = regionLooks(p.datasets[d], c);
+        const bool hasLook = std::any_of(looks.begin(), looks.end(),
+                                         [r](const RegionLook& l) { return l.region == r; });
+        region->setIcon(0, swatch(regionSettings(p.datasets[d], c, r).color));
+        if (!hasLook)
+          region->setForeground(0, QBrush(Qt::gray));
+      }
+      item->setExpanded(true);
     }
     top->setExpanded(true);
   }
@@ -202,10 +224,13 @@ void MainWindow::selectInDataPanel() {
           meshes ? mesh && *mesh == index
                  : !mesh && index == session_.selectedDataset() &&
                        item->data(0, Qt::UserRole + 1).toULongLong() == session_.selectedChannel();
-      if (selected) {
-        data_->setCurrentItem(item);
-        return;
-      }
+      if (!selected)
+        continue;
+      const auto region = session_.selectedRegion();
+      if (!meshes && region && static_cast<int>(*region) < item->childCount())
+        item = item->child(static_cast<int>(*region));
+      data_->setCurrentItem(item);
+      return;
     }
   }
 }
@@ -286,9 +311,15 @@ void MainWindow::refreshDataPanel() {
         top->child(c)->setCheckState(0,
                                      p.meshes[at].settings.visible ? Qt::Checked : Qt::Unchecked);
       } else if (!meshes) {
-        const auto& s = p.datasets.at(static_cast<std::size_t>(t)).channels.at(at);
+        const ProjectDataset& ds = p.datasets.at(static_cast<std::size_t>(t));
+        const auto& s = ds.channels.at(at);
         top->child(c)->setIcon(0, swatch(s.color));
         top->child(c)->setCheckState(0, s.visible ? Qt::Checked : Qt::Unchecked);
+        for (int r = 0; r < top->child(c)->childCount(); ++r) {
+          const auto region = static_cast<std::size_t>(r);
+          if (region < ds.regions.size())
+            top->child(c)->child(r)->setIcon(0, swatch(regionSettings(ds, at, region).color));
+        }
       }
     }
   }

@@ -429,11 +429,12 @@ bool Session::synchronized() const {
 }
 
 void Session::select(std::size_t dataset, std::size_t channel) {
-  if (dataset == dataset_ && channel == channel_ && !mesh_)
+  if (dataset == dataset_ && channel == channel_ && !mesh_ && !region_)
     return;
   dataset_ = dataset;
   channel_ = channel;
   mesh_.reset();
+  region_.reset();
   emit selectionChanged();
 }
 

@@ -124,6 +124,35 @@ class Session : public QObject {
   // The centre of a mesh's bounds in the world frame of `view`, as placed.
   glm::vec3 meshCentre(std::size_t view, std::size_t mesh) const;
 
+  // Regions (scene/Regions.h): the inside of a mesh, or the voxels of a
+  // label in a label volume, on a dataset's grid. Culling hides channels
+  // inside or outside one; a channel's look may differ inside each. All are
+  // undo steps.
+  // Hides `channels` ((dataset, channel) pairs) inside or outside mesh
+  // `mesh`, adding the mesh as a region of their datasets where it is not
+  // one yet.
+  void cullWithMesh(std::size_t mesh, CullMode mode,
+                    const std::vector<std::pair<std::size_t, std::size_t>>& channels);
+  // Adds the inside of mesh `mesh` as a region of every dataset of the
+  // active view (where it is not one yet); returns how many were added.
+  std::size_t useMeshAsRegion(std::size_t mesh);
+  // Adds a label volume's labels (one region each) to a dataset; throws
+  // Error naming the file.
+  std::size_t importLabelRegions(std::size_t dataset, const std::string& path);
+  // Takes a region out: looks in it go, channels culled by it are not.
+  void removeRegion(std::size_t dataset, std::size_t region);
+  // Channel `channel` culled inside or outside `region` (or not: None).
+  void setCulling(std::size_t dataset, std::size_t channel, CullMode mode, std::size_t region);
+  // The region whose look the channel form edits, with the channel
+  // selected; none: the channel's own settings.
+  std::optional<std::size_t> selectedRegion() const { return region_; }
+  void selectRegion(std::size_t dataset, std::size_t channel, std::size_t region);
+  // One key of a channel's look inside a region (merging like channel
+  // settings), and the look taken back to the channel's own.
+  void setRegionSetting(std::size_t dataset, std::size_t channel, std::size_t region,
+                        const std::string& key, const SettingValue& value);
+  void resetRegionLook(std::size_t dataset, std::size_t channel, std::size_t region);
+
   // The name a channel is shown by: its name in the file, or "Channel N".
   QString channelName(std::size_t dataset, std::size_t channel) const;
   // The channels of a view's datasets, in the view's order.
@@ -197,6 +226,19 @@ class Session : public QObject {
   void applyMeshes(const MeshesState& state);
   // The state without mesh `index`: the views' indices above it move down.
   static MeshesState withoutMesh(MeshesState state, std::size_t index);
+  // Every dataset's regions, looks and culling: what region undo steps put
+  // back.
+  struct DatasetRegions {
+    std::vector<ProjectRegion> regions;
+    std::vector<std::vector<RegionLook>> looks;
+    std::vector<std::pair<CullMode, std::size_t>> culls;  // per channel
+  };
+  struct RegionsState {
+    std::vector<DatasetRegions> datasets;
+    std::optional<std::size_t> selected;
+  };
+  RegionsState regionsState() const;
+  void applyRegions(const RegionsState& state);
 
  signals:
   void structureChanged();  // datasets, channels or views added or replaced
@@ -225,6 +267,14 @@ class Session : public QObject {
   QUndoStack undo_;
   std::size_t dataset_ = 0, channel_ = 0;
   std::optional<std::size_t> mesh_;
+  std::optional<std::size_t> region_;  // of the selected channel's dataset
+  void pushRegions(RegionsState after, const QString& text);
+  // The state without region `region` of `dataset`: looks in it dropped,
+  // channels culled by it no longer culled, indices above it moved down.
+  void dropRegion(RegionsState& state, std::size_t dataset, std::size_t region) const;
+  // Without the regions of mesh `mesh`, the mesh indices above it moved
+  // down (the mesh is being removed); false when nothing changed.
+  bool dropMeshRegions(RegionsState& state, std::size_t mesh) const;
   // The mesh being moved by the mouse, and its settings when it started.
   std::optional<std::pair<std::size_t, MeshSettings>> meshMove_;
   // While a mesh is dragged, the box each view framed when the drag began:

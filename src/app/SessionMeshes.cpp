@@ -197,8 +197,14 @@ void Session::addShape(ShapeKind kind) {
 void Session::removeMesh(std::size_t mesh) {
   if (mesh >= scene_.project.meshes.size())
     return;
+  // Its regions go with it, in the same undo step.
+  undo_.beginMacro(tr("remove mesh"));
+  RegionsState regions = regionsState();
+  if (dropMeshRegions(regions, mesh))
+    pushRegions(std::move(regions), tr("remove mesh regions"));
   undo_.push(
       new MeshesCommand(*this, meshesState(), withoutMesh(meshesState(), mesh), tr("remove mesh")));
+  undo_.endMacro();
 }
 
 void Session::renameMesh(std::size_t mesh, const std::string& name) {
@@ -237,6 +243,7 @@ void Session::selectMesh(std::size_t mesh) {
   if (mesh >= scene_.project.meshes.size() || mesh_ == mesh)
     return;
   mesh_ = mesh;
+  region_.reset();
   emit selectionChanged();
 }
 
@@ -284,6 +291,8 @@ void Session::moveMesh(std::size_t mesh, const MeshSettings& settings) {
     }
   }
   scene_.project.meshes[mesh].settings = settings;
+  // Masks made from the mesh follow when it is released (scene/Regions.h).
+  scene_.regions->setHeld(true);
   emit meshMoved(mesh);
   emit settingsChanged();
 }
@@ -294,6 +303,8 @@ void Session::finishMeshMove() {
   const auto [mesh, before] = *meshMove_;
   meshMove_.reset();
   heldFraming_.clear();
+  scene_.regions->setHeld(false);
+  emit settingsChanged();  // the masks are made for where it was released
   if (mesh >= scene_.project.meshes.size())
     return;
   const MeshSettings after = scene_.project.meshes[mesh].settings;

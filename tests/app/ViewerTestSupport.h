@@ -136,7 +136,8 @@ class ViewerTestBase : public QObject {
   }
 };
 
-// The mesh tests (test_viewer_meshes.cpp).
+// The mesh and region tests (test_viewer_meshes.cpp, test_viewer_regions.cpp).
 std::unique_ptr<QObject> makeMeshViewerTest();
+std::unique_ptr<QObject> makeRegionViewerTest();
 
 }  // namespace fluxel::app

@@ -1092,6 +1092,7 @@ int main(int argc, char** argv) {
   QApplication::setApplicationName("fluxel-tests");
   fluxel::app::ViewerTest viewer;
   const std::unique_ptr<QObject> meshes = fluxel::app::makeMeshViewerTest();
+  const std::unique_ptr<QObject> regions = fluxel::app::makeRegionViewerTest();
   QStringList options, functions;
   const QStringList args = QApplication::arguments();
   for (int i = 1; i < args.size(); ++i) {
@@ -1107,7 +1108,7 @@ int main(int argc, char** argv) {
     }
   }
   int status = 0;
-  for (QObject* test : {static_cast<QObject*>(&viewer), meshes.get()}) {
+  for (QObject* test : {static_cast<QObject*>(&viewer), meshes.get(), regions.get()}) {
     QStringList mine;
     for (const QString& f : functions) {
       const QByteArray name = f.section(':', 0, 0).section('(', 0, 0).toUtf8();

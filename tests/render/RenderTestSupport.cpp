@@ -17,6 +17,18 @@ GlRenderer& glRenderer() {
   return renderer;
 }
 
+const char* engineName(Engine engine) {
+  switch (engine) {
+    case Engine::Gl:
+      return "GL";
+    case Engine::CpuRayCaster:
+      return "CpuRayCaster";
+    case Engine::Reference:
+      break;
+  }
+  return "CPU";
+}
+
 const Dataset& smallSample() {
   static const Dataset d = [] {
     SampleOptions o;

@@ -1,6 +1,9 @@
 #pragma once
 
 #include <memory>
+#include <string>
+
+#include <gtest/gtest.h>
 
 #include "core/Dataset.h"
 #include "render/FrameRequest.h"
@@ -14,6 +17,14 @@ namespace fluxel::test {
 // context per test would dominate the run time on a software rasterizer.
 GlRenderer& glRenderer();
 GlContext& glContext();
+
+// The three renderers, for tests run with each (TEST_P), and the names
+// their instantiations are listed by.
+enum class Engine { Reference, Gl, CpuRayCaster };
+const char* engineName(Engine engine);  // "CPU" (the reference), "GL", "CpuRayCaster"
+inline std::string engineTestName(const ::testing::TestParamInfo<Engine>& info) {
+  return engineName(info.param);
+}
 
 // The small three-channel sample the renderer comparisons draw: 48 × 44 ×
 // 20 voxels of 0.5 × 0.5 × 2 µm, seed 5.

@@ -53,7 +53,7 @@ FrameRequest axisAligned(const Volume& v) {
   return r;
 }
 
-enum class Engine { Reference, Gl, CpuRayCaster };
+using test::Engine;
 
 class Analytic : public ::testing::TestWithParam<Engine> {
  protected:
@@ -238,17 +238,7 @@ TEST_P(Analytic, ZoomOneFitsPortraitAndLandscapeFrames) {
 
 INSTANTIATE_TEST_SUITE_P(Renderers, Analytic,
                          ::testing::Values(Engine::Reference, Engine::Gl, Engine::CpuRayCaster),
-                         [](const auto& param) {
-                           switch (param.param) {
-                             case Engine::Gl:
-                               return "GL";
-                             case Engine::CpuRayCaster:
-                               return "CpuRayCaster";
-                             case Engine::Reference:
-                               break;
-                           }
-                           return "CPU";
-                         });
+                         test::engineTestName);
 
 }  // namespace
 }  // namespace fluxel

@@ -20,7 +20,7 @@
 namespace fluxel {
 namespace {
 
-enum class Engine { Reference, Gl, CpuRayCaster };
+using test::Engine;
 
 std::unique_ptr<Renderer> makeRenderer(Engine engine, bool skipping) {
   switch (engine) {
@@ -264,17 +264,7 @@ TEST(MaskedVolumes, OneCopyPerChannelAndMaskRewrittenInPlace) {
 
 INSTANTIATE_TEST_SUITE_P(Renderers, Culling,
                          ::testing::Values(Engine::Reference, Engine::Gl, Engine::CpuRayCaster),
-                         [](const auto& param) {
-                           switch (param.param) {
-                             case Engine::Gl:
-                               return "GL";
-                             case Engine::CpuRayCaster:
-                               return "CpuRayCaster";
-                             case Engine::Reference:
-                               break;
-                           }
-                           return "CPU";
-                         });
+                         test::engineTestName);
 
 }  // namespace
 }  // namespace fluxel
