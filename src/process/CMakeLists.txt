@@ -13,6 +13,7 @@ add_library(fluxel_process
   Resample.cpp
   MeshInsideTest.cpp
   Voxelize.cpp
+  VoxelizeCaps.cpp
   Isosurface.cpp
   IsosurfaceCases.cpp
   MeshSmoothing.cpp

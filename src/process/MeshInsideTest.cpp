@@ -294,16 +294,23 @@ MeshInsideTest::MeshInsideTest(const TriangleMesh& mesh, TaskSpan task) {
     std::vector<std::uint32_t> path;
     auto addCap = [&](std::vector<std::uint32_t> loop) {
       Cap cap;
-      glm::dvec3 c(0.0);
-      for (std::uint32_t v : loop)
-        c += positions_[v];
-      cap.centre = static_cast<std::uint32_t>(positions_.size());
-      positions_.push_back(c / static_cast<double>(loop.size()));
       cap.firstTriangle = static_cast<std::uint32_t>(triangles_.size());
-      cap.triangleCount = static_cast<std::uint32_t>(loop.size());
-      // Boundary edge a -> b is closed by the cap's b -> a: (centre, b, a).
-      for (std::size_t i = 0; i < loop.size(); ++i)
-        triangles_.push_back({cap.centre, loop[(i + 1) % loop.size()], loop[i]});
+      if (loop.size() == 3) {
+        // A triangle's hole is closed by the triangle, turned.
+        cap.centre = Cap::kNoCentre;
+        cap.triangleCount = 1;
+        triangles_.push_back({loop[2], loop[1], loop[0]});
+      } else {
+        glm::dvec3 c(0.0);
+        for (std::uint32_t v : loop)
+          c += positions_[v];
+        cap.centre = static_cast<std::uint32_t>(positions_.size());
+        positions_.push_back(c / static_cast<double>(loop.size()));
+        cap.triangleCount = static_cast<std::uint32_t>(loop.size());
+        // Boundary edge a -> b is closed by the cap's b -> a: (centre, b, a).
+        for (std::size_t i = 0; i < loop.size(); ++i)
+          triangles_.push_back({cap.centre, loop[(i + 1) % loop.size()], loop[i]});
+      }
       cap.loop = std::move(loop);
       caps_.push_back(std::move(cap));
     };

@@ -17,7 +17,7 @@
 #include "core/Error.h"
 #include "core/Parallel.h"
 #include "process/ParallelAccumulate.h"
-#include "process/VoxelizeMath.h"
+#include "process/VoxelizeCaps.h"
 
 namespace fluxel {
 
@@ -32,9 +32,6 @@ constexpr std::int64_t kOne = std::int64_t{1} << kFraction;
 constexpr double kReach = 68719476736.0;  // 2^36 voxels
 // Rows of one work item (cells of k × 32 rows).
 constexpr std::size_t kRowsPerCell = 32;
-// Bricks that gather the caps near them, and blocks of bricks.
-constexpr std::size_t kBrick = 8;
-constexpr std::size_t kBlock = 8;  // bricks per block side
 
 struct Vertex {
   double x;           // along the row, in voxels
@@ -64,202 +61,6 @@ bool leftOf(const Vertex& a, const Vertex& b, std::int64_t qy, std::int64_t qz) 
     return e > 0;
   const std::int64_t dy = b.y - a.y, dz = b.z - a.z;
   return dz != 0 ? dz < 0 : dy > 0;
-}
-
-struct CapPlacement {
-  glm::dvec3 centre{0.0};              // world
-  double radius = 0.0;                 // of a ball about the centre holding the cap
-  double area = 0.0;                   // sum of its triangles' areas
-  std::uint32_t first = 0, count = 0;  // its fan in `fan` (centre, loop[i + 1], loop[i])
-};
-
-// The caps in world coordinates, with what bounds their solid angle: a
-// cap of area A inside a ball of radius r about c subtends at most
-// A / (d - r)² at a point d > r from c, so |w_cap| <= A / (4π (d - r)²).
-struct Caps {
-  std::vector<CapPlacement> caps;
-  std::vector<glm::dvec3> loops;  // per cap, its loop in world coordinates
-
-  double bound(std::size_t c, const glm::dvec3& p, double extra) const {
-    const CapPlacement& cap = caps[c];
-    const double d = glm::length(p - cap.centre) - cap.radius - extra;
-    return d > 0.0 ? cap.area / (4.0 * std::numbers::pi * d * d) : 1e300;
-  }
-  double winding(std::size_t c, const glm::dvec3& p) const {
-    const CapPlacement& cap = caps[c];
-    const glm::dvec3 g = cap.centre - p;
-    double sum = 0.0;
-    for (std::uint32_t i = 0; i < cap.count; ++i) {
-      const glm::dvec3 a = loops[cap.first + i] - p;
-      const glm::dvec3 b = loops[cap.first + (i + 1) % cap.count] - p;
-      sum += voxelize_detail::solidAngle(g, b, a);
-    }
-    return sum / (4.0 * std::numbers::pi);
-  }
-};
-
-// Per brick of voxels, the caps that may matter there one by one, and a
-// bound on what all others together add to |w| anywhere in the brick.
-struct BrickCaps {
-  std::size_t nx = 0, ny = 0, nz = 0;
-  std::vector<std::uint32_t> begin, end;  // into `near`, per brick
-  std::vector<double> rest;
-  std::vector<std::uint32_t> near;
-  std::size_t index(std::size_t bx, std::size_t by, std::size_t bz) const {
-    return (bz * ny + by) * nx + bx;
-  }
-};
-
-// The world ball around the voxel centres [lo, hi] (inclusive, per axis).
-void boxBall(const glm::dmat4& voxelToWorld, glm::dvec3 lo, glm::dvec3 hi, glm::dvec3& centre,
-             double& radius) {
-  centre = glm::dvec3(voxelToWorld * glm::dvec4(0.5 * (lo + hi), 1.0));
-  radius = 0.0;
-  for (int corner = 0; corner < 8; ++corner) {
-    const glm::dvec3 q((corner & 1) ? hi.x : lo.x, (corner & 2) ? hi.y : lo.y,
-                       (corner & 4) ? hi.z : lo.z);
-    radius = std::max(radius, glm::length(glm::dvec3(voxelToWorld * glm::dvec4(q, 1.0)) - centre));
-  }
-}
-
-// Thresholds: a cap whose bound over a block is below kBlockShare joins the
-// block's rest; over a brick, below kBrickShare. A rest that grows past
-// kMaxRest is given up (every cap is then taken one by one).
-constexpr double kBlockShare = 1e-3, kBrickShare = 0.02, kMaxRest = 0.2;
-
-BrickCaps brickCaps(const Caps& caps, const Extent& e, const glm::dmat4& voxelToWorld,
-                    TaskSpan task) {
-  BrickCaps b;
-  b.nx = (e.x + kBrick - 1) / kBrick;
-  b.ny = (e.y + kBrick - 1) / kBrick;
-  b.nz = (e.z + kBrick - 1) / kBrick;
-  const std::size_t bricks = b.nx * b.ny * b.nz;
-  b.begin.assign(bricks, 0);
-  b.end.assign(bricks, 0);
-  b.rest.assign(bricks, 0.0);
-  const std::size_t mx = (b.nx + kBlock - 1) / kBlock, my = (b.ny + kBlock - 1) / kBlock,
-                    mz = (b.nz + kBlock - 1) / kBlock;
-  const std::size_t blocks = mx * my * mz;
-  std::vector<std::vector<std::uint32_t>> lists(blocks);  // near caps of a block's bricks
-  TaskSteps steps(task, blocks);
-  auto last = [](std::size_t brick, std::size_t n) {
-    return static_cast<double>(std::min(n, (brick + 1) * kBrick) - 1);
-  };
-  parallelFor(0, blocks, 0, [&](std::size_t m) {
-    steps.begin();
-    const std::size_t Mx = m % mx, My = (m / mx) % my, Mz = m / (mx * my);
-    glm::dvec3 c;
-    double r = 0.0;
-    const glm::dvec3 lo(static_cast<double>(Mx * kBlock * kBrick),
-                        static_cast<double>(My * kBlock * kBrick),
-                        static_cast<double>(Mz * kBlock * kBrick));
-    const glm::dvec3 hi(last(std::min(b.nx, (Mx + 1) * kBlock) - 1, e.x),
-                        last(std::min(b.ny, (My + 1) * kBlock) - 1, e.y),
-                        last(std::min(b.nz, (Mz + 1) * kBlock) - 1, e.z));
-    boxBall(voxelToWorld, lo, hi, c, r);
-    std::vector<std::uint32_t> candidates;
-    double blockRest = 0.0;
-    for (std::size_t cap = 0; cap < caps.caps.size(); ++cap) {
-      const double bound = caps.bound(cap, c, r);
-      if (bound > kBlockShare) {
-        candidates.push_back(static_cast<std::uint32_t>(cap));
-      } else {
-        blockRest += bound;
-      }
-    }
-    if (blockRest > kMaxRest) {
-      candidates.clear();
-      for (std::size_t cap = 0; cap < caps.caps.size(); ++cap)
-        candidates.push_back(static_cast<std::uint32_t>(cap));
-      blockRest = 0.0;
-    }
-    std::vector<std::uint32_t>& list = lists[m];
-    std::vector<std::uint32_t> near;
-    for (std::size_t bz = Mz * kBlock; bz < std::min(b.nz, (Mz + 1) * kBlock); ++bz) {
-      for (std::size_t by = My * kBlock; by < std::min(b.ny, (My + 1) * kBlock); ++by) {
-        for (std::size_t bx = Mx * kBlock; bx < std::min(b.nx, (Mx + 1) * kBlock); ++bx) {
-          const glm::dvec3 blo(static_cast<double>(bx * kBrick), static_cast<double>(by * kBrick),
-                               static_cast<double>(bz * kBrick));
-          const glm::dvec3 bhi(last(bx, e.x), last(by, e.y), last(bz, e.z));
-          glm::dvec3 bc;
-          double br = 0.0;
-          boxBall(voxelToWorld, blo, bhi, bc, br);
-          near.clear();
-          double rest = blockRest;
-          for (std::uint32_t cap : candidates) {
-            const double bound = caps.bound(cap, bc, br);
-            if (bound > kBrickShare) {
-              near.push_back(cap);
-            } else {
-              rest += bound;
-            }
-          }
-          if (rest > kMaxRest) {
-            near.clear();
-            for (std::size_t cap = 0; cap < caps.caps.size(); ++cap)
-              near.push_back(static_cast<std::uint32_t>(cap));
-            rest = 0.0;
-          }
-          const std::size_t i = b.index(bx, by, bz);
-          // Offsets within the block's list for now; made global below.
-          b.begin[i] = static_cast<std::uint32_t>(list.size());
-          list.insert(list.end(), near.begin(), near.end());
-          b.end[i] = static_cast<std::uint32_t>(list.size());
-          b.rest[i] = rest;
-        }
-      }
-    }
-    steps.finish();
-  });
-  std::vector<std::size_t> base(blocks + 1, 0);
-  for (std::size_t m = 0; m < blocks; ++m)
-    base[m + 1] = base[m] + lists[m].size();
-  if (base.back() >= 0xffffffffu)
-    throw Error(ErrorCode::TooLarge, "mask: too many holes near too many voxels");
-  b.near.reserve(base.back());
-  for (const auto& list : lists)
-    b.near.insert(b.near.end(), list.begin(), list.end());
-  for (std::size_t bz = 0; bz < b.nz; ++bz) {
-    for (std::size_t by = 0; by < b.ny; ++by) {
-      for (std::size_t bx = 0; bx < b.nx; ++bx) {
-        const std::size_t m = ((bz / kBlock) * my + by / kBlock) * mx + bx / kBlock;
-        const std::size_t i = b.index(bx, by, bz);
-        b.begin[i] += static_cast<std::uint32_t>(base[m]);
-        b.end[i] += static_cast<std::uint32_t>(base[m]);
-      }
-    }
-  }
-  return b;
-}
-
-// Inside or not, from the closed surface's winding number W (an integer, in
-// world orientation) and the caps around p.
-bool decideNearCaps(int W, const glm::dvec3& p, const Caps& caps, const std::uint32_t* near,
-                    std::size_t count, double rest) {
-  constexpr double kTolerance = 1e-9;
-  double margin = rest;
-  double w = W;
-  bool exact = false;
-  for (std::size_t n = 0; n < count; ++n) {
-    const double bound = caps.bound(near[n], p, 0.0);
-    if (bound <= kBrickShare) {
-      margin += bound;
-    } else {
-      w -= caps.winding(near[n], p);
-      exact = true;
-    }
-  }
-  if (!exact && margin < 0.5)
-    return W != 0;
-  if (std::abs(w) >= 0.5 + margin + kTolerance)
-    return true;
-  if (std::abs(w) < 0.5 - margin - kTolerance)
-    return false;
-  // Undecided within the bounds: every cap exactly.
-  w = W;
-  for (std::size_t c = 0; c < caps.caps.size(); ++c)
-    w -= caps.winding(c, p);
-  return std::abs(w) >= 0.5 - kTolerance;
 }
 
 bool finite(const glm::dmat4& m) {
@@ -391,31 +192,10 @@ Volume voxelize(const MeshInsideTest& test, const glm::dmat4& meshToWorld, const
   prepare.throwIfCancelled();
 
   // The caps in world coordinates, and the bricks they matter in.
-  Caps caps;
-  BrickCaps bricks;
-  const bool hasCaps = !test.caps().empty();
-  if (hasCaps) {
-    for (const MeshInsideTest::Cap& cap : test.caps()) {
-      CapPlacement placed;
-      placed.centre = glm::dvec3(meshToWorld * glm::dvec4(positions[cap.centre], 1.0));
-      placed.first = static_cast<std::uint32_t>(caps.loops.size());
-      placed.count = static_cast<std::uint32_t>(cap.loop.size());
-      for (std::uint32_t v : cap.loop) {
-        caps.loops.push_back(glm::dvec3(meshToWorld * glm::dvec4(positions[v], 1.0)));
-        placed.radius = std::max(placed.radius, glm::length(caps.loops.back() - placed.centre));
-      }
-      for (std::uint32_t i = 0; i < placed.count; ++i) {
-        const glm::dvec3& a = caps.loops[placed.first + i];
-        const glm::dvec3& b = caps.loops[placed.first + (i + 1) % placed.count];
-        placed.area += 0.5 * glm::length(glm::cross(a - placed.centre, b - placed.centre));
-      }
-      // A little more, for the rounding of the bounds' arithmetic.
-      placed.radius = placed.radius * (1.0 + 1e-9) + 1e-12;
-      placed.area *= 1.0 + 1e-9;
-      caps.caps.push_back(placed);
-    }
-    bricks = brickCaps(caps, e, grid.voxelToWorld, prepare.part(0.6, 1.0));
-  }
+  const voxelize_detail::CapField caps =
+      test.caps().empty()
+          ? voxelize_detail::CapField()
+          : voxelize_detail::CapField(test, meshToWorld, grid, prepare.part(0.6, 1.0));
   prepare.report(1.0);
 
   // Voxel orientation to world orientation: a mirrored grid turns W's sign.
@@ -485,20 +265,13 @@ Volume voxelize(const MeshInsideTest& test, const glm::dmat4& meshToWorld, const
                 line[i] = w != 0 ? 1 : 0;
               }
             }
-            for (std::size_t bx = 0; hasCaps && bx < bricks.nx; ++bx) {
-              const std::size_t brick = bricks.index(bx, j / kBrick, k / kBrick);
-              const std::uint32_t nb = bricks.begin[brick], ne = bricks.end[brick];
-              if (nb == ne)
+            std::size_t brick = caps.empty() ? 0 : caps.rowBrick(j, k);
+            for (std::size_t i0 = 0; !caps.empty() && i0 < e.x; i0 += caps.brickWidth(), ++brick) {
+              if (!caps.matters(brick))
                 continue;
-              for (std::size_t i = bx * kBrick; i < std::min(e.x, (bx + 1) * kBrick); ++i) {
+              for (std::size_t i = i0; i < std::min(e.x, i0 + caps.brickWidth()); ++i) {
                 const int W = scratch.touched[row] ? d[i] * handedness : 0;
-                const glm::dvec3 p = glm::dvec3(
-                    grid.voxelToWorld * glm::dvec4(static_cast<double>(i), static_cast<double>(j),
-                                                   static_cast<double>(k), 1.0));
-                line[i] =
-                    decideNearCaps(W, p, caps, bricks.near.data() + nb, ne - nb, bricks.rest[brick])
-                        ? 1
-                        : 0;
+                line[i] = caps.inside(W, i, j, k, brick) ? 1 : 0;
               }
             }
             if (scratch.touched[row]) {

@@ -84,10 +84,13 @@ class MeshInsideTest {
   double windingNumber(const glm::dmat4& meshToWorld, const glm::dvec3& world) const;
 
   // What voxelize uses: welded positions in the mesh's coordinates (then one
-  // centroid per cap), oriented triangles (the mesh's, then the caps' fans),
-  // and for each cap its loop (vertex indices, in the mesh's direction).
+  // centroid per cap of more than three edges), oriented triangles (the
+  // mesh's, then the caps': the loop's triangle turned, or a fan from the
+  // centroid), and for each cap its loop (vertex indices, in the mesh's
+  // direction).
   struct Cap {
-    std::uint32_t centre = 0;  // index of its centroid vertex
+    static constexpr std::uint32_t kNoCentre = 0xffffffffu;
+    std::uint32_t centre = kNoCentre;  // index of its centroid vertex
     std::uint32_t firstTriangle = 0, triangleCount = 0;
     std::vector<std::uint32_t> loop;
   };

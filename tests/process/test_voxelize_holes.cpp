@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <set>
 
 #include <glm/geometric.hpp>
@@ -293,6 +294,39 @@ TEST(VoxelizeHoles, AShellOpenAlongABentRimFollowsTheWindingNumber) {
     EXPECT_GT(inside, 100u);
     EXPECT_EQ(wrong, 0u) << "of " << checked << (threeQuarters ? " (a quarter kept)" : "");
   }
+}
+
+// Hundreds of holes (one triangle in twenty taken out, some side by side):
+// the caps' bounds add up, and the mask still follows the winding number.
+TEST(VoxelizeHoles, ManyHolesFollowTheWindingNumber) {
+  const TriangleMesh closed = makeShape(ShapeKind::Ellipsoid, {11.0f, 9.0f, 8.0f});
+  TriangleMesh holed = closed;
+  holed.triangles.clear();
+  std::mt19937 random(11);
+  for (const auto& t : closed.triangles) {
+    if (random() % 20 != 0)
+      holed.triangles.push_back(t);
+  }
+  const MeshInsideTest test(holed);
+  EXPECT_GT(test.capCount(), 300u);
+  const glm::dmat4 place = glm::translate(glm::dmat4(1.0), glm::dvec3(6.2, 5.3, 5.1));
+  const VoxelGrid g = gridOf({42, 36, 24}, {0.3, 0.3, 0.45});
+  const Volume mask = voxelize(test, place, g);
+  std::size_t checked = 0, wrong = 0, inside = 0;
+  for (std::size_t k = 0; k < g.extent.z; ++k) {
+    for (std::size_t j = k % 3; j < g.extent.y; j += 3) {
+      for (std::size_t i = j % 4; i < g.extent.x; i += 4) {
+        const double w = windingNumber(holed, place, centreOf(g, i, j, k));
+        if (std::abs(std::abs(w) - 0.5) < 1e-6)
+          continue;
+        ++checked;
+        inside += std::abs(w) >= 0.5 ? 1 : 0;
+        wrong += at(mask, i, j, k) != (std::abs(w) >= 0.5 ? 1 : 0) ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(inside, 500u);
+  EXPECT_EQ(wrong, 0u) << "of " << checked;
 }
 
 TEST(VoxelizeHoles, BadInputIsRefusedClearly) {
