@@ -167,5 +167,48 @@ TEST_F(ProjectCli, ApplyRendersEverySampleAndASheet) {
   }
 }
 
+// A wild type and a mutant seen through the same region: apply carries the
+// shape, the region and the culling to the other sample.
+TEST_F(ProjectCli, ApplyCarriesMeshesRegionsAndCulling) {
+  std::string log;
+  for (const char* name : {"wild.tif", "mutant.tif"}) {
+    ASSERT_EQ(
+        run("sample " + q(dir_ / name) + " --size 48,40,20 --seed " + (name[0] == 'w' ? "1" : "2"),
+            &log),
+        0)
+        << log;
+  }
+  const std::string look =
+      " --width 64 --height 64 --renderer cpu --shape "
+      "'ellipsoid centre=12,10,20 size=16,16,30' --region mesh:0 "
+      "--set mesh.0.visible=false";
+  ASSERT_EQ(run("render " + q(dir_ / "wild.tif") + look + " --save-project " +
+                    q(dir_ / "whole.fluxel") + " -o " + q(dir_ / "whole.png"),
+                &log),
+            0)
+      << log;
+  ASSERT_EQ(run("render " + q(dir_ / "wild.tif") + look + " --set cull=inside --save-project " +
+                    q(dir_ / "cut.fluxel") + " -o " + q(dir_ / "cut.png"),
+                &log),
+            0)
+      << log;
+  for (const char* project : {"whole", "cut"}) {
+    ASSERT_EQ(run("apply " + q(dir_ / (std::string(project) + ".fluxel")) + " --to " +
+                      q(dir_ / "mutant.tif") + " --renderer cpu --width 64 --height 64 -o " +
+                      q(dir_ / project),
+                  &log),
+              0)
+        << log;
+  }
+  // The mutant, culled as the project says, and whole otherwise.
+  const Image whole = readPng(dir_ / "whole" / "mutant.png");
+  const Image cut = readPng(dir_ / "cut" / "mutant.png");
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < whole.rgba.size(); ++i)
+    changed += whole.rgba[i] != cut.rgba[i] ? 1 : 0;
+  EXPECT_GT(changed, 200u);
+  EXPECT_EQ(readPng(dir_ / "cut" / "project.png").rgba, readPng(dir_ / "cut.png").rgba);
+}
+
 }  // namespace
 }  // namespace fluxel
