@@ -21,10 +21,13 @@ namespace fluxel::voxelize_detail {
 namespace {
 
 constexpr double kFourPi = 4.0 * std::numbers::pi;
-// A cap whose bound over a block is below kBlockShare joins the block's rest,
+// Caps farther from a block than the reach at which all of them together
+// would add kFarRest are not looked at. A cap whose bound over a block is
+// below kBlockShare joins the block's rest,
 // the largest of those moving back while the rest exceeds kBlockRest; over a
 // brick likewise; over a voxel, a cap bounded below kVoxelShare is not
 // evaluated unless the decision needs it.
+constexpr double kFarRest = 0.02;
 constexpr double kBlockShare = 0.01, kBlockRest = 0.15;
 constexpr double kBrickShare = 0.03, kBrickRest = 0.25;
 constexpr double kVoxelShare = 0.03;
@@ -117,6 +120,47 @@ CapField::CapField(const MeshInsideTest& test, const glm::dmat4& meshToWorld, co
   if (caps_.size() >= 0xffffffffu)
     throw Error(ErrorCode::TooLarge, "mask: too many holes");
 
+  // The caps by their centres in a grid of cells about half the reach
+  // beyond which all caps together add at most kFarRest.
+  double totalArea = 0.0;
+  glm::dvec3 lo(1e300), hi(-1e300);
+  for (const Cap& cap : caps_) {
+    totalArea += cap.area;
+    maxRadius_ = std::max(maxRadius_, cap.radius);
+    lo = glm::min(lo, cap.centre);
+    hi = glm::max(hi, cap.centre);
+  }
+  farReach_ = std::sqrt(totalArea / (kFourPi * kFarRest)) * (1.0 + 1e-9);
+  farRest_ = farReach_ > 0.0 ? totalArea / (kFourPi * farReach_ * farReach_) * (1.0 + 1e-6) : 0.0;
+  const double span = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
+  cellSide_ = std::max({0.5 * farReach_, span / 64.0, 1e-9});
+  gridOrigin_ = lo;
+  std::size_t cellCount = 1;
+  for (int a = 0; a < 3; ++a) {
+    cells_[a] = static_cast<std::size_t>(std::floor((hi[a] - lo[a]) / cellSide_)) + 1;
+    cellCount *= cells_[a];
+  }
+  cellStart_.assign(cellCount + 1, 0);
+  std::vector<std::uint32_t> cellOf(caps_.size());
+  for (std::size_t c = 0; c < caps_.size(); ++c) {
+    std::size_t q[3];
+    for (int a = 0; a < 3; ++a) {
+      q[a] =
+          std::min(cells_[a] - 1, static_cast<std::size_t>(std::max(
+                                      0.0, std::floor((caps_[c].centre[a] - lo[a]) / cellSide_))));
+    }
+    cellOf[c] = static_cast<std::uint32_t>((q[2] * cells_[1] + q[1]) * cells_[0] + q[0]);
+    ++cellStart_[cellOf[c] + 1];
+  }
+  for (std::size_t cell = 0; cell < cellCount; ++cell)
+    cellStart_[cell + 1] += cellStart_[cell];
+  cellCaps_.resize(caps_.size());
+  {
+    std::vector<std::uint32_t> fill(cellStart_.begin(), cellStart_.end() - 1);
+    for (std::size_t c = 0; c < caps_.size(); ++c)
+      cellCaps_[fill[cellOf[c]]++] = static_cast<std::uint32_t>(c);
+  }
+
   // Bricks of about equal world size along every axis.
   double finest = 1e300;
   double side[3];
@@ -130,10 +174,15 @@ CapField::CapField(const MeshInsideTest& test, const glm::dmat4& meshToWorld, co
         std::clamp(std::round(kBrickSides * finest / side[a]), 1.0, kBrickSides));
     count_[a] = (n[a] + size_[a] - 1) / size_[a];
     blocks_[a] = (count_[a] + kBlock - 1) / kBlock;
+    subCount_[a] = std::min<std::size_t>(4, size_[a]);
+    subSize_[a] = (size_[a] + subCount_[a] - 1) / subCount_[a];
   }
   const std::size_t bricks = count_[0] * count_[1] * count_[2];
   const std::size_t blocks = blocks_[0] * blocks_[1] * blocks_[2];
   nearBegin_.assign(bricks, 0);
+  subMask_.assign(bricks, 0);
+  for (std::size_t x = 0; x < size_[0]; ++x)
+    subX_[x] = static_cast<std::uint8_t>(x / subSize_[0]);
   nearEnd_.assign(bricks, 0);
   brickRest_.assign(bricks, 0.0);
   candidateBegin_.assign(blocks, 0);
@@ -195,17 +244,39 @@ void CapField::buildBlock(std::size_t block, std::vector<std::vector<std::uint32
   boxBall(voxelToWorld_, lo, hi, centre, radius);
   std::vector<std::uint32_t> candidates;
   std::vector<std::pair<double, std::uint32_t>> rested;
-  double rest = 0.0, total = 0.0;
-  for (std::size_t c = 0; c < caps_.size(); ++c) {
-    double bound = sphereBound(c, centre, radius);
-    if (bound > kBlockShare)
-      bound = tightBound(c, centre, radius);
-    total += bound;
-    if (bound > kBlockShare) {
-      candidates.push_back(static_cast<std::uint32_t>(c));
-    } else if (bound > 0.0) {
-      rest += bound;
-      rested.emplace_back(bound, static_cast<std::uint32_t>(c));
+  // The caps of the grid cells within reach one by one; those beyond are
+  // at least farReach_ away and add at most farRest_ together.
+  double rest = farRest_, total = farRest_;
+  const double reach = farReach_ + radius + maxRadius_;
+  std::size_t cellFrom[3], cellTo[3];
+  for (int a = 0; a < 3; ++a) {
+    cellFrom[a] = static_cast<std::size_t>(
+        std::clamp(std::floor((centre[a] - reach - gridOrigin_[a]) / cellSide_), 0.0,
+                   static_cast<double>(cells_[a] - 1)));
+    cellTo[a] = static_cast<std::size_t>(
+        std::clamp(std::floor((centre[a] + reach - gridOrigin_[a]) / cellSide_), 0.0,
+                   static_cast<double>(cells_[a] - 1)));
+  }
+  for (std::size_t z = cellFrom[2]; z <= cellTo[2]; ++z) {
+    for (std::size_t y = cellFrom[1]; y <= cellTo[1]; ++y) {
+      for (std::size_t x = cellFrom[0]; x <= cellTo[0]; ++x) {
+        const std::size_t cell = (z * cells_[1] + y) * cells_[0] + x;
+        for (std::uint32_t m = cellStart_[cell]; m < cellStart_[cell + 1]; ++m) {
+          const std::uint32_t c = cellCaps_[m];
+          if (glm::length(caps_[c].centre - centre) > reach)
+            continue;
+          double bound = sphereBound(c, centre, radius);
+          if (bound > kBlockShare)
+            bound = tightBound(c, centre, radius);
+          total += bound;
+          if (bound > kBlockShare) {
+            candidates.push_back(c);
+          } else if (bound > 0.0) {
+            rest += bound;
+            rested.emplace_back(bound, c);
+          }
+        }
+      }
     }
   }
   // Where all caps together stay below 1/2 in the whole block, the integer
@@ -255,8 +326,45 @@ void CapField::buildBlock(std::size_t block, std::vector<std::vector<std::uint32
           nearTotal += rested[t - taken].first;
         const std::size_t i = (z * count_[1] + y) * count_[0] + x;
         brickRest_[i] = brickRest;
-        // Where all caps together stay below 1/2, the integer W decides.
-        if (nearTotal + brickRest < 0.5)
+        // Where all caps together stay below 1/2, the integer W decides:
+        // in the whole brick, or in some of its parts.
+        std::uint64_t parts = 0;
+        if (nearTotal + brickRest >= 0.5) {
+          std::size_t bit = 0;
+          for (std::size_t pz = 0; pz < subCount_[2]; ++pz) {
+            for (std::size_t py = 0; py < subCount_[1]; ++py) {
+              for (std::size_t px = 0; px < subCount_[0]; ++px, ++bit) {
+                const std::size_t q[3] = {px, py, pz};
+                glm::dvec3 slo, shi;
+                bool empty = false;
+                for (int a = 0; a < 3; ++a) {
+                  const std::size_t from = b[a] * size_[a] + q[a] * subSize_[a];
+                  const std::size_t to =
+                      std::min({n[a], b[a] * size_[a] + size_[a], from + subSize_[a]});
+                  empty = empty || from >= to;
+                  slo[a] = static_cast<double>(from);
+                  shi[a] = static_cast<double>(to - 1);
+                }
+                if (empty)
+                  continue;
+                glm::dvec3 sc;
+                double sr = 0.0;
+                boxBall(voxelToWorld_, slo, shi, sc, sr);
+                double sum = brickRest;
+                for (std::uint32_t c : near) {
+                  double bound = sphereBound(c, sc, sr);
+                  if (bound > kVoxelShare)
+                    bound = tightBound(c, sc, sr);
+                  sum += bound;
+                }
+                if (sum >= 0.5 - kTolerance)
+                  parts |= std::uint64_t{1} << bit;
+              }
+            }
+          }
+        }
+        subMask_[i] = parts;
+        if (parts == 0)
           near.clear();
         nearBegin_[i] = static_cast<std::uint32_t>(list.size());
         list.insert(list.end(), near.begin(), near.end());
