@@ -150,6 +150,7 @@ const Volume& RegionCache::mask(const ProjectScene& scene, std::size_t dataset, 
   appendGrid(key, grid);
   MaskEntry& entry = masks_[key];
   entry.lastRequest = request_;
+  entry.lastUse = std::chrono::steady_clock::now();
   // What the mask is made from: when it changes, the mask is re-made.
   std::vector<double> signature;
   const TriangleMesh* mesh = nullptr;
@@ -262,6 +263,7 @@ RegionCache::Parts RegionCache::parts(const ProjectScene& scene, std::size_t dat
     appendGrid(key, grid);
     MaskEntry& e = keeps_[key];
     e.lastRequest = request_;
+    e.lastUse = std::chrono::steady_clock::now();
     if (!e.volume || !(e.volume->extent() == grid.extent)) {
       e.volume = std::make_unique<Volume>(zerosChecked(grid.extent, "a channel's culling mask"));
       e.signature.clear();
@@ -303,9 +305,13 @@ RegionCache::Parts RegionCache::parts(const ProjectScene& scene, std::size_t dat
 
 void RegionCache::endRequest() {
   ++request_;
+  const auto now = std::chrono::steady_clock::now();
   auto drop = [&](std::map<std::vector<double>, MaskEntry>& entries) {
-    for (auto it = entries.begin(); it != entries.end();)
-      it = request_ - it->second.lastRequest > 16 ? entries.erase(it) : std::next(it);
+    for (auto it = entries.begin(); it != entries.end();) {
+      const bool old = request_ - it->second.lastRequest > 16 &&
+                       now - it->second.lastUse > std::chrono::seconds(30);
+      it = old ? entries.erase(it) : std::next(it);
+    }
   };
   drop(masks_);
   drop(keeps_);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -44,7 +45,8 @@ class RegionCache {
 
   void setHeld(bool held) { held_ = held; }
   bool held() const { return held_; }
-  // Drops what the last 16 requests did not draw.
+  // Drops what neither the last 16 requests nor the last 30 s drew (a
+  // viewer may keep a request while it refines it tile by tile).
   void endRequest();
 
   // Every voxel's part for channel `channel`: the keep masks of all its
@@ -61,6 +63,7 @@ class RegionCache {
     std::vector<double> signature;
     std::unique_ptr<Volume> volume;
     std::uint64_t lastRequest = 0;
+    std::chrono::steady_clock::time_point lastUse;
   };
   const Volume& labels(const std::string& path, const Extent& extent);
 
