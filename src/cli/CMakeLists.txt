@@ -15,6 +15,7 @@ add_executable(fluxel
   RegionsCommand.cpp
   PresetCommand.cpp
   SurfaceCommand.cpp
+  MaskCommand.cpp
 )
 target_include_directories(fluxel PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(fluxel PRIVATE fluxel_io fluxel_process fluxel_render fluxel_scene nlohmann_json::nlohmann_json CLI11::CLI11)

@@ -23,6 +23,9 @@ void addSurfaceCommand(CLI::App& app);
 void addPresetCommands(CLI::App& app);
 // Adds `render` under the `bench` sub-command.
 void addBenchRenderCommand(CLI::App& bench);
+void addMaskCommand(CLI::App& app);
+// Adds `mask` under the `bench` sub-command.
+void addBenchMaskCommand(CLI::App& bench);
 
 // Parses "X,Y,Z" into three numbers; throws CLI::ValidationError otherwise.
 std::array<double, 3> parseTriple(const std::string& text, const std::string& what);

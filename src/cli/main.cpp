@@ -14,12 +14,14 @@ int main(int argc, char** argv) {
   fluxel::cli::addProcessCommand(app);
   fluxel::cli::addHistogramCommand(app);
   fluxel::cli::addBenchRenderCommand(*app.get_subcommand("bench"));
+  fluxel::cli::addBenchMaskCommand(*app.get_subcommand("bench"));
   fluxel::cli::addRenderCommand(app);
   fluxel::cli::addSettingsCommand(app);
   fluxel::cli::addApplyCommand(app);
   fluxel::cli::addRegionsCommand(app);
   fluxel::cli::addSurfaceCommand(app);
   fluxel::cli::addPresetCommands(app);
+  fluxel::cli::addMaskCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -21,6 +21,7 @@ add_library(fluxel_io
   tiff/PlaneSequenceReader.cpp
   tiff/ImageJWriter.cpp
   nrrd/NrrdReader.cpp
+  nrrd/NrrdWriter.cpp
   mesh/MeshReader.cpp
   mesh/SurfReader.cpp
   mesh/MeshWriter.cpp
