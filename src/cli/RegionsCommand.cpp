@@ -11,6 +11,7 @@
 #include "cli/RenderSetup.h"
 #include "core/Error.h"
 #include "io/ImageJWriter.h"
+#include "io/NrrdWriter.h"
 #include "scene/Regions.h"
 
 namespace fluxel::cli {
@@ -27,9 +28,16 @@ struct RegionsCliOptions {
   std::string culledOut;
 };
 
+// An ImageJ TIFF (.tif, .tiff) or a NRRD (.nrrd), by the extension.
 void writeVolume(Volume volume, const std::string& name, const std::string& path) {
-  if (fs::path(path).extension() != ".tif" && fs::path(path).extension() != ".tiff")
-    throw Error(ErrorCode::InvalidArgument, path, "regions are written as ImageJ TIFF (.tif)");
+  const fs::path extension = fs::path(path).extension();
+  if (extension == ".nrrd") {
+    writeNrrd(volume, path);
+    return;
+  }
+  if (extension != ".tif" && extension != ".tiff")
+    throw Error(ErrorCode::InvalidArgument, path,
+                "volumes are written as ImageJ TIFF (.tif) or NRRD (.nrrd)");
   Dataset out({ChannelInfo{name, std::nullopt}}, 1);
   out.setVolume(0, 0, std::move(volume));
   writeImageJHyperstack(out, path);
@@ -86,13 +94,15 @@ void addRegionsCommand(CLI::App& app) {
   cmd->add_option("--dataset", options->dataset, "The dataset, counted from 0")
       ->capture_default_str();
   cmd->add_option("--labels-out", options->labelsOut,
-                  "Write the regions as a label volume (ImageJ TIFF, 8- or 16-bit): the value "
+                  "Write the regions as a label volume (ImageJ TIFF or NRRD by the extension, 8- "
+                  "or 16-bit): the value "
                   "of the last region holding each voxel, 0 outside every region");
   cmd->add_option("--culled", options->culled,
                   "A channel (counted from 0 across datasets) to write with its culled voxels "
                   "set to 0 (set culling with --set channel.N.cull=inside|outside and "
                   "channel.N.cull_region=R)");
-  cmd->add_option("--culled-out", options->culledOut, "Where --culled writes (ImageJ TIFF)");
+  cmd->add_option("--culled-out", options->culledOut,
+                  "Where --culled writes (ImageJ TIFF or NRRD by the extension)");
   cmd->callback([options] { run(*options); });
 }
 

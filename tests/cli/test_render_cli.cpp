@@ -217,13 +217,13 @@ TEST_F(RenderCli, CullingAndRegionsFromTheCommandLine) {
 
   // The regions as labels and a culled channel, read back.
   out = fluxel("regions " + test::shellQuote(png("culled.fluxel")) + " --labels-out " +
-                   png("labels.tif") + " --culled 1 --culled-out " + png("culled1.tif"),
+                   png("labels.tif") + " --culled 1 --culled-out " + png("culled1.nrrd"),
                &status);
   ASSERT_EQ(status, 0) << out;
   EXPECT_NE(out.find("region 0"), std::string::npos) << out;
   const Dataset labels = openDataset(png("labels.tif"));
   const Dataset data = openDataset((dir_ / "s.tif").string());
-  const Dataset cut = openDataset(png("culled1.tif"));
+  const Dataset cut = openDataset(png("culled1.nrrd"));
   ASSERT_EQ(labels.extent(), data.extent());
   ASSERT_EQ(labels.type(), VoxelType::UInt8);
   const Volume& l = labels.volume(0);
