@@ -196,46 +196,62 @@ MeshInsideTest::MeshInsideTest(const TriangleMesh& mesh, TaskSpan task) {
   task.throwIfCancelled();
 
   // Orientation: an edge used exactly twice ties its two triangles, equal
-  // when they run it in opposite directions.
-  ParityForest forest(triangles_.size());
-  for (std::size_t v = 0; v < nv; ++v) {
+  // when they run it in opposite directions. Only when some such edge is run
+  // the same way twice can a triangle need turning.
+  const std::size_t nt = triangles_.size();
+  std::vector<std::uint8_t> turned(nt, 0);
+  bool consistent = true;
+  for (std::size_t v = 0; v < nv && consistent; ++v) {
     const std::uint32_t lo = edges.offsets[v], hi = edges.offsets[v + 1];
-    for (std::uint32_t i = lo; i < hi;) {
-      std::uint32_t j = i + 1;
-      while (j < hi && edges.other[j] == edges.other[i])
-        ++j;
-      if (j - i == 2) {
-        const std::uint32_t a = edges.use[i], b = edges.use[i + 1];
-        const bool same = forward(triangles_, a) != forward(triangles_, b);
-        forest.unite(a / 4, b / 4, same ? 0 : 1);
+    for (std::uint32_t i = lo; i + 1 < hi; ++i) {
+      if (edges.other[i] == edges.other[i + 1] &&
+          (i + 2 >= hi || edges.other[i + 2] != edges.other[i]) &&
+          (i == lo || edges.other[i - 1] != edges.other[i]) &&
+          forward(triangles_, edges.use[i]) == forward(triangles_, edges.use[i + 1])) {
+        consistent = false;
+        break;
       }
-      i = j;
     }
   }
-  task.report(0.6);
-  task.throwIfCancelled();
+  if (!consistent) {
+    ParityForest forest(nt);
+    for (std::size_t v = 0; v < nv; ++v) {
+      const std::uint32_t lo = edges.offsets[v], hi = edges.offsets[v + 1];
+      for (std::uint32_t i = lo; i < hi;) {
+        std::uint32_t j = i + 1;
+        while (j < hi && edges.other[j] == edges.other[i])
+          ++j;
+        if (j - i == 2) {
+          const std::uint32_t a = edges.use[i], b = edges.use[i + 1];
+          const bool same = forward(triangles_, a) != forward(triangles_, b);
+          forest.unite(a / 4, b / 4, same ? 0 : 1);
+        }
+        i = j;
+      }
+    }
+    task.report(0.6);
+    task.throwIfCancelled();
 
-  // Per surface, the area of each parity; the larger keeps its orientation.
-  const std::size_t nt = triangles_.size();
-  std::vector<std::uint8_t> parity(nt);
-  std::vector<double> area(2 * nt, 0.0);  // by root: parity 0, parity 1
-  for (std::size_t t = 0; t < nt; ++t) {
-    const auto [root, p] = forest.find(static_cast<std::uint32_t>(t));
-    parity[t] = p;
-    const Triangle& tri = triangles_[t];
-    const glm::dvec3 n = glm::cross(positions_[tri[1]] - positions_[tri[0]],
-                                    positions_[tri[2]] - positions_[tri[0]]);
-    area[2 * root + p] += glm::length(n);
-  }
-  std::vector<std::uint8_t> turned(nt, 0);
-  for (std::size_t t = 0; t < nt; ++t) {
-    const std::uint32_t root = forest.find(static_cast<std::uint32_t>(t)).first;
-    if (forest.conflicted(root))
-      continue;
-    const std::uint8_t minority = area[2 * root + 1] > area[2 * root] ? 0 : 1;
-    if (parity[t] == minority) {
-      turned[t] = 1;
-      ++flipped_;
+    // Per surface, the area of each parity; the larger keeps its orientation.
+    std::vector<std::uint8_t> parity(nt);
+    std::vector<double> area(2 * nt, 0.0);  // by root: parity 0, parity 1
+    for (std::size_t t = 0; t < nt; ++t) {
+      const auto [root, p] = forest.find(static_cast<std::uint32_t>(t));
+      parity[t] = p;
+      const Triangle& tri = triangles_[t];
+      const glm::dvec3 n = glm::cross(positions_[tri[1]] - positions_[tri[0]],
+                                      positions_[tri[2]] - positions_[tri[0]]);
+      area[2 * root + p] += glm::length(n);
+    }
+    for (std::size_t t = 0; t < nt; ++t) {
+      const std::uint32_t root = forest.find(static_cast<std::uint32_t>(t)).first;
+      if (forest.conflicted(root))
+        continue;
+      const std::uint8_t minority = area[2 * root + 1] > area[2 * root] ? 0 : 1;
+      if (parity[t] == minority) {
+        turned[t] = 1;
+        ++flipped_;
+      }
     }
   }
   task.report(0.75);

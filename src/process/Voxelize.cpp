@@ -266,14 +266,10 @@ Volume voxelize(const MeshInsideTest& test, const glm::dmat4& meshToWorld, const
               }
             }
             std::size_t brick = caps.empty() ? 0 : caps.rowBrick(j, k);
-            const std::size_t shift = caps.empty() ? 0 : caps.rowShift(j, k);
             for (std::size_t i0 = 0; !caps.empty() && i0 < e.x; i0 += caps.brickWidth(), ++brick) {
               if (!caps.matters(brick))
                 continue;
-              const std::uint32_t parts = caps.rowParts(brick, shift);
-              for (std::size_t i = i0; parts && i < std::min(e.x, i0 + caps.brickWidth()); ++i) {
-                if (!((parts >> caps.part(i - i0)) & 1u))
-                  continue;
+              for (std::size_t i = i0; i < std::min(e.x, i0 + caps.brickWidth()); ++i) {
                 const int W = scratch.touched[row] ? d[i] * handedness : 0;
                 line[i] = caps.inside(W, i, j, k, brick) ? 1 : 0;
               }

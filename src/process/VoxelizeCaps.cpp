@@ -174,15 +174,10 @@ CapField::CapField(const MeshInsideTest& test, const glm::dmat4& meshToWorld, co
         std::clamp(std::round(kBrickSides * finest / side[a]), 1.0, kBrickSides));
     count_[a] = (n[a] + size_[a] - 1) / size_[a];
     blocks_[a] = (count_[a] + kBlock - 1) / kBlock;
-    subCount_[a] = std::min<std::size_t>(4, size_[a]);
-    subSize_[a] = (size_[a] + subCount_[a] - 1) / subCount_[a];
   }
   const std::size_t bricks = count_[0] * count_[1] * count_[2];
   const std::size_t blocks = blocks_[0] * blocks_[1] * blocks_[2];
   nearBegin_.assign(bricks, 0);
-  subMask_.assign(bricks, 0);
-  for (std::size_t x = 0; x < size_[0]; ++x)
-    subX_[x] = static_cast<std::uint8_t>(x / subSize_[0]);
   nearEnd_.assign(bricks, 0);
   brickRest_.assign(bricks, 0.0);
   candidateBegin_.assign(blocks, 0);
@@ -326,45 +321,8 @@ void CapField::buildBlock(std::size_t block, std::vector<std::vector<std::uint32
           nearTotal += rested[t - taken].first;
         const std::size_t i = (z * count_[1] + y) * count_[0] + x;
         brickRest_[i] = brickRest;
-        // Where all caps together stay below 1/2, the integer W decides:
-        // in the whole brick, or in some of its parts.
-        std::uint64_t parts = 0;
-        if (nearTotal + brickRest >= 0.5) {
-          std::size_t bit = 0;
-          for (std::size_t pz = 0; pz < subCount_[2]; ++pz) {
-            for (std::size_t py = 0; py < subCount_[1]; ++py) {
-              for (std::size_t px = 0; px < subCount_[0]; ++px, ++bit) {
-                const std::size_t q[3] = {px, py, pz};
-                glm::dvec3 slo, shi;
-                bool empty = false;
-                for (int a = 0; a < 3; ++a) {
-                  const std::size_t from = b[a] * size_[a] + q[a] * subSize_[a];
-                  const std::size_t to =
-                      std::min({n[a], b[a] * size_[a] + size_[a], from + subSize_[a]});
-                  empty = empty || from >= to;
-                  slo[a] = static_cast<double>(from);
-                  shi[a] = static_cast<double>(to - 1);
-                }
-                if (empty)
-                  continue;
-                glm::dvec3 sc;
-                double sr = 0.0;
-                boxBall(voxelToWorld_, slo, shi, sc, sr);
-                double sum = brickRest;
-                for (std::uint32_t c : near) {
-                  double bound = sphereBound(c, sc, sr);
-                  if (bound > kVoxelShare)
-                    bound = tightBound(c, sc, sr);
-                  sum += bound;
-                }
-                if (sum >= 0.5 - kTolerance)
-                  parts |= std::uint64_t{1} << bit;
-              }
-            }
-          }
-        }
-        subMask_[i] = parts;
-        if (parts == 0)
+        // Where all caps together stay below 1/2, the integer W decides.
+        if (nearTotal + brickRest < 0.5)
           near.clear();
         nearBegin_[i] = static_cast<std::uint32_t>(list.size());
         list.insert(list.end(), near.begin(), near.end());

@@ -28,16 +28,6 @@ class CapField {
   }
   // False where the closed surface's W alone decides every voxel of the brick.
   bool matters(std::size_t brick) const { return nearBegin_[brick] != nearEnd_[brick]; }
-  // Within a brick that matters, its parts along one row that matter: bit n
-  // for the voxels i of the brick with part(i) == n. rowShift is once a row.
-  std::size_t rowShift(std::size_t j, std::size_t k) const {
-    return (((k % size_[2]) / subSize_[2]) * subCount_[1] + (j % size_[1]) / subSize_[1]) *
-           subCount_[0];
-  }
-  std::uint32_t rowParts(std::size_t brick, std::size_t shift) const {
-    return static_cast<std::uint32_t>((subMask_[brick] >> shift) & ((1u << subCount_[0]) - 1));
-  }
-  std::size_t part(std::size_t iInBrick) const { return subX_[iInBrick]; }
   // Inside or not at voxel (i, j, k) of a brick that matters, from the closed
   // surface's winding number W (in world orientation).
   bool inside(int W, std::size_t i, std::size_t j, std::size_t k, std::size_t brick) const;
@@ -75,10 +65,6 @@ class CapField {
   std::size_t size_[3] = {1, 1, 1};    // voxels per brick
   std::size_t count_[3] = {0, 0, 0};   // bricks
   std::size_t blocks_[3] = {0, 0, 0};  // blocks of bricks
-  // Each brick in up to 4 × 4 × 4 parts; per brick, which parts matter.
-  std::size_t subCount_[3] = {1, 1, 1}, subSize_[3] = {1, 1, 1};
-  std::uint8_t subX_[16] = {};
-  std::vector<std::uint64_t> subMask_;
   // Per block: the caps that may matter in it, and a bound on the others.
   std::vector<std::uint32_t> candidateBegin_, candidateEnd_, candidates_;
   std::vector<double> blockRest_;
