@@ -94,7 +94,9 @@ MaskScene maskScene(const MaskOptions& o) {
     throw Error(ErrorCode::InvalidArgument, o.mesh,
                 "has no part '" + o.part + "' (its parts: " + parts + ")");
   }
-  const ProjectView& view = s.scene.project.views.at(0);
+  if (s.scene.project.views.empty())
+    throw Error(ErrorCode::InvalidArgument, o.like, "has no view whose data give a grid");
+  const ProjectView& view = s.scene.project.views.front();
   for (std::size_t d : view.datasets) {
     if (const auto& loaded = s.scene.datasets.at(d).data) {
       s.grid.extent = loaded->extent();
@@ -104,6 +106,8 @@ MaskScene maskScene(const MaskOptions& o) {
       break;
     }
   }
+  if (s.grid.extent.voxelCount() == 0)
+    throw Error(ErrorCode::InvalidArgument, o.like, "has no data to take a grid from");
   s.flipCentre = viewDataCentre(s.scene, 0);
   return s;
 }
