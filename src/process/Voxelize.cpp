@@ -10,6 +10,8 @@
 #include <numbers>
 #include <string>
 
+#include <unistd.h>
+
 #include <glm/geometric.hpp>
 #include <glm/mat3x3.hpp>
 #include <glm/matrix.hpp>
@@ -87,6 +89,16 @@ Volume voxelize(const MeshInsideTest& test, const glm::dmat4& meshToWorld, const
     throw Error(ErrorCode::TooLarge, "mask: a grid of " + std::to_string(e.x) + " × " +
                                          std::to_string(e.y) + " × " + std::to_string(e.z) +
                                          " voxels is too large");
+  }
+  // More bytes than the machine has is refused before asking for them (an
+  // allocator may abort rather than fail on a request that large).
+  const long pages = sysconf(_SC_PHYS_PAGES), pageSize = sysconf(_SC_PAGE_SIZE);
+  if (pages > 0 && pageSize > 0 &&
+      voxels / static_cast<std::size_t>(pageSize) >= static_cast<std::size_t>(pages)) {
+    throw Error(ErrorCode::TooLarge, "mask: " + std::to_string(e.x) + " × " + std::to_string(e.y) +
+                                         " × " + std::to_string(e.z) + " voxels (" +
+                                         std::to_string(voxels) +
+                                         " bytes) are more than this machine's memory");
   }
   const double gridDet = glm::determinant(glm::dmat3(grid.voxelToWorld));
   const double meshDet = glm::determinant(glm::dmat3(meshToWorld));
