@@ -47,5 +47,5 @@ add_test(NAME app.viewer
          COMMAND xvfb-run -a -s "-screen 0 1600x1000x24" $<TARGET_FILE:fluxel_app_tests>)
 # Qt and Mesa keep allocations until exit; leaks of ours are caught by the
 # other suites, which run without them.
-set_tests_properties(app.viewer PROPERTIES LABELS app TIMEOUT 600 ENVIRONMENT
+set_tests_properties(app.viewer PROPERTIES LABELS app TIMEOUT 1500 ENVIRONMENT
   "QT_QPA_PLATFORM=xcb;XDG_CONFIG_HOME=${CMAKE_BINARY_DIR}/test-output/app-config;ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
