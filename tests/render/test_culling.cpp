@@ -190,9 +190,10 @@ TEST_P(Culling, TwoRegionsOfOneChannelShowTheirOwnColoursExactly) {
 
 // Region looks on the sample: every renderer draws them as the reference
 // does.
-TEST_P(Culling, RegionLooksMatchTheReference) {
-  if (GetParam() == Engine::Reference)
-    GTEST_SKIP() << "the reference is the oracle here";
+// The reference is the oracle here: the other two renderers only.
+class RegionLooks : public Culling {};
+
+TEST_P(RegionLooks, MatchTheReference) {
   const Dataset& sample = test::smallSample();
   const Extent e = sample.extent();
   const Volume ball =
@@ -262,6 +263,8 @@ TEST(MaskedVolumes, OneCopyPerChannelAndMaskRewrittenInPlace) {
   EXPECT_EQ(data.voxels<std::uint8_t>()[0], 7);  // the data stay
 }
 
+INSTANTIATE_TEST_SUITE_P(Renderers, RegionLooks,
+                         ::testing::Values(Engine::Gl, Engine::CpuRayCaster), test::engineTestName);
 INSTANTIATE_TEST_SUITE_P(Renderers, Culling,
                          ::testing::Values(Engine::Reference, Engine::Gl, Engine::CpuRayCaster),
                          test::engineTestName);
