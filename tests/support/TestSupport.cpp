@@ -25,7 +25,17 @@ std::string python() {
 }
 
 std::filesystem::path scratchDir(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::path(FLUXEL_TEST_OUTPUT) / name;
+  // ctest runs tests in parallel, one process each: a folder shared by two
+  // tests would be emptied under the other one, so each test has its own.
+  std::filesystem::path dir = std::filesystem::path(FLUXEL_TEST_OUTPUT) / name;
+  if (const auto* info = ::testing::UnitTest::GetInstance()->current_test_info()) {
+    std::string test = std::string(info->test_suite_name()) + "." + info->name();
+    for (char& c : test) {
+      if (c == '/')
+        c = '_';
+    }
+    dir /= test;
+  }
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
