@@ -21,10 +21,10 @@ import statistics
 import sys
 import time
 
-import numpy as np
 import vtk
 
-from vtk_common import image_data, match_sample_distance, matched_property, read_image
+from vtk_common import (frame_like_fluxel, image_data, match_sample_distance, matched_property,
+                        read_image, save_frame, shade_every_channel)
 
 
 def surface(path, channel, triangles, out):
@@ -62,16 +62,10 @@ def surface(path, channel, triangles, out):
 
 def render(path, mesh_path, width, height, frames, peels, png):
     data, spacing = read_image(path)
-    z, c, y, x = data.shape
+    c = data.shape[1]
     image = image_data(data, spacing)
-    # Phong on every channel with fluxel's default coefficients.
     prop = matched_property(c)
-    for i in range(c):
-        prop.SetShade(i, 1)
-        prop.SetAmbient(i, 0.4)
-        prop.SetDiffuse(i, 0.7)
-        prop.SetSpecular(i, 0.3)
-        prop.SetSpecularPower(i, 20.0)
+    shade_every_channel(prop, c)
 
     mapper = vtk.vtkGPUVolumeRayCastMapper()
     mapper.SetInputData(image)
@@ -109,33 +103,12 @@ def render(path, mesh_path, width, height, frames, peels, png):
     window.SetMultiSamples(0)
     window.SetSize(width, height)
     window.AddRenderer(renderer)
-    # fluxel's framing: the box's bounding sphere fits the 30° field of view,
-    # looking along +z with y down (slice 0 in front, as in Fiji), then
-    # turned 15° about x.
-    b = volume.GetBounds()
-    centre = np.array([(b[0] + b[1]) / 2, (b[2] + b[3]) / 2, (b[4] + b[5]) / 2])
-    half = 0.5 * np.array([x * spacing[0], y * spacing[1], z * spacing[2]])
-    distance = np.linalg.norm(half) / np.sin(np.radians(15.0))
-    camera = renderer.GetActiveCamera()
-    camera.SetViewAngle(30.0)
-    camera.SetFocalPoint(*centre)
-    camera.SetPosition(*(centre - np.array([0.0, 0.0, distance])))
-    camera.SetViewUp(0.0, -1.0, 0.0)
-    camera.Elevation(15)
-    camera.OrthogonalizeViewUp()
-    renderer.ResetCameraClippingRange()
+    camera = frame_like_fluxel(renderer, volume, data.shape, spacing)
     match_sample_distance(mapper, camera, spacing)
     t0 = time.perf_counter()
     window.Render()
     first = (time.perf_counter() - t0) * 1000
-    grab = vtk.vtkWindowToImageFilter()
-    grab.SetInput(window)
-    grab.ReadFrontBufferOff()
-    grab.Update()
-    writer = vtk.vtkPNGWriter()
-    writer.SetFileName(png)
-    writer.SetInputConnection(grab.GetOutputPort())
-    writer.Write()
+    save_frame(window, png)
     times = []
     for _ in range(frames):
         camera.Azimuth(360.0 / frames)

@@ -43,9 +43,25 @@ fluxel_target_options(fluxel_app_tests)
 add_dependencies(fluxel_app_tests fluxel fluxel-viewer)
 target_compile_definitions(fluxel_app_tests PRIVATE
   FLUXEL_VIEWER_BINARY="$<TARGET_FILE:fluxel-viewer>")
-add_test(NAME app.viewer
-         COMMAND xvfb-run -a -s "-screen 0 1600x1000x24" $<TARGET_FILE:fluxel_app_tests>)
-# Qt and Mesa keep allocations until exit; leaks of ours are caught by the
-# other suites, which run without them.
-set_tests_properties(app.viewer PROPERTIES LABELS app TIMEOUT 1500 ENVIRONMENT
-  "QT_QPA_PLATFORM=xcb;XDG_CONFIG_HOME=${CMAKE_BINARY_DIR}/test-output/app-config;ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+# One test per viewer test class, so that ctest runs them side by side, each
+# with its own X server and user configuration folder. Qt and Mesa keep
+# allocations until exit; leaks of ours are caught by the other suites,
+# which run without them.
+# Each looks for a free display from its own number up, so that two starting
+# together do not take the same one.
+foreach(suite viewer meshes regions)
+  set(class ViewerTest)
+  set(display 90)
+  if(suite STREQUAL "meshes")
+    set(class MeshViewerTest)
+    set(display 110)
+  elseif(suite STREQUAL "regions")
+    set(class RegionViewerTest)
+    set(display 130)
+  endif()
+  add_test(NAME app.${suite}
+           COMMAND xvfb-run -a -n ${display} -s "-screen 0 1600x1000x24" $<TARGET_FILE:fluxel_app_tests>
+                   --suite=${class})
+  set_tests_properties(app.${suite} PROPERTIES LABELS app TIMEOUT 1500 ENVIRONMENT
+    "QT_QPA_PLATFORM=xcb;XDG_CONFIG_HOME=${CMAKE_BINARY_DIR}/test-output/app-config-${suite};ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endforeach()

@@ -10,6 +10,7 @@
 #include "cli/Commands.h"
 #include "cli/RenderSetup.h"
 #include "render/RenderEngine.h"
+#include "render/cpu/CpuRayCaster.h"
 
 namespace fluxel::cli {
 
@@ -37,6 +38,8 @@ void run(const RenderBenchOptions& o) {
   renderer.render(request);
   const double firstMs = ms(t0, clock());
   std::vector<double> times;
+  const auto* cpu = dynamic_cast<const CpuRayCaster*>(&renderer);
+  CpuRayCaster::Stats work;  // over the timed frames
   for (int f = 0; f < o.frames; ++f) {
     request.view.camera.rotation =
         start +
@@ -45,22 +48,39 @@ void run(const RenderBenchOptions& o) {
     const auto a = clock();
     renderer.render(request);
     times.push_back(ms(a, clock()));
+    if (cpu) {
+      const CpuRayCaster::Stats s = cpu->lastFrameStats();
+      work.rays += s.rays;
+      work.samples += s.samples;
+      work.shaded += s.shaded;
+    }
   }
+  double totalMs = 0.0;
+  for (double t : times)
+    totalMs += t;
   std::sort(times.begin(), times.end());
   const double median = times.size() % 2
                             ? times[times.size() / 2]
                             : 0.5 * (times[times.size() / 2 - 1] + times[times.size() / 2]);
   const char* modes[] = {"layered", "depth", "composite"};
-  const nlohmann::json out{{"benchmark", "render"},
-                           {"renderer", engine.description},
-                           {"mode", modes[static_cast<int>(request.view.mode)]},
-                           {"width", o.scene.width},
-                           {"height", o.scene.height},
-                           {"frames", o.frames},
-                           {"first_frame_ms", firstMs},
-                           {"median_ms", median},
-                           {"min_ms", times.front()},
-                           {"max_ms", times.back()}};
+  nlohmann::json out{{"benchmark", "render"},
+                     {"renderer", engine.description},
+                     {"mode", modes[static_cast<int>(request.view.mode)]},
+                     {"width", o.scene.width},
+                     {"height", o.scene.height},
+                     {"frames", o.frames},
+                     {"first_frame_ms", firstMs},
+                     {"median_ms", median},
+                     {"min_ms", times.front()},
+                     {"max_ms", times.back()}};
+  if (cpu) {
+    // Per frame, on average, and the rate over all timed frames.
+    const double n = static_cast<double>(o.frames);
+    out["rays"] = static_cast<double>(work.rays) / n;
+    out["samples"] = static_cast<double>(work.samples) / n;
+    out["shaded_samples"] = static_cast<double>(work.shaded) / n;
+    out["samples_per_s"] = static_cast<double>(work.samples) / (totalMs / 1000.0);
+  }
   std::cout << out.dump(2) << "\n";
 }
 

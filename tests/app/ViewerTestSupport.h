@@ -53,9 +53,13 @@ class ViewerTestBase : public QObject {
     writeImageJHyperstack(generateSample(o), sample_.toStdString());
   }
 
-  // A window on the sample, shown and drawn at full quality.
-  static std::unique_ptr<MainWindow> openWindow(const QString& path) {
+  // A window on the sample, shown and drawn at full quality; `before` sees
+  // the window before it opens the path.
+  static std::unique_ptr<MainWindow> openWindow(
+      const QString& path, const std::function<void(MainWindow&)>& before = {}) {
     auto w = std::make_unique<MainWindow>();
+    if (before)
+      before(*w);
     w->resize(1000, 700);
     w->show();
     if (!QTest::qWaitForWindowExposed(w.get()))

@@ -1083,8 +1083,10 @@ class ViewerTest : public ViewerTestBase {
 
 }  // namespace fluxel::app
 
-// Runs every test class; test functions named on the command line run in
-// the class that has them (the others are skipped), options go to each.
+// Runs every test class, or the one named by --suite=CLASS (e.g.
+// --suite=ViewerTest, so that ctest runs the classes in parallel); test
+// functions named on the command line run in the class that has them (the
+// others are skipped), options go to each.
 int main(int argc, char** argv) {
   fluxel::app::requestRendererOpenGl();
   QApplication app(argc, argv);
@@ -1094,8 +1096,13 @@ int main(int argc, char** argv) {
   const std::unique_ptr<QObject> meshes = fluxel::app::makeMeshViewerTest();
   const std::unique_ptr<QObject> regions = fluxel::app::makeRegionViewerTest();
   QStringList options, functions;
+  QString suite;
   const QStringList args = QApplication::arguments();
   for (int i = 1; i < args.size(); ++i) {
+    if (args[i].startsWith("--suite=")) {
+      suite = args[i].mid(8);
+      continue;
+    }
     const bool takesValue = args[i] == "-o" || args[i] == "-maxwarnings" ||
                             args[i] == "-eventdelay" || args[i] == "-keydelay" ||
                             args[i] == "-mousedelay" || args[i] == "-platform";
@@ -1109,6 +1116,9 @@ int main(int argc, char** argv) {
   }
   int status = 0;
   for (QObject* test : {static_cast<QObject*>(&viewer), meshes.get(), regions.get()}) {
+    const QString className = QString::fromUtf8(test->metaObject()->className()).section("::", -1);
+    if (!suite.isEmpty() && className != suite)
+      continue;
     QStringList mine;
     for (const QString& f : functions) {
       const QByteArray name = f.section(':', 0, 0).section('(', 0, 0).toUtf8();

@@ -484,12 +484,16 @@ class MeshViewerTest : public ViewerTestBase {
     const QString project = dir_.filePath("gone.fluxel");
     QVERIFY(w->saveProjectAs(project));
     QVERIFY(QFile::remove(copy));
-    auto again = openWindow(project);
+    // Every message shown (a slow machine may outlast a message's time).
+    QStringList messages;
+    auto again = openWindow(project, [&](MainWindow& m) {
+      QObject::connect(m.statusBar(), &QStatusBar::messageChanged,
+                       [&](const QString& text) { messages << text; });
+    });
     QVERIFY(again);
     QCOMPARE(again->session().scene().project.meshes.size(), std::size_t{1});
     QVERIFY(!again->session().scene().meshes[0].mesh);
-    QVERIFY2(again->statusBar()->currentMessage().contains("gone.surf"),
-             qPrintable(again->statusBar()->currentMessage()));
+    QVERIFY2(!messages.filter("gone.surf").isEmpty(), qPrintable(messages.join(" | ")));
     const std::vector<QTreeWidgetItem*> items = meshItems(*again);
     QCOMPARE(items.size(), std::size_t{1});
     QVERIFY(items[0]->text(0).contains("not read"));

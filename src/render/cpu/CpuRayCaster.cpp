@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -159,6 +160,7 @@ struct CpuRayCaster::Impl {
   CpuRayCasterOptions options;
   VolumeCache<MarchVolume> cache;
   std::uint64_t frame = 0;
+  Stats stats;
 
   // Empty-space skipping of a march, by lane (bit k: lane k may show): per
   // block and per voxel-cell pair. Kept by what it depends on, so camera
@@ -268,6 +270,10 @@ CpuRayCaster::CpuRayCaster(CpuRayCasterOptions options) : impl_(std::make_unique
 
 CpuRayCaster::~CpuRayCaster() = default;
 
+CpuRayCaster::Stats CpuRayCaster::lastFrameStats() const {
+  return impl_->stats;
+}
+
 void CpuRayCaster::clearCache() {
   impl_->cache.clear();
   impl_->skipCache.clear();
@@ -288,6 +294,7 @@ Image CpuRayCaster::draw(const FrameRequest& request) {
   frame.region = drawnRegion(request);
   frame.skipping = impl.options.emptySpaceSkipping;
   const std::size_t W = frame.region.width, H = frame.region.height;
+  impl.stats = {};
   const std::vector<RenderPass> passes = planPasses(request);
   std::vector<glm::vec4> accum(W * H, glm::vec4(0.0f));
   if (passes.empty() && request.meshes.empty())
@@ -336,10 +343,12 @@ Image CpuRayCaster::draw(const FrameRequest& request) {
   // voxels) run together on one thread and share its cache.
   constexpr std::size_t kTile = 32;
   const std::size_t tilesX = (W + kTile - 1) / kTile, tilesY = (H + kTile - 1) / kTile;
+  std::atomic<std::uint64_t> rays{0}, samples{0}, shaded{0};
   parallelFor(0, tilesX * tilesY, impl.options.threads, [&](std::size_t tile) {
     const std::size_t x0 = tile % tilesX * kTile, y0 = tile / tilesX * kTile;
     const std::size_t x1 = std::min(x0 + kTile, W), y1 = std::min(y0 + kTile, H);
     std::vector<glm::vec4> slots(slotCount);
+    std::uint64_t tileRays = 0, tileSamples = 0, tileShaded = 0;
     for (std::size_t y = y0; y < y1; ++y) {
       for (std::size_t x = x0; x < x1; ++x) {
         const std::size_t px = frame.region.x + x, py = frame.region.y + y;
@@ -351,6 +360,9 @@ Image CpuRayCaster::draw(const FrameRequest& request) {
           const float tEnd = part < hitCount ? hits[part].t : infinity;
           for (const MarchSetup& m : setups) {
             const RayState st = m.cast(frame, m, px, py, tBegin, tEnd);
+            ++tileRays;
+            tileSamples += st.samples;
+            tileShaded += st.shaded;
             for (std::size_t k = 0; k < kLanes; ++k) {
               if (!(m.mip[k] | m.independent[k]))
                 continue;
@@ -381,7 +393,11 @@ Image CpuRayCaster::draw(const FrameRequest& request) {
         accum[y * W + x] = dst;
       }
     }
+    rays += tileRays;
+    samples += tileSamples;
+    shaded += tileShaded;
   });
+  impl.stats = {rays.load(), samples.load(), shaded.load()};
   return finishFrame(accum, W, H, request.view.background);
 }
 

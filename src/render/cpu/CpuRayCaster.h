@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <memory>
 
 #include "render/FrameRequest.h"
@@ -27,6 +28,13 @@ class CpuRayCaster final : public Renderer {
 
   // Drops the copies of volumes that are no longer drawn.
   void clearCache();
+
+  // What the last frame did: rays cast (per march and part between mesh
+  // surfaces), samples interpolated, and of those the shaded ones.
+  struct Stats {
+    std::uint64_t rays = 0, samples = 0, shaded = 0;
+  };
+  Stats lastFrameStats() const;
 
  protected:
   Image draw(const FrameRequest& request) override;

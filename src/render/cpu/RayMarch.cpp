@@ -14,52 +14,64 @@ namespace {
 // at integers), and, when asked, the central differences there: the
 // trilinear interpolation of the voxels' central differences, which equals
 // the difference of two interpolated samples a voxel apart as the GL
-// renderer computes it. `p` points at voxel floor(u) of the padded copy;
-// the value's eight voxels are kept for the gradient, which reads 24 more.
+// renderer computes it. `p` points at voxel floor(u) of the padded copy.
+// The work runs on pairs of voxels along x, eight floats (both voxels' four
+// lanes) at a time: the four rows of the cell, interpolated along y and z
+// together, then the pair along x. The value reads four pairs; the
+// gradient twelve more (the rows' neighbours a voxel away along x, and the
+// rows a voxel beyond the cell along y and z).
 template <typename T>
 struct Neighbourhood {
+  using f8 = simd::f8;
   const T* p;
   std::ptrdiff_t sy, sz;
-  f4 fx, fy, fz;
-  f4 c1[4], c2[4];  // voxels x0 and x0 + 1 of rows (y0, z0), (y1, z0), (y0, z1), (y1, z1)
-  f4 rows[4];       // those rows interpolated along x
+  f4 fx;
+  f8 fy, fz;
+  f8 pairs[4];  // voxels (x0, x1) of rows (y0, z0), (y1, z0), (y0, z1), (y1, z1)
 
   FLUXEL_INLINE Neighbourhood(const T* voxel, std::ptrdiff_t strideY, std::ptrdiff_t strideZ,
                               glm::vec3 f)
-      : p(voxel), sy(strideY), sz(strideZ), fx(splat(f.x)), fy(splat(f.y)), fz(splat(f.z)) {}
+      : p(voxel),
+        sy(strideY),
+        sz(strideZ),
+        fx(splat(f.x)),
+        fy(simd::splat8(f.y)),
+        fz(simd::splat8(f.z)) {}
 
-  FLUXEL_INLINE f4 at(std::ptrdiff_t dx, std::ptrdiff_t dy, std::ptrdiff_t dz) const {
-    return simd::load4(p + dx * static_cast<std::ptrdiff_t>(kLanes) + dy * sy + dz * sz);
+  // Voxels (x0 + dx, x0 + dx + 1) of row (y0 + dy, z0 + dz).
+  FLUXEL_INLINE f8 pair(std::ptrdiff_t dx, std::ptrdiff_t dy, std::ptrdiff_t dz) const {
+    return simd::load8(p + dx * static_cast<std::ptrdiff_t>(kLanes) + dy * sy + dz * sz);
   }
-  FLUXEL_INLINE static f4 lerp(f4 a, f4 b, f4 t) { return a + t * (b - a); }
-  FLUXEL_INLINE f4 row(std::ptrdiff_t dy, std::ptrdiff_t dz) const {
-    return lerp(at(0, dy, dz), at(1, dy, dz), fx);
+  template <typename V>
+  FLUXEL_INLINE static V lerp(V a, V b, V t) {
+    return a + t * (b - a);
   }
+  // A pair's two voxels interpolated along x.
+  FLUXEL_INLINE f4 alongX(f8 v) const { return lerp(simd::low(v), simd::high(v), fx); }
 
   FLUXEL_INLINE f4 value() {
-    for (int r = 0; r < 4; ++r) {
-      c1[r] = at(0, r & 1, r >> 1);
-      c2[r] = at(1, r & 1, r >> 1);
-      rows[r] = lerp(c1[r], c2[r], fx);
-    }
-    return lerp(lerp(rows[0], rows[1], fy), lerp(rows[2], rows[3], fy), fz);
+    for (int r = 0; r < 4; ++r)
+      pairs[r] = pair(0, r & 1, r >> 1);
+    return alongX(lerp(lerp(pairs[0], pairs[1], fy), lerp(pairs[2], pairs[3], fy), fz));
   }
 
   // After value().
   FLUXEL_INLINE void gradient(f4& gx, f4& gy, f4& gz) const {
-    const f4 one = splat(1.0f);
-    f4 dx[4];
-    for (int r = 0; r < 4; ++r) {
-      const f4 a0 = at(-1, r & 1, r >> 1), a3 = at(2, r & 1, r >> 1);
-      dx[r] = (one - fx) * (c2[r] - a0) + fx * (a3 - c1[r]);
-    }
-    gx = lerp(lerp(dx[0], dx[1], fy), lerp(dx[2], dx[3], fy), fz);
-    const f4 dy0 = (one - fy) * (rows[1] - row(-1, 0)) + fy * (row(2, 0) - rows[0]);
-    const f4 dy1 = (one - fy) * (rows[3] - row(-1, 1)) + fy * (row(2, 1) - rows[2]);
-    gy = lerp(dy0, dy1, fz);
-    const f4 dz0 = (one - fz) * (rows[2] - row(0, -1)) + fz * (row(0, 2) - rows[0]);
-    const f4 dz1 = (one - fz) * (rows[3] - row(1, -1)) + fz * (row(1, 2) - rows[1]);
-    gz = lerp(dz0, dz1, fy);
+    // Along x: voxel x0's difference is v(x0 + 1) - v(x0 - 1), x1's is
+    // v(x0 + 2) - v(x0): the pair one voxel on less the pair one voxel back.
+    f8 dx[4];
+    for (int r = 0; r < 4; ++r)
+      dx[r] = pair(1, r & 1, r >> 1) - pair(-1, r & 1, r >> 1);
+    gx = alongX(lerp(lerp(dx[0], dx[1], fy), lerp(dx[2], dx[3], fy), fz));
+    // Along y, per z row: y0's difference is v(y1) - v(y0 - 1), y1's is
+    // v(y0 + 2) - v(y0).
+    const f8 dy0 = lerp(pairs[1] - pair(0, -1, 0), pair(0, 2, 0) - pairs[0], fy);
+    const f8 dy1 = lerp(pairs[3] - pair(0, -1, 1), pair(0, 2, 1) - pairs[2], fy);
+    gy = alongX(lerp(dy0, dy1, fz));
+    // Along z, per y row.
+    const f8 dz0 = lerp(pairs[2] - pair(0, 0, -1), pair(0, 0, 2) - pairs[0], fz);
+    const f8 dz1 = lerp(pairs[3] - pair(0, 1, -1), pair(0, 1, 2) - pairs[1], fz);
+    gz = alongX(lerp(dz0, dz1, fy));
   }
 };
 
@@ -202,6 +214,7 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
           continue;  // no channel reaches its low threshold around this sample
       }
       const T* voxel = base + ix * static_cast<std::ptrdiff_t>(kLanes) + iy * sy + iz * sz;
+      ++st.samples;
       Neighbourhood<T> nb(voxel, sy, sz, u - fl);
       const f4 v = nb.value() * m.scale + m.bias;
       const i4 present = simd::laneMask(pairBits);
@@ -226,6 +239,7 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
       f4 gx = splat(0.0f), gy = splat(0.0f), gz = splat(0.0f);
       const bool needGradient = simd::any(visible & (m.shade | m.boundary));
       if (needGradient) {
+        ++st.shaded;
         Neighbourhood<T> nb(s.voxel, sy, sz, s.f);
         nb.value();
         nb.gradient(gx, gy, gz);

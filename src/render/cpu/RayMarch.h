@@ -70,6 +70,9 @@ struct RayState {
   float mixR = 0, mixG = 0, mixB = 0, mixA = 0;
   f4 r = splat(0.0f), g = splat(0.0f), b = splat(0.0f), a = splat(0.0f);
   f4 maxValue = splat(-1.0f);
+  // Samples interpolated (not skipped as empty) and of those, the shaded
+  // ones (gradients read): for the benchmarks' samples per second.
+  std::uint32_t samples = 0, shaded = 0;
 
   // Bit s: slot s is opaque (MIP slots never are).
   FLUXEL_INLINE unsigned opaqueSlots(const MarchSetup& m) const {

@@ -3,6 +3,7 @@
 // Four floats processed together: the channels of one march on the CPU ray
 // caster, lane c holding channel c. GCC/Clang vector extensions compile to
 // SSE/AVX on x86 and NEON on ARM, with no intrinsics to port.
+#include <bit>
 #include <cstdint>
 #include <cstring>
 
@@ -18,8 +19,6 @@ namespace fluxel::simd {
 
 typedef float f4 __attribute__((vector_size(16)));
 typedef std::int32_t i4 __attribute__((vector_size(16)));  // lane masks: 0 or -1
-typedef std::uint8_t u8x4 __attribute__((vector_size(4)));
-typedef std::uint16_t u16x4 __attribute__((vector_size(8)));
 
 FLUXEL_INLINE f4 splat(float x) {
   return f4{x, x, x, x};
@@ -64,16 +63,30 @@ FLUXEL_INLINE i4 laneMask(unsigned bits) {
   return (i4{v, v, v, v} & i4{1, 2, 4, 8}) != 0;
 }
 
-// One voxel's four channels as floats.
+// One voxel's four channels as floats. Integers are widened by shuffling
+// in zero bytes (punpck on SSE2, pmovzx on AVX2) and converted as 32-bit
+// integers: a plain __builtin_convertvector from bytes converts lane by
+// lane through scalar registers.
+typedef std::uint8_t u8x16 __attribute__((vector_size(16)));
+typedef std::uint16_t u16x8 __attribute__((vector_size(16)));
+
 FLUXEL_INLINE f4 load4(const std::uint8_t* p) {
-  u8x4 v;
-  std::memcpy(&v, p, sizeof v);
-  return __builtin_convertvector(v, f4);
+  std::int32_t word;
+  std::memcpy(&word, p, sizeof word);
+  const i4 packed = {word, 0, 0, 0};
+  const u8x16 bytes = std::bit_cast<u8x16>(packed), zero = {};
+  const u8x16 wide = __builtin_shufflevector(bytes, zero, 0, 16, 16, 16, 1, 16, 16, 16, 2, 16, 16,
+                                             16, 3, 16, 16, 16);
+  return __builtin_convertvector(std::bit_cast<i4>(wide), f4);
 }
 FLUXEL_INLINE f4 load4(const std::uint16_t* p) {
-  u16x4 v;
-  std::memcpy(&v, p, sizeof v);
-  return __builtin_convertvector(v, f4);
+  std::int64_t words;
+  std::memcpy(&words, p, sizeof words);
+  typedef std::int64_t i2 __attribute__((vector_size(16)));
+  const i2 packed = {words, 0};
+  const u16x8 halves = std::bit_cast<u16x8>(packed), zero = {};
+  const u16x8 wide = __builtin_shufflevector(halves, zero, 0, 8, 1, 8, 2, 8, 3, 8);
+  return __builtin_convertvector(std::bit_cast<i4>(wide), f4);
 }
 FLUXEL_INLINE f4 load4(const float* p) {
   f4 v;
@@ -96,6 +109,38 @@ FLUXEL_INLINE f4 low(f8 x) {
 }
 FLUXEL_INLINE f4 high(f8 x) {
   return __builtin_shufflevector(x, x, 4, 5, 6, 7);
+}
+FLUXEL_INLINE f8 splat8(float x) {
+  return f8{x, x, x, x, x, x, x, x};
+}
+
+// Two neighbouring voxels' four channels as eight floats: the first voxel
+// in the low half.
+FLUXEL_INLINE f8 load8(const std::uint8_t* p) {
+  std::int64_t word;
+  std::memcpy(&word, p, sizeof word);
+  typedef std::int64_t i2 __attribute__((vector_size(16)));
+  const i2 packed = {word, 0};
+  const u8x16 bytes = std::bit_cast<u8x16>(packed), zero = {};
+  typedef std::uint8_t u8x32 __attribute__((vector_size(32)));
+  const u8x32 wide =
+      __builtin_shufflevector(bytes, zero, 0, 16, 16, 16, 1, 16, 16, 16, 2, 16, 16, 16, 3, 16, 16,
+                              16, 4, 16, 16, 16, 5, 16, 16, 16, 6, 16, 16, 16, 7, 16, 16, 16);
+  return __builtin_convertvector(std::bit_cast<i8>(wide), f8);
+}
+FLUXEL_INLINE f8 load8(const std::uint16_t* p) {
+  u16x8 halves;
+  std::memcpy(&halves, p, sizeof halves);
+  const u16x8 zero = {};
+  typedef std::uint16_t u16x16 __attribute__((vector_size(32)));
+  const u16x16 wide =
+      __builtin_shufflevector(halves, zero, 0, 8, 1, 8, 2, 8, 3, 8, 4, 8, 5, 8, 6, 8, 7, 8);
+  return __builtin_convertvector(std::bit_cast<i8>(wide), f8);
+}
+FLUXEL_INLINE f8 load8(const float* p) {
+  f8 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
 }
 
 // log2 and exp2 by range reduction and polynomials fitted on the reduced
