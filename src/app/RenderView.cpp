@@ -26,12 +26,14 @@ namespace fluxel::app {
 namespace {
 
 constexpr int kSettleMs = 250;  // rest this long before full quality
-// While moving, the resolution adapts so that a frame takes about this long
-// (over 10 fps with the repaint), between these scales of the full size.
-constexpr double kInteractiveFrameMs = 80.0;
+// While moving, the resolution adapts so that an update (rendering, painting
+// the frame scaled up into the widget, showing it) takes about this long: 10
+// fps or more, between these scales of the full size.
+constexpr double kInteractiveFrameMs = 95.0;
 constexpr float kMinScale = 0.08f, kMaxScale = 0.75f;
 // At rest, full quality is drawn in tiles of this many pixels a side, as
-// many per paint as fit in the refinement budget (100 ms).
+// many per paint as fit in the refinement budget (150 ms: each paint of the
+// whole view costs some 30 ms on a software rasterizer).
 constexpr int kTile = 128;
 
 EngineChoice viewRenderer = EngineChoice::Auto;
@@ -170,13 +172,22 @@ void RenderView::paintGL() {
     if (!hasView) {
       canvas_ = Canvas::Done;
     } else if (interactive_) {
+      // What an update costs besides rendering (painting the frame, showing
+      // it, the events between), from the time since the last interactive
+      // frame began: rendering gets the rest of the budget.
+      if (sinceInteractiveFrame_.isValid() && sinceInteractiveFrame_.elapsed() < 500) {
+        overheadMs_ = std::max(
+            static_cast<double>(sinceInteractiveFrame_.nsecsElapsed()) / 1e6 - lastFrameMs_, 0.0);
+      }
+      sinceInteractiveFrame_.start();
       QElapsedTimer timer;
       timer.start();
       renderPreview(fullW, fullH, frame_++);
       lastFrameMs_ = static_cast<double>(timer.nsecsElapsed()) / 1e6;
       if (lastFrameMs_ > 0.0) {
         // Pixels cost linearly: the scale goes as the square root of time.
-        const double adjust = std::sqrt(frameBudgetMs() / lastFrameMs_);
+        const double renderBudget = std::max(frameBudgetMs() - overheadMs_, 0.25 * frameBudgetMs());
+        const double adjust = std::sqrt(renderBudget / lastFrameMs_);
         interactiveScale_ =
             static_cast<float>(std::clamp(interactiveScale_ * std::clamp(adjust, 0.5, 1.5),
                                           double{kMinScale}, double{kMaxScale}));

@@ -121,6 +121,8 @@ class RenderView : public QOpenGLWidget {
   float interactiveScale_ = 0.5f;
   QTimer settle_;
   double lastFrameMs_ = 0.0;
+  double overheadMs_ = 0.0;  // of an interactive update, besides rendering
+  QElapsedTimer sinceInteractiveFrame_;
   QString problem_;
   std::uint32_t frame_ = 0;
 
@@ -134,7 +136,7 @@ class RenderView : public QOpenGLWidget {
   std::vector<QRect> tiles_;
   std::uint32_t refineFrame_ = 0;
   double refineMs_ = 0.0, fullQualityMs_ = 0.0;
-  int refineBudgetMs_ = 100;
+  int refineBudgetMs_ = 150;
 };
 
 }  // namespace fluxel::app

@@ -11,6 +11,7 @@ add_library(fluxel_process
   AutoLevels.cpp
   HistogramImage.cpp
   Resample.cpp
+  Downsample.cpp
   MeshInsideTest.cpp
   Voxelize.cpp
   VoxelizeCaps.cpp

@@ -13,6 +13,7 @@
 #include "render/ImageCompare.h"
 #include "render/RenderTestSupport.h"
 #include "render/cpu/CpuRayCaster.h"
+#include "support/TestSupport.h"
 
 namespace fluxel {
 namespace {
@@ -320,6 +321,33 @@ TEST(CpuRayCaster, EmptySpaceSkippingDoesNotChangeThePicture) {
         brightest = std::max(brightest, int(unskipped.rgba[i]));
     }
     EXPECT_GT(brightest, 40);
+  }
+}
+
+// Previews (half the sample rate, as while dragging) read the volumes at
+// half resolution: a different picture from the full-resolution data's at
+// that rate, but close to it and to the picture at full quality. Averaging
+// dims the thinnest fibres of this small sample below the threshold, so a
+// preview covers up to a third less of it.
+TEST(CpuRayCaster, PreviewsReadTheHalfResolutionCopy) {
+  for (const RenderMode mode : {RenderMode::DepthSorted, RenderMode::Layered}) {
+    FrameRequest r = baseRequest();
+    r.view.mode = mode;
+    r.sampleRateScale = 0.5f;
+    CpuRayCasterOptions options;
+    options.halfResolutionPreviews = false;
+    CpuRayCaster fullResolution(options);
+    const Image half = cpuRayCaster().render(r);
+    const Image full = fullResolution.render(r);
+    const test::ImageDiff d = test::compareImages(half, full);
+    EXPECT_GT(d.max, 0) << "the half-resolution copy is not read";
+    EXPECT_LE(d.mean, 2.0);
+    EXPECT_LE(d.p99, 40.0);
+    r.sampleRateScale = 1.0f;
+    const Image best = fullResolution.render(r);
+    EXPECT_LE(test::compareImages(half, best).mean, 2.5);
+    EXPECT_NEAR(test::coverage(half), test::coverage(best), test::coverage(best) / 3.0);
+    EXPECT_GT(test::coverage(half), 0.05);
   }
 }
 

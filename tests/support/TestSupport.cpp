@@ -5,6 +5,7 @@
 
 #include <sys/wait.h>
 #include <unistd.h>
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <fstream>
@@ -39,6 +40,15 @@ std::filesystem::path scratchDir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+double coverage(const Image& image) {
+  std::size_t shown = 0;
+  for (std::size_t p = 0; p < image.width * image.height; ++p) {
+    const std::uint8_t* px = image.rgba.data() + 4 * p;
+    shown += std::max({px[0], px[1], px[2]}) > 10 ? 1 : 0;
+  }
+  return static_cast<double>(shown) / static_cast<double>(image.width * image.height);
 }
 
 double meanBrightness(const Image& image) {

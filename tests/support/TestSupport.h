@@ -11,6 +11,9 @@ namespace fluxel::test {
 
 // Mean of the R, G and B values of every pixel, 0 to 255.
 double meanBrightness(const Image& image);
+// The share of pixels with R, G or B above 10 of 255 (on a black
+// background: what shows), as bench/compare_frames.py counts it.
+double coverage(const Image& image);
 
 // Volume enclosed by a closed mesh (divergence theorem); positive when its
 // triangles are counter-clockwise seen from outside.

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/Parallel.h"
+#include "process/Downsample.h"
 #include "render/BlockRanges.h"
 #include "render/PassPlan.h"
 #include "render/RayGeometry.h"
@@ -156,9 +157,17 @@ MarchSetup setupMarch(const FrameRequest& request, const std::vector<SlotBlend>&
 
 }  // namespace
 
+// A volume at half resolution, for previews.
+struct HalfResolution {
+  std::vector<const Volume*> sources;
+  Volume volume;
+  const std::vector<const Volume*>& volumes() const { return sources; }
+};
+
 struct CpuRayCaster::Impl {
   CpuRayCasterOptions options;
   VolumeCache<MarchVolume> cache;
+  VolumeCache<HalfResolution> halves;
   std::uint64_t frame = 0;
   Stats stats;
 
@@ -251,8 +260,21 @@ struct CpuRayCaster::Impl {
     return cache.get(volumes, frame, [&] { return std::make_unique<MarchVolume>(volumes); });
   }
 
+  const Volume& halfOf(const Volume* v) {
+    return halves
+        .get({v}, frame,
+             [&] {
+               auto h = std::make_unique<HalfResolution>();
+               h->sources = {v};
+               h->volume = halveResolution(*v, options.threads);
+               return h;
+             })
+        .volume;
+  }
+
   void evictUnused() {
     cache.evict(frame);
+    halves.evict(frame);
     // Transfer functions change every frame while a slider moves: keep the
     // last frames' (several views may take turns) and the last second's.
     const auto now = std::chrono::steady_clock::now();
@@ -303,16 +325,37 @@ Image CpuRayCaster::draw(const FrameRequest& request) {
   std::vector<SlotBlend> blends;
   planMarches(request, passes, marches, blends);
 
+  // Previews (a sample rate scaled to half or less, as while dragging)
+  // read the volumes at half resolution: as many samples, from data an
+  // eighth the size (sampled at its own rate, without the aliasing of
+  // skipping voxels), so that far fewer cache lines are read. The box, the
+  // camera and the opacity per unit length stay the frame's.
+  const Extent fullExtent = request.channels[0].volume->extent();
+  const bool half = impl.options.halfResolutionPreviews && request.sampleRateScale <= 0.5f &&
+                    std::min({fullExtent.x, fullExtent.y, fullExtent.z}) >= 16;
+  float rateFactor = 1.0f;
   // The request's channels, four to a copy, visible or not (so hiding a
   // channel does not rebuild copies).
   std::vector<std::vector<const Volume*>> groups((request.channels.size() + kLanes - 1) / kLanes);
-  for (std::size_t c = 0; c < request.channels.size(); ++c)
-    groups[c / kLanes].push_back(request.channels[c].volume);
+  for (std::size_t c = 0; c < request.channels.size(); ++c) {
+    const Volume* v = request.channels[c].volume;
+    groups[c / kLanes].push_back(half ? &impl.halfOf(v) : v);
+  }
+  if (half) {
+    const Volume& h = *groups[0][0];
+    frame.geo.extent = glm::vec3(h.extent().x, h.extent().y, h.extent().z);
+    frame.geo.spacing = glm::vec3(h.spacing());
+    // One step as long as at full resolution: the rate per (larger) voxel
+    // grows by the spacing's factor along the finest axis.
+    rateFactor = std::min({frame.geo.spacing.x, frame.geo.spacing.y, frame.geo.spacing.z}) /
+                 frame.geo.minSpacing;
+  }
   std::vector<MarchSetup> setups;
   for (std::size_t i = 0; i < marches.size(); ++i) {
     const March& march = marches[i];
     const MarchVolume& volume = impl.volumeFor(groups[march.texture]);
     MarchSetup& m = setups.emplace_back(setupMarch(request, blends, i, march, volume, frame.geo));
+    m.sampleRate *= rateFactor;
     const auto& skip = impl.skipping(request, march, volume, m);
     m.cast = march::castFunction(volume.type());
     m.occupancy = skip.blocks.data();

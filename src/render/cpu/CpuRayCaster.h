@@ -10,6 +10,9 @@ namespace fluxel {
 struct CpuRayCasterOptions {
   unsigned threads = 0;  // 0: every hardware thread
   bool emptySpaceSkipping = true;
+  // Previews (FrameRequest::sampleRateScale at 1/2 or less) read the
+  // volumes at half resolution.
+  bool halfResolutionPreviews = true;
 };
 
 // The ray caster for machines without a GPU: the GL renderer's marches and

@@ -50,6 +50,7 @@ struct Neighbourhood {
   FLUXEL_INLINE f4 alongX(f8 v) const { return lerp(simd::low(v), simd::high(v), fx); }
 
   FLUXEL_INLINE f4 value() {
+#pragma GCC unroll 4
     for (int r = 0; r < 4; ++r)
       pairs[r] = pair(0, r & 1, r >> 1);
     return alongX(lerp(lerp(pairs[0], pairs[1], fy), lerp(pairs[2], pairs[3], fy), fz));
@@ -60,6 +61,7 @@ struct Neighbourhood {
     // Along x: voxel x0's difference is v(x0 + 1) - v(x0 - 1), x1's is
     // v(x0 + 2) - v(x0): the pair one voxel on less the pair one voxel back.
     f8 dx[4];
+#pragma GCC unroll 4
     for (int r = 0; r < 4; ++r)
       dx[r] = pair(1, r & 1, r >> 1) - pair(-1, r & 1, r >> 1);
     gx = alongX(lerp(lerp(dx[0], dx[1], fy), lerp(dx[2], dx[3], fy), fz));
@@ -99,6 +101,7 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
     return st;
 
   const float step = shader::voxelStep(dir, g.spacing) / m.sampleRate;
+  const float invStep = 1.0f / step;
   const f4 exponent = splat(step / g.minSpacing);
   const float jitter = request.jitter
                            ? shader::pixelJitter(static_cast<shader::uint>(px),
@@ -138,24 +141,40 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
   bool ended = false;      // the ray has left the volume
   // The walk through the blocks: the block holding the ray's entry, the ray
   // parameter at its next face along each axis, and per block after.
+  // Scalars rather than arrays indexed by axis, so that they stay in
+  // registers: the block's index in the occupancy grid, the ray parameter
+  // at the next face along each axis, the parameter between faces, the
+  // index step across a face, and the blocks left before the walk leaves
+  // the grid along each axis.
   bool started = false;
-  std::array<std::ptrdiff_t, 3> cell{}, cellStep{};
-  glm::vec3 tNext(0.0f), tDelta(0.0f);
+  std::ptrdiff_t cellIndex = 0, indexStepX = 0, indexStepY = 0, indexStepZ = 0;
+  std::ptrdiff_t leftX = 0, leftY = 0, leftZ = 0;
+  float tNextX = 0, tNextY = 0, tNextZ = 0, tDeltaX = 0, tDeltaY = 0, tDeltaZ = 0;
   if (frame.skipping) {
     // The walk starts where this part of the ray does.
     const glm::vec3 entry = tcOrigin + std::max(tNear, std::min(tBegin, tFar)) * tcDir;
-    for (int a = 0; a < 3; ++a) {
+    const float inf = std::numeric_limits<float>::infinity();
+    std::ptrdiff_t stride = 1;
+    auto axis = [&](int a, float& next, float& delta, std::ptrdiff_t& indexStep,
+                    std::ptrdiff_t& left) {
+      const auto cells = static_cast<std::ptrdiff_t>(m.grid[static_cast<std::size_t>(a)]);
       const float at = std::floor(entry[a] / blockSize[a]);
-      cell[a] = std::clamp(static_cast<std::ptrdiff_t>(at), std::ptrdiff_t{0},
-                           static_cast<std::ptrdiff_t>(m.grid[a]) - 1);
-      cellStep[a] = tcDir[a] > 0.0f ? 1 : -1;
-      const float face = static_cast<float>(cell[a] + (tcDir[a] > 0.0f ? 1 : 0)) * blockSize[a];
-      const float inf = std::numeric_limits<float>::infinity();
+      const std::ptrdiff_t cell =
+          std::clamp(static_cast<std::ptrdiff_t>(at), std::ptrdiff_t{0}, cells - 1);
+      const bool up = tcDir[a] > 0.0f;
+      const float face = static_cast<float>(cell + (up ? 1 : 0)) * blockSize[a];
       // A ray parallel to the faces never crosses them (and -0 must not
       // count as a direction).
-      tNext[a] = tcDir[a] == 0.0f ? inf : (face - tcOrigin[a]) / tcDir[a];
-      tDelta[a] = tcDir[a] == 0.0f ? inf : blockSize[a] / std::abs(tcDir[a]);
-    }
+      next = tcDir[a] == 0.0f ? inf : (face - tcOrigin[a]) / tcDir[a];
+      delta = tcDir[a] == 0.0f ? inf : blockSize[a] / std::abs(tcDir[a]);
+      indexStep = up ? stride : -stride;
+      left = up ? cells - 1 - cell : cell;
+      cellIndex += cell * stride;
+      stride *= cells;
+    };
+    axis(0, tNextX, tDeltaX, indexStepX, leftX);
+    axis(1, tNextY, tDeltaY, indexStepY, leftY);
+    axis(2, tNextZ, tDeltaZ, indexStepZ, leftZ);
   }
   // A part of the ray between mesh surfaces starts at its first sample.
   float k = tBegin > tNear ? std::max(std::ceil((tBegin - tNear) / step - jitter), 0.0f) : 0.0f;
@@ -167,21 +186,28 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
       if (frame.skipping && k >= blockEndK) {
         for (;; started = true) {
           if (started) {  // on to the next block along the ray
-            const int a =
-                tNext.x < tNext.y ? (tNext.x < tNext.z ? 0 : 2) : (tNext.y < tNext.z ? 1 : 2);
-            cell[a] += cellStep[a];
-            tNext[a] += tDelta[a];
-            if (cell[a] < 0 || cell[a] >= static_cast<std::ptrdiff_t>(m.grid[a]))
-              break;
+            if (tNextX < tNextY && tNextX < tNextZ) {
+              if (leftX-- == 0)
+                break;
+              cellIndex += indexStepX;
+              tNextX += tDeltaX;
+            } else if (tNextY < tNextZ) {
+              if (leftY-- == 0)
+                break;
+              cellIndex += indexStepY;
+              tNextY += tDeltaY;
+            } else {
+              if (leftZ-- == 0)
+                break;
+              cellIndex += indexStepZ;
+              tNextZ += tDeltaZ;
+            }
           }
-          const float tExit = std::min(tNext.x, std::min(tNext.y, tNext.z));
-          blockEndK = std::ceil((tExit - tNear) / step - jitter);  // first sample past it
+          const float tExit = std::min(tNextX, std::min(tNextY, tNextZ));
+          blockEndK = std::ceil((tExit - tNear) * invStep - jitter);  // first sample past it
           if (blockEndK <= k)
             continue;  // no sample of the ray's in this block
-          occupied = m.occupancy[(static_cast<std::size_t>(cell[2]) * m.grid[1] +
-                                  static_cast<std::size_t>(cell[1])) *
-                                     m.grid[0] +
-                                 static_cast<std::size_t>(cell[0])];
+          occupied = m.occupancy[cellIndex];
           if (occupied != 0)
             break;
           k = blockEndK;

@@ -20,8 +20,10 @@ namespace fluxel::simd {
 typedef float f4 __attribute__((vector_size(16)));
 typedef std::int32_t i4 __attribute__((vector_size(16)));  // lane masks: 0 or -1
 
+// Broadcasts (vector + scalar compiles to one broadcast; an initializer
+// list of a variable can compile to a chain of lane inserts).
 FLUXEL_INLINE f4 splat(float x) {
-  return f4{x, x, x, x};
+  return f4{} + x;
 }
 FLUXEL_INLINE f4 select(i4 mask, f4 a, f4 b) {
   return mask ? a : b;
@@ -111,7 +113,7 @@ FLUXEL_INLINE f4 high(f8 x) {
   return __builtin_shufflevector(x, x, 4, 5, 6, 7);
 }
 FLUXEL_INLINE f8 splat8(float x) {
-  return f8{x, x, x, x, x, x, x, x};
+  return f8{} + x;
 }
 
 // Two neighbouring voxels' four channels as eight floats: the first voxel
