@@ -1,10 +1,14 @@
 #include <chrono>
+#include <cstdint>
+#include <filesystem>
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "cli/Commands.h"
+#include "core/Parallel.h"
 #include "io/ImageJWriter.h"
+#include "io/NrrdWriter.h"
 #include "process/SampleGenerator.h"
 
 namespace fluxel::cli {
@@ -16,7 +20,25 @@ struct SampleCliOptions {
   std::string size = "512,512,160";
   std::size_t channels = 3;
   std::uint64_t seed = 1;
+  int bits = 8;
 };
+
+// The 8-bit sample as 16 bits: v × 257, so that 255 becomes 65535.
+Dataset widened(const Dataset& sample) {
+  Dataset wide(sample.channels(), 1);
+  parallelFor(0, sample.channelCount(), 0, [&](std::size_t c) {
+    const Volume& v = sample.volume(c);
+    Volume w = Volume::allocate(VoxelType::UInt16, v.extent());
+    w.setSpacing(v.spacing());
+    w.setUnit(v.unit());
+    const auto in = v.voxels<std::uint8_t>();
+    auto out = w.voxels<std::uint16_t>();
+    for (std::size_t i = 0; i < in.size(); ++i)
+      out[i] = static_cast<std::uint16_t>(in[i] * 257u);
+    wide.setVolume(c, 0, std::move(w));
+  });
+  return wide;
+}
 
 void run(const SampleCliOptions& o) {
   const auto size = parseTriple(o.size, "--size");
@@ -31,11 +53,26 @@ void run(const SampleCliOptions& o) {
   options.channels = o.channels;
   options.seed = o.seed;
   const auto start = std::chrono::steady_clock::now();
-  const Dataset sample = generateSample(options);
-  writeImageJHyperstack(sample, o.output);
+  Dataset sample = generateSample(options);
+  if (o.bits == 16)
+    sample = widened(sample);
+  const std::filesystem::path out(o.output);
+  std::string written = o.output;
+  if (out.extension() == ".nrrd") {
+    // One file per channel (NAME-c0.nrrd, …), for volumes beyond TIFF's 4 GiB.
+    written.clear();
+    for (std::size_t c = 0; c < sample.channelCount(); ++c) {
+      const std::filesystem::path file =
+          out.parent_path() / (out.stem().string() + "-c" + std::to_string(c) + ".nrrd");
+      writeNrrd(sample.volume(c), file);
+      written += (c ? ", " : "") + file.string();
+    }
+  } else {
+    writeImageJHyperstack(sample, o.output);
+  }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("wrote %s: %zu × %zu × %zu × %zu channels, %s, in %.2f s\n", o.output.c_str(),
+  std::printf("wrote %s: %zu × %zu × %zu × %zu channels, %s, in %.2f s\n", written.c_str(),
               options.size.x, options.size.y, options.size.z, options.channels,
               std::string(toString(sample.type())).c_str(), seconds);
 }
@@ -45,13 +82,20 @@ void run(const SampleCliOptions& o) {
 void addSampleCommand(CLI::App& app) {
   auto options = std::make_shared<SampleCliOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "sample", "Write the procedural sample dataset (fibres, nuclei, muscle) as an ImageJ TIFF");
-  cmd->add_option("output", options->output, "Output .tif file")->required();
+      "sample",
+      "Write the procedural sample dataset (fibres, nuclei, muscle) as an ImageJ TIFF, or as "
+      "NRRD files, one per channel");
+  cmd->add_option("output", options->output,
+                  "Output .tif file, or NAME.nrrd for NAME-c0.nrrd, NAME-c1.nrrd, …")
+      ->required();
   cmd->add_option("--size", options->size, "Size in voxels: X,Y,Z")->capture_default_str();
   cmd->add_option("--channels", options->channels, "Number of channels (1-4)")
       ->check(CLI::Range(1, 4))
       ->capture_default_str();
   cmd->add_option("--seed", options->seed, "Random seed")->capture_default_str();
+  cmd->add_option("--bits", options->bits, "8, or 16 (the 8-bit values × 257)")
+      ->check(CLI::IsMember({8, 16}))
+      ->capture_default_str();
   cmd->callback([options] { run(*options); });
 }
 

@@ -1,11 +1,14 @@
 // The fluxel command through its front door: what a user or a script sees.
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "io/ReaderRegistry.h"
 #include "support/TestSupport.h"
 
 namespace fluxel {
@@ -45,6 +48,40 @@ TEST(Cli, SampleWritesAnImageJHyperstackThatTifffileReads) {
             0)
       << seen;
   EXPECT_EQ(seen, "(20, 3, 48, 64) uint8 3 20 2.0 micron 0.5 True\n");
+}
+
+// At 16 bits as NRRD files, one per channel: the 8-bit sample's voxels ×
+// 257, with its spacing, as another reader (teem's, through fluxel's NRRD
+// reader) sees them.
+TEST(Cli, SampleWritesSixteenBitNrrdChannels) {
+  const auto dir = test::scratchDir("cli-sample-16");
+  int status = -1;
+  const std::string tif = (dir / "s.tif").string();
+  std::string out = fluxel("sample " + test::shellQuote(tif) + " --size 40,30,8 --channels 2",
+                           &status);
+  ASSERT_EQ(status, 0) << out;
+  out = fluxel("sample " + test::shellQuote((dir / "wide.nrrd").string()) +
+                   " --size 40,30,8 --channels 2 --bits 16",
+               &status);
+  ASSERT_EQ(status, 0) << out;
+  const Dataset narrow = openDataset(tif);
+  for (std::size_t c = 0; c < 2; ++c) {
+    const auto file = dir / ("wide-c" + std::to_string(c) + ".nrrd");
+    ASSERT_TRUE(std::filesystem::exists(file)) << out;
+    const Dataset wide = openDataset(file);
+    ASSERT_EQ(wide.type(), VoxelType::UInt16);
+    const auto a = narrow.volume(c).voxels<std::uint8_t>();
+    const auto b = wide.volume(0).voxels<std::uint16_t>();
+    ASSERT_EQ(a.size(), b.size());
+    std::size_t wrong = 0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      wrong += b[i] == a[i] * 257u ? 0 : 1;
+    EXPECT_EQ(wrong, 0u);
+    EXPECT_NEAR(wide.volume(0).spacing().z, 2.0, 1e-9);
+  }
+  EXPECT_NE(fluxel("sample " + test::shellQuote(tif) + " --bits 12", &status).find("bits"),
+            std::string::npos);
+  EXPECT_NE(status, 0);
 }
 
 TEST(Cli, InfoJsonHasTheDocumentedKeys) {
