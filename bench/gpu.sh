@@ -14,7 +14,7 @@
 # GPU_BENCH_QUICK=1 shrinks every size, to try the script on a software
 # rasterizer.
 set -uo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/.." || exit 1
 BUNDLE=build-gpu
 RESULTS=${OUT:-$BUNDLE/results}
 mkdir -p "$RESULTS"
