@@ -57,8 +57,8 @@ TEST(Cli, SampleWritesSixteenBitNrrdChannels) {
   const auto dir = test::scratchDir("cli-sample-16");
   int status = -1;
   const std::string tif = (dir / "s.tif").string();
-  std::string out = fluxel("sample " + test::shellQuote(tif) + " --size 40,30,8 --channels 2",
-                           &status);
+  std::string out =
+      fluxel("sample " + test::shellQuote(tif) + " --size 40,30,8 --channels 2", &status);
   ASSERT_EQ(status, 0) << out;
   out = fluxel("sample " + test::shellQuote((dir / "wide.nrrd").string()) +
                    " --size 40,30,8 --channels 2 --bits 16",
