@@ -65,36 +65,12 @@ FLUXEL_INLINE i4 laneMask(unsigned bits) {
   return (i4{v, v, v, v} & i4{1, 2, 4, 8}) != 0;
 }
 
-// One voxel's four channels as floats. Integers are widened by shuffling
-// in zero bytes (punpck on SSE2, pmovzx on AVX2) and converted as 32-bit
-// integers: a plain __builtin_convertvector from bytes converts lane by
-// lane through scalar registers.
+// Integers are widened to floats by shuffling in zero bytes (punpck on
+// SSE2, pmovzx on AVX2) and converting as 32-bit integers: a plain
+// __builtin_convertvector from bytes converts lane by lane through scalar
+// registers.
 typedef std::uint8_t u8x16 __attribute__((vector_size(16)));
 typedef std::uint16_t u16x8 __attribute__((vector_size(16)));
-
-FLUXEL_INLINE f4 load4(const std::uint8_t* p) {
-  std::int32_t word;
-  std::memcpy(&word, p, sizeof word);
-  const i4 packed = {word, 0, 0, 0};
-  const u8x16 bytes = std::bit_cast<u8x16>(packed), zero = {};
-  const u8x16 wide = __builtin_shufflevector(bytes, zero, 0, 16, 16, 16, 1, 16, 16, 16, 2, 16, 16,
-                                             16, 3, 16, 16, 16);
-  return __builtin_convertvector(std::bit_cast<i4>(wide), f4);
-}
-FLUXEL_INLINE f4 load4(const std::uint16_t* p) {
-  std::int64_t words;
-  std::memcpy(&words, p, sizeof words);
-  typedef std::int64_t i2 __attribute__((vector_size(16)));
-  const i2 packed = {words, 0};
-  const u16x8 halves = std::bit_cast<u16x8>(packed), zero = {};
-  const u16x8 wide = __builtin_shufflevector(halves, zero, 0, 8, 1, 8, 2, 8, 3, 8);
-  return __builtin_convertvector(std::bit_cast<i4>(wide), f4);
-}
-FLUXEL_INLINE f4 load4(const float* p) {
-  f4 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
 
 // Eight floats: two four-lane values computed together (AVX on the AVX2
 // build, two SSE registers otherwise). Never passed between functions (all
