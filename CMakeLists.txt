@@ -27,6 +27,8 @@ find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
 find_library(TEEM_LIBRARY teem REQUIRED)
 find_path(TEEM_INCLUDE_DIR teem/nrrd.h REQUIRED)
+# Movies: FFmpeg's libraries (H.264 through libx264, MP4).
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libswscale libavutil)
 
 add_subdirectory(src/core)
 add_subdirectory(src/io)

@@ -9,6 +9,7 @@ add_executable(fluxel
   RenderSetup.cpp
   Progress.cpp
   RenderCommand.cpp
+  MovieCommand.cpp
   SettingsCommand.cpp
   BenchRenderCommand.cpp
   ApplyCommand.cpp

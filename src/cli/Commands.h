@@ -15,6 +15,7 @@ void addBenchCommand(CLI::App& app);
 void addProcessCommand(CLI::App& app);
 void addHistogramCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
+void addMovieCommand(CLI::App& app);
 void addSettingsCommand(CLI::App& app);
 void addApplyCommand(CLI::App& app);
 void addRegionsCommand(CLI::App& app);

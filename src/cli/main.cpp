@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   fluxel::cli::addBenchRenderCommand(*app.get_subcommand("bench"));
   fluxel::cli::addBenchMaskCommand(*app.get_subcommand("bench"));
   fluxel::cli::addRenderCommand(app);
+  fluxel::cli::addMovieCommand(app);
   fluxel::cli::addSettingsCommand(app);
   fluxel::cli::addApplyCommand(app);
   fluxel::cli::addRegionsCommand(app);
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const fluxel::Error& e) {
     std::fprintf(stderr, "fluxel: %s\n", e.what());
-    return 1;
+    return e.code() == fluxel::ErrorCode::Cancelled ? 130 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fluxel: %s\n", e.what());
     return 2;

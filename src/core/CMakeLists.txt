@@ -9,6 +9,7 @@ add_library(fluxel_core
   Project.cpp
   WorldFrame.cpp
   Mesh.cpp
+  Movie.cpp
 )
 target_include_directories(fluxel_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(fluxel_core PUBLIC glm::glm)

@@ -89,6 +89,14 @@ void apply(const SettingsPatch& patch, ViewSettings& settings) {
   applyWith(viewSettingsSchema(), patch, settings);
 }
 
+SettingsPatch capture(const MeshSettings& settings, const std::vector<std::string_view>& keys) {
+  return captureWith(meshSettingsSchema(), settings, keys);
+}
+
+void apply(const SettingsPatch& patch, MeshSettings& settings) {
+  applyWith(meshSettingsSchema(), patch, settings);
+}
+
 const std::vector<std::string_view>& dataDependentChannelKeys() {
   static const std::vector<std::string_view> keys = {"visible",   "color", "range_min",
                                                      "range_max", "cull",  "cull_region"};

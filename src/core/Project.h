@@ -11,6 +11,7 @@
 #include <glm/vec3.hpp>
 
 #include "core/Mesh.h"
+#include "core/Movie.h"
 #include "core/RenderSettings.h"
 #include "core/SettingsSchema.h"
 #include "core/VoxelType.h"
@@ -45,13 +46,6 @@ struct Placement {
   glm::dvec3 offset{0.0};
   glm::dvec3 rotation{0.0};
   bool operator==(const Placement&) const = default;
-};
-
-// A partial set of settings, key by key from the schema: a channel preset or
-// the user's defaults. Applying it changes only the keys it holds.
-struct SettingsPatch {
-  std::vector<std::pair<std::string, SettingValue>> values;
-  bool empty() const { return values.empty(); }
 };
 
 // A region of a dataset: the voxels inside a mesh of the project (placed by
@@ -139,14 +133,15 @@ struct ViewSync {
 };
 
 // Everything needed to reopen a session to the same picture: the data, each
-// channel's look, the meshes, the views and how they are laid out. Movies
-// will join it; the file format grows with it (see io/ProjectFile.h).
+// channel's look, the meshes, the views and how they are laid out, and the
+// movie made of it; the file format grows with it (see io/ProjectFile.h).
 struct Project {
   std::vector<ProjectDataset> datasets;
   std::vector<ProjectMesh> meshes;
   std::vector<ProjectView> views;
   ViewLayout layout = ViewLayout::Single;
   ViewSync sync;
+  std::optional<MovieSpec> movie;
   UnknownKeys unknown;
 };
 
@@ -167,6 +162,8 @@ SettingsPatch capture(const ViewSettings& settings, const std::vector<std::strin
 // value out of range, naming the key.
 void apply(const SettingsPatch& patch, ChannelSettings& settings);
 void apply(const SettingsPatch& patch, ViewSettings& settings);
+SettingsPatch capture(const MeshSettings& settings, const std::vector<std::string_view>& keys = {});
+void apply(const SettingsPatch& patch, MeshSettings& settings);
 
 // Channel keys that describe the data rather than the look: left out of user
 // defaults, which apply to data not yet seen.

@@ -4,6 +4,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -19,6 +20,14 @@ namespace fluxel {
 enum class SettingType { Float, Bool, Color, Vector, Choice, IndexList };
 
 using SettingValue = std::variant<double, bool, glm::vec3, std::string, std::vector<std::size_t>>;
+
+// A partial set of settings, key by key from the schema: a channel preset,
+// the user's defaults or a movie's keyframe. Applying it changes only the
+// keys it holds.
+struct SettingsPatch {
+  std::vector<std::pair<std::string, SettingValue>> values;
+  bool empty() const { return values.empty(); }
+};
 
 template <typename Owner>
 struct Setting {

@@ -1,14 +1,16 @@
 find_package(assimp REQUIRED)
 
 # Readers and writers. The libraries that parse file formats are private to
-# this target: nothing above io sees libtiff, teem, pugixml or assimp.
+# this target: nothing above io sees libtiff, teem, pugixml, assimp or FFmpeg.
 add_library(fluxel_io
   AtomicFile.cpp
   ProjectFile.cpp
+  MovieFile.cpp
   SettingsJson.cpp
   UserConfig.cpp
   MemoryBudget.cpp
   PngFile.cpp
+  VideoEncoder.cpp
   ReaderRegistry.cpp
   Libraries.cpp
   tiff/TiffFile.cpp
@@ -29,5 +31,5 @@ add_library(fluxel_io
 target_include_directories(fluxel_io PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${TEEM_INCLUDE_DIR})
 target_link_libraries(fluxel_io PUBLIC fluxel_core nlohmann_json::nlohmann_json
                                 PRIVATE TIFF::TIFF pugixml::pugixml ${TEEM_LIBRARY} ZLIB::ZLIB PNG::PNG
-                                        assimp::assimp Threads::Threads)
+                                        assimp::assimp PkgConfig::FFMPEG Threads::Threads)
 fluxel_target_options(fluxel_io)

@@ -10,6 +10,7 @@
 
 #include "core/Error.h"
 #include "io/AtomicFile.h"
+#include "io/MovieFile.h"
 #include "io/ReaderRegistry.h"
 #include "io/SettingsJson.h"
 
@@ -478,8 +479,15 @@ OpenedProject parseProject(const std::string& text, const fs::path& file) {
     if (s.contains("pan"))
       p.sync.pan = r.get<bool>(s["pan"], "sync.pan", "true or false");
   }
-  p.unknown = jsonToUnknown(
-      othersThan(doc, {"format", "version", "datasets", "meshes", "views", "layout", "sync"}));
+  if (doc.contains("movie")) {
+    try {
+      p.movie = movieFromJson(doc["movie"], "movie");
+    } catch (const Error& e) {
+      throw Error(ErrorCode::Inconsistent, file, e.what());
+    }
+  }
+  p.unknown = jsonToUnknown(othersThan(
+      doc, {"format", "version", "datasets", "meshes", "views", "layout", "sync", "movie"}));
   return out;
 }
 
@@ -586,6 +594,8 @@ std::string formatProject(const Project& p, const fs::path& file) {
   doc["views"] = views;
   doc["layout"] = std::string(layoutNames()[static_cast<std::size_t>(p.layout)]);
   doc["sync"] = {{"rotation", p.sync.rotation}, {"zoom", p.sync.zoom}, {"pan", p.sync.pan}};
+  if (p.movie)
+    doc["movie"] = movieToJson(*p.movie);
   mergeUnknown(doc, p.unknown);
   return doc.dump(2) + "\n";
 }

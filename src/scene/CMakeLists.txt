@@ -3,6 +3,8 @@
 add_library(fluxel_scene
   ProjectScene.cpp
   Regions.cpp
+  Movie.cpp
+  MovieRender.cpp
 )
 target_include_directories(fluxel_scene PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(fluxel_scene PUBLIC fluxel_core fluxel_io fluxel_process fluxel_render)
