@@ -159,9 +159,9 @@ void run(const MovieCliOptions& o) {
       k = frames;
     }
     if (colon == std::string::npos || colon + 1 == o.frameProject.size() || k >= frames)
-      throw Error(ErrorCode::InvalidArgument,
-                  "--frame-project " + o.frameProject + ": expected K:FILE, K a frame from 0 to " +
-                      std::to_string(frames - 1));
+      throw Error(ErrorCode::InvalidArgument, "--frame-project " + o.frameProject +
+                                                  ": expected K:FILE, K a frame from 0 to " +
+                                                  std::to_string(frames - 1));
     Project state = movieFrame(spec, scene.project, k, sceneTimePoints(scene));
     state.movie.reset();
     writeProject(state, o.frameProject.substr(colon + 1));
@@ -182,18 +182,17 @@ void run(const MovieCliOptions& o) {
   TerminalProgress bar("movie");
   MovieStats stats;
   try {
-    stats = renderMovie(*engine.renderer, scene, spec, spec.width, spec.height, output,
-                        [&](std::size_t done, std::size_t total) {
-                          if (o.json) {
-                            std::printf("%s\n", nlohmann::json{{"frame", done}, {"frames", total}}
-                                                    .dump()
-                                                    .c_str());
-                            std::fflush(stdout);
-                          } else {
-                            bar.update(static_cast<double>(done) / static_cast<double>(total));
-                          }
-                          return !interrupted.load();
-                        });
+    stats = renderMovie(
+        *engine.renderer, scene, spec, spec.width, spec.height, output,
+        [&](std::size_t done, std::size_t total) {
+          if (o.json) {
+            std::printf("%s\n", nlohmann::json{{"frame", done}, {"frames", total}}.dump().c_str());
+            std::fflush(stdout);
+          } else {
+            bar.update(static_cast<double>(done) / static_cast<double>(total));
+          }
+          return !interrupted.load();
+        });
   } catch (...) {
     std::signal(SIGINT, previous);
     throw;

@@ -51,8 +51,8 @@ class SpecReader {
   std::size_t count(const json& value, const std::string& place, std::size_t max) const {
     const double v = number(value, place);
     if (v < 0.0 || v != std::floor(v) || v > static_cast<double>(max))
-      fail(place, "expected a whole number from 0 to " + std::to_string(max) + ", not " +
-                      value.dump());
+      fail(place,
+           "expected a whole number from 0 to " + std::to_string(max) + ", not " + value.dump());
     return static_cast<std::size_t>(v);
   }
   std::string text(const json& value, const std::string& place) const {
@@ -77,12 +77,13 @@ class SpecReader {
       fail(place, "expected an object of numbered settings, e.g. { \"0\": { \"alpha\": 0.5 } }");
     std::vector<std::pair<std::size_t, SettingsPatch>> out;
     for (const auto& [key, value] : object.items()) {
-      const bool digits = !key.empty() && key.size() < 7 &&
-                          std::all_of(key.begin(), key.end(), [](char c) { return c >= '0' && c <= '9'; });
+      const bool digits =
+          !key.empty() && key.size() < 7 &&
+          std::all_of(key.begin(), key.end(), [](char c) { return c >= '0' && c <= '9'; });
       if (!digits)
         fail(place + "." + key, "expected a number counted from 0");
-      out.emplace_back(std::stoul(key),
-                       settingsjson::patchFromJson(schema, value, where_ + ": " + place + "." + key));
+      out.emplace_back(std::stoul(key), settingsjson::patchFromJson(
+                                            schema, value, where_ + ": " + place + "." + key));
     }
     return out;
   }
@@ -154,9 +155,8 @@ MovieSpec movieFromJson(const json& doc, const std::string& where) {
   if (version < 1)
     r.fail("version", "must be 1 or more");
   if (version > static_cast<std::size_t>(kMovieFormatVersion))
-    r.fail("version", "written by a newer fluxel (movie format version " +
-                          std::to_string(version) + "; this one reads up to " +
-                          std::to_string(kMovieFormatVersion) + ")");
+    r.fail("version", "written by a newer fluxel (movie format version " + std::to_string(version) +
+                          "; this one reads up to " + std::to_string(kMovieFormatVersion) + ")");
   MovieSpec spec;
   if (doc.contains("fps"))
     spec.fps = r.number(doc["fps"], "fps");
@@ -246,8 +246,7 @@ MovieSpec readMovieFile(const std::filesystem::path& file) {
   try {
     doc = json::parse(text);
   } catch (const json::parse_error& e) {
-    throw Error(ErrorCode::InvalidArgument, file,
-                std::string("is not JSON: ") + e.what());
+    throw Error(ErrorCode::InvalidArgument, file, std::string("is not JSON: ") + e.what());
   }
   return movieFromJson(doc, file.string());
 }

@@ -204,8 +204,7 @@ void VideoEncoder::add(const Image& image) {
     m.fail("out of memory", rc);
   const std::uint8_t* source[1] = {rgba};
   const int stride[1] = {static_cast<int>(m.width * 4)};
-  sws_scale(m.sws, source, stride, 0, static_cast<int>(m.height), m.frame->data,
-            m.frame->linesize);
+  sws_scale(m.sws, source, stride, 0, static_cast<int>(m.height), m.frame->data, m.frame->linesize);
   m.frame->pts = m.next++;
   m.send(m.frame);
 }

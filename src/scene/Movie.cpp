@@ -69,8 +69,7 @@ SettingsPatch patchAt(const std::vector<Setting<Owner>>& schema, const std::vect
     while (!(track[i].time <= t && t < track[i + 1].time))
       ++i;  // found: the ends were handled above
     const double s = (t - track[i].time) / (track[i + 1].time - track[i].time);
-    out.values.emplace_back(name, interpolateSetting(*setting, *track[i].value,
-                                                     *track[i + 1].value,
+    out.values.emplace_back(name, interpolateSetting(*setting, *track[i].value, *track[i + 1].value,
                                                      ease(track[i].easing, s)));
   }
   return out;
@@ -183,9 +182,10 @@ void checkMovieTargets(const MovieSpec& spec, const Project& project) {
     const MovieKey& key = spec.keys[i];
     for (const auto& [n, patch] : key.channels) {
       if (n >= channels)
-        throw Error(ErrorCode::InvalidArgument,
-                    keyName(key, i) + " sets channel " + std::to_string(n) + ", but the project has " +
-                        std::to_string(channels) + " (counted from 0 across its datasets)");
+        throw Error(ErrorCode::InvalidArgument, keyName(key, i) + " sets channel " +
+                                                    std::to_string(n) + ", but the project has " +
+                                                    std::to_string(channels) +
+                                                    " (counted from 0 across its datasets)");
     }
     for (const auto& [n, patch] : key.meshes) {
       if (n >= project.meshes.size())

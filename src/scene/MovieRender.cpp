@@ -29,7 +29,8 @@ double secondsSince(Clock::time_point start) {
 // Puts the scene's project back when the frame is drawn, or on a throw.
 class ProjectSwap {
  public:
-  ProjectSwap(ProjectScene& scene, Project frame) : scene_(scene), saved_(std::move(scene.project)) {
+  ProjectSwap(ProjectScene& scene, Project frame)
+      : scene_(scene), saved_(std::move(scene.project)) {
     scene_.project = std::move(frame);
   }
   ~ProjectSwap() { scene_.project = std::move(saved_); }
@@ -120,7 +121,8 @@ MovieStats renderMovie(Renderer& renderer, ProjectScene& scene, const MovieSpec&
     std::error_code ec;
     std::filesystem::create_directories(output.pngDir, ec);
     if (ec)
-      throw Error(ErrorCode::WriteFailed, output.pngDir, "could not make the folder: " + ec.message());
+      throw Error(ErrorCode::WriteFailed, output.pngDir,
+                  "could not make the folder: " + ec.message());
   }
   MovieStats stats;
   stats.frames = frames;
