@@ -80,11 +80,13 @@ TEST(MovieFile, AHandWrittenSpecNeedsOnlyWhatItSays) {
 
 TEST(MovieFile, ErrorsNameTheFileTheMemberAndItsPlace) {
   const std::string head = R"({"format": "fluxel-movie", "version": 1, )";
-  EXPECT_NE(errorOf(head + R"("keys": [{"time": 0}, {"time": 1, "channels": {"0": {"alpha": 7}}}]})")
-                .find("m.json: keys[1].channels.0: setting 'alpha'"),
-            std::string::npos)
+  EXPECT_NE(
+      errorOf(head + R"("keys": [{"time": 0}, {"time": 1, "channels": {"0": {"alpha": 7}}}]})")
+          .find("m.json: keys[1].channels.0: setting 'alpha'"),
+      std::string::npos)
       << errorOf(head + R"("keys": [{"time": 0}, {"time": 1, "channels": {"0": {"alpha": 7}}}]})");
-  EXPECT_NE(errorOf(head + R"("keys": [{"time": 1, "eased": "linear"}]})").find("m.json: keys[0].eased: unknown member"),
+  EXPECT_NE(errorOf(head + R"("keys": [{"time": 1, "eased": "linear"}]})")
+                .find("m.json: keys[0].eased: unknown member"),
             std::string::npos);
   EXPECT_NE(errorOf(head + R"("orbit": {"axis": "w"}})").find("m.json: orbit.axis: 'w'"),
             std::string::npos);
@@ -98,7 +100,8 @@ TEST(MovieFile, ErrorsNameTheFileTheMemberAndItsPlace) {
             std::string::npos);
   EXPECT_NE(errorOf(R"({"format": "fluxel-project", "version": 1})").find("m.json: format"),
             std::string::npos);
-  EXPECT_NE(errorOf(head + R"("keys": [{"time": 0, "channels": {"one": {}}}]})").find("keys[0].channels.one"),
+  EXPECT_NE(errorOf(head + R"("keys": [{"time": 0, "channels": {"one": {}}}]})")
+                .find("keys[0].channels.one"),
             std::string::npos);
 }
 
@@ -195,12 +198,13 @@ TEST(VideoEncoder, WritesAnMp4ThatFfmpegReadsBackFrameForFrame) {
   // x264 at CRF 18 gives 36.9 dB here; 4:2:0 chroma alone, losslessly
   // encoded, gives about 35.5. The padding column is in the pad colour.
   const auto decoded = dir / "decoded-17.png";
-  ASSERT_EQ(test::runCommand("ffmpeg -v error -y -i " + test::shellQuote(file.string()) +
-                                 " -vf 'select=eq(n\\,17),scale=flags=accurate_rnd+full_chroma_int+bicubic:"
-                                 "in_color_matrix=bt601:in_range=tv:out_range=pc,format=rgb24'"
-                                 " -frames:v 1 " +
-                                 test::shellQuote(decoded.string()),
-                             &out),
+  ASSERT_EQ(test::runCommand(
+                "ffmpeg -v error -y -i " + test::shellQuote(file.string()) +
+                    " -vf 'select=eq(n\\,17),scale=flags=accurate_rnd+full_chroma_int+bicubic:"
+                    "in_color_matrix=bt601:in_range=tv:out_range=pc,format=rgb24'"
+                    " -frames:v 1 " +
+                    test::shellQuote(decoded.string()),
+                &out),
             0)
       << out;
   const Image frame = readPng(decoded);

@@ -128,8 +128,8 @@ TEST(MovieFrames, NumbersInterpolateZoomLogarithmicallyAndEachSegmentEasesItsOwn
   EXPECT_NEAR(movieFrame(s, base, 10, {}).datasets[0].channels[0].alpha, 0.4, 1e-6);
   // The segment from 2 s eases in: at its middle a quarter of the way
   // (in log zoom): 4 · 4^0.25.
-  EXPECT_NEAR(movieFrame(s, base, 30, {}).views[0].settings.camera.zoom,
-              4.0 * std::pow(4.0, 0.25), 1e-4);
+  EXPECT_NEAR(movieFrame(s, base, 30, {}).views[0].settings.camera.zoom, 4.0 * std::pow(4.0, 0.25),
+              1e-4);
   // After the last key of a setting it holds.
   EXPECT_NEAR(movieFrame(s, base, 35, {}).datasets[0].channels[0].alpha, 0.6, 1e-6);
 }
@@ -164,7 +164,8 @@ TEST(MovieFrames, AWholeTurnLoopsAndAPartTurnEndsOnItsAngle) {
   MovieSpec s = spec(1.0, 12.0);
   s.orbit = MovieOrbit{1, OrbitFrame::Screen, 360.0, Easing::Linear};
   for (int k = 0; k < 12; ++k) {
-    const glm::vec3 r = movieFrame(s, base, static_cast<std::size_t>(k), {}).views[0].settings.camera.rotation;
+    const glm::vec3 r =
+        movieFrame(s, base, static_cast<std::size_t>(k), {}).views[0].settings.camera.rotation;
     EXPECT_NEAR(angleBetween(r, glm::vec3(0.0f)), std::min(30.0 * k, 360.0 - 30.0 * k), 1e-3);
   }
   s.orbit->degrees = 90.0;
@@ -211,8 +212,7 @@ TEST(MovieFrames, KeysForChannelsOrMeshesTheProjectLacksAreNamed) {
     movieFrame(s, oneViewTwoChannels(), 0, {});
     FAIL() << "no error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("keyframe 0 (at 0.5 s) sets channel 2"),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("keyframe 0 (at 0.5 s) sets channel 2"), std::string::npos)
         << e.what();
   }
 }
