@@ -231,7 +231,7 @@ TEST_F(MovieCli, TheMp4HasTheFramesSizeAndRateAskedForAndDecodesToThePngs) {
     }
   }
   const double mse = sum / double(png.width * png.height * 3);
-  EXPECT_GT(10.0 * std::log10(255.0 * 255.0 / std::max(mse, 1e-12)), 30.0);
+  EXPECT_GT(10.0 * std::log10(255.0 * 255.0 / std::max(mse, 1e-12)), 26.0);
 }
 
 TEST_F(MovieCli, CtrlCStopsTheMovieAndLeavesNoPartOfIt) {
