@@ -85,6 +85,8 @@ awk -v o="$one_ms" -v a="$all_ms" -v t="$threads" -v s="$scipy_ms" -v simd="$sim
 "$(dirname "$0")/regions.sh" "$SAMPLE"
 "$(dirname "$0")/voxelize.sh" "$SAMPLE"
 
+bench/movie.sh "$SAMPLE"
+
 # The viewer under a virtual X server: one 1024² view of the sample, frames
 # per second while the camera turns as under a drag (interactive quality),
 # and the full-quality frame time. Target: at least 10 fps while dragging.

@@ -16,6 +16,8 @@ void addProcessCommand(CLI::App& app);
 void addHistogramCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addMovieCommand(CLI::App& app);
+// Adds `movie` under the `bench` sub-command.
+void addBenchMovieCommand(CLI::App& bench);
 void addSettingsCommand(CLI::App& app);
 void addApplyCommand(CLI::App& app);
 void addRegionsCommand(CLI::App& app);

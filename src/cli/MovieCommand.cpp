@@ -1,4 +1,8 @@
+#include <unistd.h>
+
 #include <atomic>
+#include <chrono>
+#include <filesystem>
 #include <csignal>
 #include <cstdio>
 #include <memory>
@@ -224,6 +228,71 @@ void run(const MovieCliOptions& o) {
               stats.encodeSeconds / static_cast<double>(stats.frames));
 }
 
+// The options `movie` and `bench movie` share: the data, the movie, the
+// renderer.
+void addMovieOptions(CLI::App& cmd, MovieCliOptions& o) {
+  addSceneOptions(cmd, o.scene);
+  cmd.add_option("--spec", o.spec,
+                 "A movie spec (JSON, docs/movies.md); without it, the project's movie");
+  cmd.add_option("--orbit", o.orbit,
+                 "Turn AXIS:DEGREES over the movie: x, y or z of the screen, or data-x, data-y, "
+                 "data-z (default y:360 when nothing else moves)");
+  cmd.add_option("--orbit-timing", o.orbitTiming,
+                 "The orbit's timing: linear, ease-in, ease-out or ease-in-out");
+  cmd.add_option("--seconds", o.seconds, "The movie's length (default 6)");
+  cmd.add_option("--fps", o.fps, "Frames per second (default 30)");
+  cmd.add_flag("--time", o.time, "Play through the time points, one per movie frame");
+  cmd.add_option("--time-points-per-second", o.timePerSecond,
+                 "Play through the time points at this rate instead");
+  cmd.add_option("--time-range", o.timeRange, "The time points to play: FIRST:LAST");
+  cmd.add_option("--quality", o.quality,
+                 "H.264 constant quality (x264 CRF: 0 lossless, 18 default, 51 worst)");
+  cmd.add_option("--bitrate", o.bitrate, "H.264 bit rate in kbit/s instead of --quality");
+  addRendererOption(cmd, o.renderer);
+}
+
+void sizesGiven(CLI::App& cmd, MovieCliOptions& o) {
+  o.widthGiven = cmd.get_option("--width")->count() > 0;
+  o.heightGiven = cmd.get_option("--height")->count() > 0;
+}
+
+// Draws the movie's frames alone, then makes the movie (drawing and
+// encoding side by side), in one run: how much longer the movie takes.
+void runBench(const MovieCliOptions& o) {
+  ProjectScene scene = buildScene(o.scene);
+  const MovieSpec spec = movieSpec(o, scene);
+  RenderEngine engine = makeRenderEngine(parseEngineChoice(o.renderer));
+  const std::size_t frames = movieFrameCount(spec);
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point t0 = Clock::now();
+  for (std::size_t k = 0; k < frames; ++k)
+    renderMovieFrame(*engine.renderer, scene, spec, k, spec.width, spec.height);
+  const double alone = std::chrono::duration<double>(Clock::now() - t0).count();
+  const std::filesystem::path out =
+      o.output.empty() ? std::filesystem::temp_directory_path() /
+                             ("fluxel-bench-movie-" + std::to_string(::getpid()) + ".mp4")
+                       : std::filesystem::path(o.output);
+  const MovieStats stats =
+      renderMovie(*engine.renderer, scene, spec, spec.width, spec.height, MovieOutput{out, {}});
+  const auto bytes = std::filesystem::file_size(out);
+  if (o.output.empty())
+    std::filesystem::remove(out);
+  const double n = static_cast<double>(frames);
+  nlohmann::ordered_json report = {{"benchmark", "movie"},
+                                   {"renderer", engine.description},
+                                   {"frames", frames},
+                                   {"width", spec.width},
+                                   {"height", spec.height},
+                                   {"render_alone_s", alone},
+                                   {"movie_s", stats.wallSeconds},
+                                   {"s_per_frame_render_alone", alone / n},
+                                   {"s_per_frame_movie", stats.wallSeconds / n},
+                                   {"encode_s_per_frame", stats.encodeSeconds / n},
+                                   {"movie_over_render", stats.wallSeconds / alone},
+                                   {"mp4_bytes", bytes}};
+  std::printf("%s\n", report.dump(2).c_str());
+}
+
 }  // namespace
 
 void addMovieCommand(CLI::App& app) {
@@ -232,27 +301,10 @@ void addMovieCommand(CLI::App& app) {
       "movie",
       "Make a movie of volumes or a project: an orbit, keyframes, time points; MP4 (H.264) or "
       "PNG frames, headless");
-  addSceneOptions(*cmd, options->scene);
+  addMovieOptions(*cmd, *options);
   cmd->add_option("-o,--output", options->output, "The MP4 file to write");
   cmd->add_option("--png-dir", options->pngDir,
                   "Also (or instead) write each frame as a lossless PNG into this folder");
-  cmd->add_option("--spec", options->spec,
-                  "A movie spec (JSON, docs/movies.md); without it, the project's movie");
-  cmd->add_option("--orbit", options->orbit,
-                  "Turn AXIS:DEGREES over the movie: x, y or z of the screen, or data-x, data-y, "
-                  "data-z (default y:360 when nothing else moves)");
-  cmd->add_option("--orbit-timing", options->orbitTiming,
-                  "The orbit's timing: linear, ease-in, ease-out or ease-in-out");
-  cmd->add_option("--seconds", options->seconds, "The movie's length (default 6)");
-  cmd->add_option("--fps", options->fps, "Frames per second (default 30)");
-  cmd->add_flag("--time", options->time, "Play through the time points, one per movie frame");
-  cmd->add_option("--time-points-per-second", options->timePerSecond,
-                  "Play through the time points at this rate instead");
-  cmd->add_option("--time-range", options->timeRange, "The time points to play: FIRST:LAST");
-  cmd->add_option("--quality", options->quality,
-                  "H.264 constant quality (x264 CRF: 0 lossless, 18 default, 51 worst)");
-  cmd->add_option("--bitrate", options->bitrate, "H.264 bit rate in kbit/s instead of --quality");
-  addRendererOption(*cmd, options->renderer);
   cmd->add_flag("--json", options->json,
                 "Progress and the summary as JSON lines on stdout, one per frame");
   cmd->add_option("--save-project", options->saveProject,
@@ -262,9 +314,20 @@ void addMovieCommand(CLI::App& app) {
                   "K:FILE: save the project as movie frame K shows it (what `fluxel render "
                   "FILE` draws)");
   cmd->callback([options, cmd] {
-    options->widthGiven = cmd->get_option("--width")->count() > 0;
-    options->heightGiven = cmd->get_option("--height")->count() > 0;
+    sizesGiven(*cmd, *options);
     run(*options);
+  });
+}
+
+void addBenchMovieCommand(CLI::App& bench) {
+  auto options = std::make_shared<MovieCliOptions>();
+  CLI::App* cmd = bench.add_subcommand(
+      "movie", "Time a movie's frames drawn alone, then the movie drawn and encoded");
+  addMovieOptions(*cmd, *options);
+  cmd->add_option("-o,--output", options->output, "Keep the MP4 here (default: a temporary file)");
+  cmd->callback([options, cmd] {
+    sizesGiven(*cmd, *options);
+    runBench(*options);
   });
 }
 
