@@ -36,7 +36,7 @@ add_test(NAME layering.core_includes_nothing_above
 # The viewer through its real widgets (Qt Test), under a virtual X server.
 find_package(Qt6 REQUIRED COMPONENTS Test)
 add_executable(fluxel_app_tests app/test_viewer.cpp app/test_viewer_meshes.cpp
-               app/test_viewer_regions.cpp render/ImageCompare.cpp)
+               app/test_viewer_regions.cpp app/test_viewer_movie.cpp render/ImageCompare.cpp)
 set_target_properties(fluxel_app_tests PROPERTIES AUTOMOC ON)
 target_link_libraries(fluxel_app_tests PRIVATE fluxel_app fluxel_test_support Qt6::Test)
 fluxel_target_options(fluxel_app_tests)
@@ -49,7 +49,7 @@ target_compile_definitions(fluxel_app_tests PRIVATE
 # which run without them.
 # Each looks for a free display from its own number up, so that two starting
 # together do not take the same one.
-foreach(suite viewer meshes regions)
+foreach(suite viewer meshes regions movies)
   set(class ViewerTest)
   set(display 90)
   if(suite STREQUAL "meshes")
@@ -58,6 +58,9 @@ foreach(suite viewer meshes regions)
   elseif(suite STREQUAL "regions")
     set(class RegionViewerTest)
     set(display 130)
+  elseif(suite STREQUAL "movies")
+    set(class MovieViewerTest)
+    set(display 150)
   endif()
   add_test(NAME app.${suite}
            COMMAND xvfb-run -a -n ${display} -s "-screen 0 1600x1000x24" $<TARGET_FILE:fluxel_app_tests>

@@ -7,6 +7,9 @@ add_library(fluxel_app
   SessionData.cpp
   SessionMeshes.cpp
   SessionRegions.cpp
+  SessionMovie.cpp
+  TimeBar.cpp
+  MoviePanel.cpp
   RenderView.cpp
   MeshDrag.cpp
   SliceView.cpp
@@ -14,6 +17,7 @@ add_library(fluxel_app
   MainWindow.cpp
   MainWindowPanels.cpp
   MainWindowDialogs.cpp
+  MainWindowMovie.cpp
   HistogramPanel.cpp
   LayerOrderEditor.cpp
   ViewerDefaults.cpp

@@ -397,6 +397,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
           [this] { channelTitle_->setText(channelTitle()); });
 
   buildActions();
+  buildTimeAndMovie();
   buildHelpMenu();
   rebuildForms();
   updateTitle();

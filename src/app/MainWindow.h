@@ -29,6 +29,8 @@ QString keyboardShortcutsHtml();
 QString aboutHtml(const std::string& renderer);
 class RenderView;
 class SettingsForm;
+class TimeBar;
+class MoviePanel;
 
 // The workspace of the paper's Fig. 9: the scene panel (the views and the
 // datasets each shows) and the data panel (datasets and their channels) on
@@ -51,6 +53,9 @@ class MainWindow : public QMainWindow {
   HistogramPanel& histogramPanel() { return *histogram_; }
   SliceView& sliceView() { return *sliceView_; }
   QDockWidget& sliceDock() { return *sliceDock_; }
+  TimeBar& timeBar() { return *timeBar_; }
+  MoviePanel& moviePanel() { return *moviePanel_; }
+  QDockWidget& movieDock() { return *movieDock_; }
 
   // Open files (data, or one .fluxel project); errors appear as messages.
   // Data and projects load in the background (Session::loading()). A
@@ -124,6 +129,9 @@ class MainWindow : public QMainWindow {
   void locateMesh(std::size_t mesh);
   void selectInDataPanel();
   void buildHelpMenu();
+  // The time bar (playing a time series) and the movie maker, with their
+  // actions (MainWindowMovie.cpp).
+  void buildTimeAndMovie();
   void updateStatus();
   void addRecent(const QStringList& paths);
   void updateRecentMenu();
@@ -163,6 +171,9 @@ class MainWindow : public QMainWindow {
   QLabel* channelTitle_ = nullptr;
   SliceView* sliceView_ = nullptr;
   QDockWidget* sliceDock_ = nullptr;
+  TimeBar* timeBar_ = nullptr;
+  MoviePanel* moviePanel_ = nullptr;
+  QDockWidget* movieDock_ = nullptr;
   PresetRange presetRange_ = PresetRange::KeepTarget;
 };
 

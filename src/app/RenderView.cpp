@@ -68,6 +68,9 @@ RenderView::RenderView(Session& session, std::size_t view, QWidget* parent)
       interacting();
   });
   connect(&session_, &Session::activeViewChanged, this, qOverload<>(&QWidget::update));
+  // Playing a time series, or scrubbing through a movie, draws every view
+  // as a drag does.
+  connect(&session_, &Session::timeChanged, this, [this] { interacting(); });
   // So does every view showing a mesh the mouse moves.
   connect(&session_, &Session::meshMoved, this, [this](std::size_t mesh) {
     if (session_.meshShown(view_, mesh))

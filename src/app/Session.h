@@ -14,6 +14,7 @@
 
 #include "core/SettingsSchema.h"
 #include "render/FrameRequest.h"
+#include "scene/MovieRender.h"
 #include "scene/ProjectScene.h"
 
 namespace fluxel::app {
@@ -184,7 +185,32 @@ class Session : public QObject {
   // defaults applied; the projection stays as it is.
   void resetCamera(std::size_t view);
 
-  FrameRequest request(std::size_t view, std::size_t width, std::size_t height) const;
+  // The frame of a view as it shows now: the project's state, or the movie
+  // frame being previewed (the project itself stays as it is).
+  FrameRequest request(std::size_t view, std::size_t width, std::size_t height);
+
+  // Time series: the most time points a dataset has (1 for still data), the
+  // one shown, and a step to another (every dataset shows it, or its last
+  // when it has fewer). Not an undo step, as a camera move is not; views
+  // draw the new time point at interactive quality, then refine.
+  std::size_t timePoints() const;
+  std::size_t timePoint() const;
+  void setTimePoint(std::size_t point);
+
+  // The project's movie (core/Movie.h), or the one a new movie starts
+  // from: a turn of 360° about the screen's vertical axis in 6 s at 30 fps.
+  MovieSpec movie() const;
+  bool hasMovie() const { return scene_.project.movie.has_value(); }
+  // The movie changed (an undo step; an edit of one continuous field merges).
+  void setMovie(const MovieSpec& movie, const QString& text);
+  void applyMovie(const std::optional<MovieSpec>& movie);
+  // Draws and writes the movie (scene/MovieRender.h) on this thread, the
+  // encoding on another; `progress` may cancel (Error(Cancelled)).
+  MovieStats renderMovie(const MovieOutput& output, std::size_t width, std::size_t height,
+                         const std::function<bool(std::size_t, std::size_t)>& progress);
+  // Views show frame k of the movie instead of the project while set.
+  void setMoviePreview(std::optional<std::size_t> frame);
+  const std::optional<std::size_t>& moviePreview() const { return moviePreview_; }
   // The slice views' point (voxels of the active view's grid), marked in the
   // active view while the slices show; none otherwise.
   void setSliceMarker(std::optional<glm::vec3> point);
@@ -260,6 +286,9 @@ class Session : public QObject {
   // A mesh moved under the mouse: the views showing it draw at
   // interactive quality.
   void meshMoved(std::size_t mesh);
+  // Another time point shows (every view draws it at interactive quality).
+  void timeChanged(std::size_t point);
+  void movieChanged();
 
  private:
   ProjectScene scene_;
@@ -284,6 +313,7 @@ class Session : public QObject {
   std::size_t activeView_ = 0;
   bool relocated_ = false;
   std::optional<glm::vec3> sliceMarker_;
+  std::optional<std::size_t> moviePreview_;
   bool placing_ = false, placeScheduled_ = false, placingCancelled_ = false;
   std::string placingProblem_;  // why the last placing did not finish
   void placeLater();

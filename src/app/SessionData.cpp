@@ -16,6 +16,7 @@
 #include "core/Error.h"
 #include "io/ProjectFile.h"
 #include "process/Resample.h"
+#include "scene/Movie.h"
 
 namespace fluxel::app {
 
@@ -275,7 +276,7 @@ void Session::relocateDataset(std::size_t dataset, const std::vector<std::string
   emit settingsChanged();
 }
 
-FrameRequest Session::request(std::size_t view, std::size_t width, std::size_t height) const {
+FrameRequest Session::request(std::size_t view, std::size_t width, std::size_t height) {
   // Resampling for the world frame runs in the background (placeLater),
   // never here: until its volumes are in, the view says so.
   if (placing_ || !missingPlacements(scene_, view).empty()) {
@@ -283,8 +284,22 @@ FrameRequest Session::request(std::size_t view, std::size_t width, std::size_t h
                 placingCancelled_ ? placingProblem_ + " Show, hide or move a dataset to try again."
                                   : "placing the datasets in one world frame…");
   }
-  // What has data is drawn; the view notes what is missing.
-  FrameRequest r = viewRequest(scene_, view, width, height, WhenMissing::Skip);
+  // What has data is drawn; the view notes what is missing. A movie frame
+  // being previewed is drawn from its state, the project put back after.
+  FrameRequest r;
+  if (moviePreview_) {
+    Project frame = movieFrame(movie(), scene_.project, *moviePreview_, sceneTimePoints(scene_));
+    std::swap(frame, scene_.project);
+    try {
+      r = viewRequest(scene_, view, width, height, WhenMissing::Skip);
+    } catch (...) {
+      std::swap(frame, scene_.project);
+      throw;
+    }
+    std::swap(frame, scene_.project);
+  } else {
+    r = viewRequest(scene_, view, width, height, WhenMissing::Skip);
+  }
   if (view == activeView_)
     r.marker = sliceMarker_;
   if (view < heldFraming_.size())

@@ -140,8 +140,10 @@ class ViewerTestBase : public QObject {
   }
 };
 
-// The mesh and region tests (test_viewer_meshes.cpp, test_viewer_regions.cpp).
+// The mesh, region and movie tests (test_viewer_meshes.cpp,
+// test_viewer_regions.cpp, test_viewer_movie.cpp).
 std::unique_ptr<QObject> makeMeshViewerTest();
 std::unique_ptr<QObject> makeRegionViewerTest();
+std::unique_ptr<QObject> makeMovieViewerTest();
 
 }  // namespace fluxel::app

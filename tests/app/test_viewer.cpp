@@ -1095,6 +1095,7 @@ int main(int argc, char** argv) {
   fluxel::app::ViewerTest viewer;
   const std::unique_ptr<QObject> meshes = fluxel::app::makeMeshViewerTest();
   const std::unique_ptr<QObject> regions = fluxel::app::makeRegionViewerTest();
+  const std::unique_ptr<QObject> movies = fluxel::app::makeMovieViewerTest();
   QStringList options, functions;
   QString suite;
   const QStringList args = QApplication::arguments();
@@ -1115,7 +1116,8 @@ int main(int argc, char** argv) {
     }
   }
   int status = 0;
-  for (QObject* test : {static_cast<QObject*>(&viewer), meshes.get(), regions.get()}) {
+  for (QObject* test :
+       {static_cast<QObject*>(&viewer), meshes.get(), regions.get(), movies.get()}) {
     const QString className = QString::fromUtf8(test->metaObject()->className()).section("::", -1);
     if (!suite.isEmpty() && className != suite)
       continue;

@@ -22,10 +22,10 @@ namespace fs = std::filesystem;
 
 int fluxel(const std::string& args, std::string* log) {
   const auto config = test::emptyConfigDir();
-  return test::runCommand("env -u DISPLAY -u WAYLAND_DISPLAY XDG_CONFIG_HOME=" +
-                              test::shellQuote(config.string()) + " " +
-                              test::shellQuote(test::fluxelBinary().string()) + " " + args,
-                          log);
+  return test::runCommand(
+      "env -u DISPLAY -u WAYLAND_DISPLAY XDG_CONFIG_HOME=" + test::shellQuote(config.string()) +
+          " " + test::shellQuote(test::fluxelBinary().string()) + " " + args,
+      log);
 }
 
 std::string q(const fs::path& p) {
@@ -80,9 +80,10 @@ class MovieCli : public ::testing::Test {
   void expectFrameIsTheRender(const std::string& movieArgs, std::size_t k, const fs::path& pngs) {
     std::string log;
     const fs::path state = out_ / ("frame-" + std::to_string(k) + ".fluxel");
-    ASSERT_EQ(fluxel("movie " + movieArgs + " --frame-project " + std::to_string(k) + ":" + q(state),
-                     &log),
-              0)
+    ASSERT_EQ(
+        fluxel("movie " + movieArgs + " --frame-project " + std::to_string(k) + ":" + q(state),
+               &log),
+        0)
         << log;
     const fs::path rendered = out_ / ("render-" + std::to_string(k) + ".png");
     ASSERT_EQ(fluxel("render " + q(state) + " -o " + q(rendered) +
@@ -135,8 +136,8 @@ TEST_F(MovieCli, EachFrameOfAKeyframeMovieIsTheRenderOfItsState) {
       {"time": 0.5, "view": {"camera.zoom": 2, "camera.rotation": [30, 60, 0]},
        "channels": {"1": {"alpha": 0.9, "color": [0, 1, 1]}}}]})";
   const fs::path pngs = out_ / "keys";
-  const std::string args = q(dir_ / "still.tif") + " --spec " + q(spec) +
-                           " --width 48 --height 40 --renderer cpu";
+  const std::string args =
+      q(dir_ / "still.tif") + " --spec " + q(spec) + " --width 48 --height 40 --renderer cpu";
   std::string log;
   ASSERT_EQ(fluxel("movie " + args + " --png-dir " + q(pngs), &log), 0) << log;
   for (std::size_t k : {1u, 3u, 5u})
@@ -240,15 +241,14 @@ TEST_F(MovieCli, CtrlCStopsTheMovieAndLeavesNoPartOfIt) {
   // Long enough to be interrupted (about a second goes to loading).
   const int status = test::runCommand(
       "timeout --preserve-status -s INT 3 env -u DISPLAY " + q(test::fluxelBinary()) + " movie " +
-          q(dir_ / "still.tif") +
-          " -o " + q(movie) + " --seconds 120 --fps 30 --width 200 --height 200 --renderer cpu",
+          q(dir_ / "still.tif") + " -o " + q(movie) +
+          " --seconds 120 --fps 30 --width 200 --height 200 --renderer cpu",
       &log);
   EXPECT_EQ(status, 130) << log;
   EXPECT_NE(log.find("cancelled"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(movie));
   for (const auto& entry : fs::directory_iterator(out_))
-    EXPECT_EQ(entry.path().filename().string().find("long.mp4"), std::string::npos)
-        << entry.path();
+    EXPECT_EQ(entry.path().filename().string().find("long.mp4"), std::string::npos) << entry.path();
 }
 
 TEST_F(MovieCli, ABadSpecNamesItsFileAndThePlace) {
@@ -256,23 +256,22 @@ TEST_F(MovieCli, ABadSpecNamesItsFileAndThePlace) {
   std::ofstream(spec) << R"({"format": "fluxel-movie", "version": 1,
     "keys": [{"time": 0}, {"time": 1, "view": {"camera.zoom": -3}}]})";
   std::string log;
-  EXPECT_EQ(fluxel("movie " + q(dir_ / "still.tif") + " --spec " + q(spec) + " -o " +
-                       q(out_ / "m.mp4"),
-                   &log),
-            1);
+  EXPECT_EQ(
+      fluxel("movie " + q(dir_ / "still.tif") + " --spec " + q(spec) + " -o " + q(out_ / "m.mp4"),
+             &log),
+      1);
   EXPECT_NE(log.find("bad.json: keys[1].view: setting 'camera.zoom'"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(out_ / "m.mp4"));
   // A channel the data lack is named too.
   std::ofstream(spec) << R"({"format": "fluxel-movie", "version": 1,
     "keys": [{"time": 0.5, "channels": {"5": {"alpha": 0.5}}}]})";
-  EXPECT_EQ(fluxel("movie " + q(dir_ / "still.tif") + " --spec " + q(spec) + " -o " +
-                       q(out_ / "m.mp4"),
-                   &log),
-            1);
+  EXPECT_EQ(
+      fluxel("movie " + q(dir_ / "still.tif") + " --spec " + q(spec) + " -o " + q(out_ / "m.mp4"),
+             &log),
+      1);
   EXPECT_NE(log.find("sets channel 5"), std::string::npos) << log;
-  EXPECT_NE(fluxel("movie " + q(dir_ / "still.tif") + " --orbit w:90 -o " + q(out_ / "m.mp4"),
-                   &log),
-            0);
+  EXPECT_NE(
+      fluxel("movie " + q(dir_ / "still.tif") + " --orbit w:90 -o " + q(out_ / "m.mp4"), &log), 0);
   EXPECT_NE(log.find("--orbit w:90"), std::string::npos) << log;
 }
 
