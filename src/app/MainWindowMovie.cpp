@@ -45,11 +45,10 @@ void MainWindow::buildTimeAndMovie() {
   add(tr("&Next Time Point"), QKeySequence(tr(".")), [this] { timeBar_->step(1); });
   add(tr("P&revious Time Point"), QKeySequence(tr(",")), [this] { timeBar_->step(-1); });
   menu->addSeparator();
-  QAction* makeMovie =
-      add(tr("Make &Movie…"), QKeySequence(tr("Ctrl+Shift+M")), [this] {
-        movieDock_->show();
-        movieDock_->raise();
-      });
+  QAction* makeMovie = add(tr("Make &Movie…"), QKeySequence(tr("Ctrl+Shift+M")), [this] {
+    movieDock_->show();
+    movieDock_->raise();
+  });
   makeMovie->setObjectName("makeMovieAction");
   if (auto* tools = findChild<QToolBar*>("mainToolBar"))
     tools->addAction(makeMovie);

@@ -184,16 +184,20 @@ MoviePanel::MoviePanel(Session& session, QWidget* parent) : QWidget(parent), ses
         edit(change, text);
     });
   };
-  onEdit(seconds_, &QDoubleSpinBox::editingFinished,
-         [this](MovieSpec& m) { m.seconds = seconds_->value(); }, tr("Movie length"));
-  onEdit(fps_, &QDoubleSpinBox::editingFinished, [this](MovieSpec& m) { m.fps = fps_->value(); },
-         tr("Movie rate"));
-  onEdit(width_, &QSpinBox::editingFinished,
-         [this](MovieSpec& m) { m.width = static_cast<std::size_t>(width_->value()); },
-         tr("Movie size"));
-  onEdit(height_, &QSpinBox::editingFinished,
-         [this](MovieSpec& m) { m.height = static_cast<std::size_t>(height_->value()); },
-         tr("Movie size"));
+  onEdit(
+      seconds_, &QDoubleSpinBox::editingFinished,
+      [this](MovieSpec& m) { m.seconds = seconds_->value(); }, tr("Movie length"));
+  onEdit(
+      fps_, &QDoubleSpinBox::editingFinished, [this](MovieSpec& m) { m.fps = fps_->value(); },
+      tr("Movie rate"));
+  onEdit(
+      width_, &QSpinBox::editingFinished,
+      [this](MovieSpec& m) { m.width = static_cast<std::size_t>(width_->value()); },
+      tr("Movie size"));
+  onEdit(
+      height_, &QSpinBox::editingFinished,
+      [this](MovieSpec& m) { m.height = static_cast<std::size_t>(height_->value()); },
+      tr("Movie size"));
   auto orbitChange = [this](MovieSpec& m) {
     if (!orbitOn_->isChecked()) {
       m.orbit.reset();
@@ -265,8 +269,8 @@ void MoviePanel::refresh() {
   orbitFrame_->setCurrentIndex(orbit.frame == OrbitFrame::Screen ? 0 : 1);
   orbitDegrees_->setValue(orbit.degrees);
   orbitTiming_->setCurrentIndex(static_cast<int>(orbit.timing));
-  for (QWidget* w : std::initializer_list<QWidget*>{orbitAxis_, orbitFrame_, orbitDegrees_,
-                                                     orbitTiming_})
+  for (QWidget* w :
+       std::initializer_list<QWidget*>{orbitAxis_, orbitFrame_, orbitDegrees_, orbitTiming_})
     w->setEnabled(m.orbit.has_value());
   const int points = static_cast<int>(session_.timePoints());
   timeFirst_->setRange(0, points - 1);
@@ -289,8 +293,11 @@ void MoviePanel::refresh() {
     time->setSuffix(tr(" s"));
     time->setValue(key.time);
     connect(time, &QDoubleSpinBox::editingFinished, this, [this, row, time] {
-      edit([&](MovieSpec& spec) { spec.keys.at(static_cast<std::size_t>(row)).time = time->value(); },
-           tr("Keyframe time"));
+      edit(
+          [&](MovieSpec& spec) {
+            spec.keys.at(static_cast<std::size_t>(row)).time = time->value();
+          },
+          tr("Keyframe time"));
     });
     keys_->setCellWidget(row, 0, time);
     QComboBox* easing = easingBox(keys_);
@@ -390,8 +397,8 @@ void MoviePanel::preview(std::optional<std::size_t> frame) {
 bool MoviePanel::renderTo(const QString& video, const QString& pngDir, int width, int height,
                           QString* error) {
   const std::size_t frames = movieFrameCount(session_.movie());
-  QProgressDialog progress(tr("Rendering the movie…"), tr("Cancel"), 0,
-                           static_cast<int>(frames), this);
+  QProgressDialog progress(tr("Rendering the movie…"), tr("Cancel"), 0, static_cast<int>(frames),
+                           this);
   progress.setObjectName("movieProgress");
   progress.setWindowModality(Qt::WindowModal);
   progress.setMinimumDuration(500);
@@ -412,8 +419,8 @@ bool MoviePanel::renderTo(const QString& video, const QString& pngDir, int width
 }
 
 void MoviePanel::renderDialog() {
-  const QString video = QFileDialog::getSaveFileName(this, tr("Render Movie"), "movie.mp4",
-                                                     tr("MP4 movies (*.mp4)"));
+  const QString video =
+      QFileDialog::getSaveFileName(this, tr("Render Movie"), "movie.mp4", tr("MP4 movies (*.mp4)"));
   if (video.isEmpty())
     return;
   QString error;

@@ -55,9 +55,8 @@ TimeBar::TimeBar(Session& session, QWidget* parent) : QWidget(parent), session_(
   connect(playButton_, &QToolButton::clicked, this, &TimeBar::togglePlay);
   connect(slider_, &QSlider::valueChanged, this,
           [this](int v) { session_.setTimePoint(static_cast<std::size_t>(std::max(v, 0))); });
-  connect(rate_, &QSpinBox::valueChanged, this, [this](int rate) {
-    timer_.setInterval(1000 / std::max(rate, 1));
-  });
+  connect(rate_, &QSpinBox::valueChanged, this,
+          [this](int rate) { timer_.setInterval(1000 / std::max(rate, 1)); });
   timer_.setInterval(1000 / rate_->value());
   connect(&timer_, &QTimer::timeout, this, &TimeBar::tick);
   connect(&session_, &Session::timeChanged, this, &TimeBar::refresh);
@@ -71,8 +70,8 @@ void TimeBar::refresh() {
   const bool series = points > 1;
   if (!series && playing())
     pause();
-  for (QWidget* w : std::initializer_list<QWidget*>{back_, playButton_, forward_, slider_, rate_,
-                                                     atEnd_})
+  for (QWidget* w :
+       std::initializer_list<QWidget*>{back_, playButton_, forward_, slider_, rate_, atEnd_})
     w->setEnabled(series);
   {
     const QSignalBlocker block(slider_);

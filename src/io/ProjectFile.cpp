@@ -82,7 +82,13 @@ bool pathExists(const fs::path& p) {
   std::error_code ec;
   if (isFilePattern(p))
     return fs::is_directory(p.parent_path().empty() ? fs::path(".") : p.parent_path(), ec);
-  return fs::exists(p, ec);
+  if (!fs::exists(p, ec)) {
+    // One file per time point: there when its first file is.
+    if (const auto files = timePointFiles(p))
+      return fs::exists(files->front(), ec);
+    return false;
+  }
+  return true;
 }
 
 class ProjectReader {

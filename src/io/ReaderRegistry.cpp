@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "core/Error.h"
+#include "io/MemoryBudget.h"
 #include "io/Readers.h"
 
 namespace fluxel {
@@ -119,7 +120,95 @@ const Reader& ReaderRegistry::readerFor(const std::filesystem::path& path) const
                                 : describeUnreadable(path, input.head));
 }
 
+std::optional<std::vector<std::filesystem::path>> timePointFiles(
+    const std::filesystem::path& path) {
+  const std::string name = path.filename().string();
+  const std::size_t open = name.find('{'),
+                    dots = name.find("..", open == std::string::npos ? 0 : open);
+  const std::size_t close = name.find('}', dots == std::string::npos ? 0 : dots);
+  if (open == std::string::npos || dots == std::string::npos || close == std::string::npos)
+    return std::nullopt;
+  const std::string first = name.substr(open + 1, dots - open - 1);
+  const std::string last = name.substr(dots + 2, close - dots - 2);
+  const auto digits = [](const std::string& t) {
+    return !t.empty() && t.size() <= 9 &&
+           std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  if (!digits(first) || !digits(last))
+    return std::nullopt;
+  const long a = std::stol(first), b = std::stol(last);
+  if (b < a)
+    throw Error(ErrorCode::InvalidArgument, path,
+                "the range {" + first + ".." + last + "} is empty");
+  if (b - a >= 100000)
+    throw Error(ErrorCode::TooLarge, path, "the range names more than 100000 files");
+  // Zero-padded to the width of the first number when it has leading zeros.
+  const std::size_t width = first.size() > 1 && first[0] == '0' ? first.size() : 0;
+  std::vector<std::filesystem::path> files;
+  for (long i = a; i <= b; ++i) {
+    std::string number = std::to_string(i);
+    if (number.size() < width)
+      number.insert(0, width - number.size(), '0');
+    files.push_back(path.parent_path() / (name.substr(0, open) + number + name.substr(close + 1)));
+  }
+  return files;
+}
+
+namespace {
+
+// One file per time point ("t{000..119}.tif"): each a dataset of one time
+// point, of one extent, type and channel count, combined in order.
+Dataset openTimePoints(const std::filesystem::path& pattern,
+                       const std::vector<std::filesystem::path>& files,
+                       const ReadOptions& options) {
+  for (const auto& f : files) {
+    if (!std::filesystem::exists(f))
+      throw Error(ErrorCode::NotFound, f,
+                  "does not exist (time point " + std::to_string(&f - files.data()) + " of " +
+                      pattern.filename().string() + ")");
+  }
+  const std::size_t count = files.size();
+  std::vector<Dataset> points;
+  for (std::size_t t = 0; t < count; ++t) {
+    ReadOptions one = options;
+    if (options.progress) {
+      one.progress = [&, t](double f) {
+        return options.progress((static_cast<double>(t) + f) / static_cast<double>(count));
+      };
+    }
+    Dataset d = openDataset(files[t], one);
+    if (d.frameCount() != 1)
+      throw Error(ErrorCode::Unsupported, files[t],
+                  "holds " + std::to_string(d.frameCount()) +
+                      " time points; a file pattern of time points needs one in each file");
+    if (t == 0) {
+      // All of them, as the first one is: checked before the rest are read.
+      checkedByteCount(pattern, {d.byteSize(), count}, options);
+    } else if (d.extent() != points[0].extent() || d.type() != points[0].type() ||
+               d.channelCount() != points[0].channelCount()) {
+      throw Error(ErrorCode::Inconsistent, files[t],
+                  "differs from " + files[0].filename().string() +
+                      " in size, voxel type or channels; every time point must match");
+    }
+    points.push_back(std::move(d));
+  }
+  Dataset dataset(points[0].channels(), count);
+  for (std::size_t t = 0; t < count; ++t) {
+    for (std::size_t c = 0; c < dataset.channelCount(); ++c)
+      dataset.setVolume(c, t, std::move(points[t].volume(c, 0)));
+  }
+  dataset.setSource(pattern.string());
+  dataset.setReader(points[0].reader() + "+time");
+  return dataset;
+}
+
+}  // namespace
+
 Dataset openDataset(const std::filesystem::path& path, const ReadOptions& options) {
+  if (!std::filesystem::exists(path)) {
+    if (const auto files = timePointFiles(path))
+      return openTimePoints(path, *files, options);
+  }
   const Reader& reader = ReaderRegistry::instance().readerFor(path);
   Dataset dataset = reader.read(path, options);
   if (dataset.source().empty())

@@ -26,14 +26,19 @@ class ReaderRegistry {
 };
 
 // Opens one source: a file, a folder of single-plane files (one subfolder per
-// channel), or a file pattern such as "stack/z*.tif". Applies the spacing
-// override of `options`.
+// channel), a file pattern such as "stack/z*.tif", or one file per time
+// point named by a numbered range, "series/t{000..119}.tif" (zero-padded to
+// the first number's width). Applies the spacing override of `options`.
 Dataset openDataset(const std::filesystem::path& path, const ReadOptions& options = {});
 
 // Opens several sources, each holding one or more channels of the same
 // acquisition, and combines them as channels of one dataset.
 Dataset openChannels(const std::vector<std::filesystem::path>& paths,
                      const ReadOptions& options = {});
+
+// The files a time-point range names, "t{000..119}.tif" → t000.tif …
+// t119.tif; nullopt when the name holds no such range.
+std::optional<std::vector<std::filesystem::path>> timePointFiles(const std::filesystem::path& path);
 
 // True when the last component of `path` holds a wildcard (* or ?).
 bool isFilePattern(const std::filesystem::path& path);

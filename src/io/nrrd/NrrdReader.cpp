@@ -195,8 +195,10 @@ Header readHeader(const fs::path& path) {
 // How the teem axes map to channels and x, y, z.
 struct Layout {
   VoxelType type = VoxelType::UInt8;
-  int channelAxis = -1;  // -1 for a 3D file
+  int channelAxis = -1;  // -1 without channels
   std::size_t channels = 1;
+  int timeAxis = -1;  // -1 without time points
+  std::size_t frames = 1;
   std::array<unsigned, 3> spatial{0, 1, 2};
   Extent extent;
 };
@@ -213,43 +215,57 @@ Layout describe(const fs::path& path, const Nrrd& n) {
                 "voxel type \"" + std::string(airEnumStr(nrrdType, t)) +
                     "\" is not supported (only uchar, ushort and float are)");
   }
-  if (n.dim != 3 && n.dim != 4) {
+  if (n.dim < 3 || n.dim > 5) {
     throw Error(ErrorCode::Unsupported, path,
                 std::to_string(n.dim) +
-                    "D data is not supported: a volume needs 3 axes, or 4 with one for channels");
+                    "D data is not supported: a volume needs 3 axes, with one more for channels "
+                    "and one of kind \"time\" for time points");
   }
   Layout l;
   l.type = t == nrrdTypeUChar    ? VoxelType::UInt8
            : t == nrrdTypeUShort ? VoxelType::UInt16
                                  : VoxelType::Float32;
+  // Time points lie along the axis of kind "time".
+  for (unsigned a = 0; a < n.dim; ++a) {
+    if (n.axis[a].kind != nrrdKindTime)
+      continue;
+    if (l.timeAxis >= 0)
+      throw Error(ErrorCode::Unsupported, path, "two axes are of kind \"time\"");
+    l.timeAxis = static_cast<int>(a);
+    l.frames = n.axis[a].size;
+  }
+  const unsigned dims = n.dim - (l.timeAxis >= 0 ? 1u : 0u);  // without time
   // Channels lie along an axis whose kind is known but not a domain kind (vector, RGB-color,
   // list, ...) or whose space direction is "none".
   std::vector<unsigned> channelAxes;
   for (unsigned a = 0; a < n.dim; ++a) {
     const int kind = n.axis[a].kind;
+    if (static_cast<int>(a) == l.timeAxis)
+      continue;
     if ((kind != nrrdKindUnknown && !nrrdKindIsDomain(kind)) ||
         (n.spaceDim > 0 && !hasDirection(n, a))) {
       channelAxes.push_back(a);
     }
   }
   // Nothing says: a short fastest axis is interleaved channels (RGB and the like).
-  if (n.dim == 4 && channelAxes.empty() && n.axis[0].size <= 16 &&
-      n.axis[0].kind == nrrdKindUnknown && !hasDirection(n, 0)) {
+  if (dims == 4 && channelAxes.empty() && n.axis[0].size <= 16 &&
+      n.axis[0].kind == nrrdKindUnknown && !hasDirection(n, 0) && l.timeAxis != 0) {
     channelAxes.push_back(0);
   }
-  if (channelAxes.size() != n.dim - 3) {
+  if (dims < 3 || dims > 4 || channelAxes.size() != dims - 3) {
     throw Error(ErrorCode::Unsupported, path,
                 std::to_string(channelAxes.size()) + " of the " + std::to_string(n.dim) +
-                    " axes are non-spatial (by kind or space direction \"none\"), but a " +
-                    (n.dim == 3 ? "3D file needs none" : "4D file needs one, for channels"));
+                    " axes are non-spatial (by kind or space direction \"none\"), but " +
+                    (l.timeAxis >= 0 ? "besides the time axis " : "") +
+                    (dims == 3 ? "a 3D volume needs none" : "a 4D one needs one, for channels"));
   }
-  if (n.dim == 4) {
+  if (dims == 4)
     l.channelAxis = static_cast<int>(channelAxes[0]);
+  if (l.channelAxis >= 0)
     l.channels = n.axis[l.channelAxis].size;
-    for (unsigned a = 0, next = 0; a < 4; ++a) {
-      if (static_cast<int>(a) != l.channelAxis)
-        l.spatial[next++] = a;
-    }
+  for (unsigned a = 0, next = 0; a < n.dim; ++a) {
+    if (static_cast<int>(a) != l.channelAxis && static_cast<int>(a) != l.timeAxis)
+      l.spatial[next++] = a;
   }
   l.extent = {n.axis[l.spatial[0]].size, n.axis[l.spatial[1]].size, n.axis[l.spatial[2]].size};
   return l;
@@ -376,17 +392,20 @@ NrrdPtr readData(const fs::path& path, const Header& h, std::size_t needed) {
   throw Error(code, path, message);
 }
 
-// Copies channel c out of teem's array (axis 0 fastest) into a new x-fastest volume.
+// Copies channel c at time point f out of teem's array (axis 0 fastest) into a new
+// x-fastest volume.
 template <typename T>
-Volume extractChannel(const Nrrd& n, const Layout& l, std::size_t c) {
-  std::array<std::size_t, 4> stride{1, 1, 1, 1};
+Volume extractChannel(const Nrrd& n, const Layout& l, std::size_t c, std::size_t f) {
+  std::array<std::size_t, 5> stride{1, 1, 1, 1, 1};
   for (unsigned a = 1; a < n.dim; ++a)
     stride[a] = stride[a - 1] * n.axis[a - 1].size;
   const std::size_t sx = stride[l.spatial[0]], sy = stride[l.spatial[1]];
-  const std::size_t sz = stride[l.spatial[2]], sc = stride[l.channelAxis];
+  const std::size_t sz = stride[l.spatial[2]];
+  const std::size_t sc = l.channelAxis >= 0 ? stride[static_cast<unsigned>(l.channelAxis)] : 0;
+  const std::size_t sf = l.timeAxis >= 0 ? stride[static_cast<unsigned>(l.timeAxis)] : 0;
   Volume v = Volume::allocate(l.type, l.extent);
   T* dst = v.voxels<T>().data();
-  const T* src = static_cast<const T*>(n.data) + c * sc;
+  const T* src = static_cast<const T*>(n.data) + c * sc + f * sf;
   for (std::size_t z = 0; z < l.extent.z; ++z) {
     for (std::size_t y = 0; y < l.extent.y; ++y) {
       const T* row = src + z * sz + y * sy;
@@ -410,12 +429,14 @@ class NrrdReader final : public Reader {
   Dataset read(const fs::path& path, const ReadOptions& options) const override {
     Header header = readHeader(path);
     const Layout layout = describe(path, *header.nrrd);
-    const std::size_t bytes = checkedByteCount(path,
-                                               {layout.extent.x, layout.extent.y, layout.extent.z,
-                                                layout.channels, bytesPerVoxel(layout.type)},
-                                               options);
-    // Splitting channels copies them out of teem's buffer: the peak is twice the data.
-    if (layout.channels > 1)
+    const std::size_t bytes =
+        checkedByteCount(path,
+                         {layout.extent.x, layout.extent.y, layout.extent.z, layout.channels,
+                          layout.frames, bytesPerVoxel(layout.type)},
+                         options);
+    // Splitting channels or time points copies them out of teem's buffer: the peak is
+    // twice the data.
+    if (layout.channels > 1 || layout.frames > 1)
       checkedByteCount(path, {bytes, 2}, options);
     checkDataFile(path, header, bytes);
 
@@ -430,21 +451,22 @@ class NrrdReader final : public Reader {
     const glm::dvec3 spacing{spacingOf(*n, layout.spatial[0]), spacingOf(*n, layout.spatial[1]),
                              spacingOf(*n, layout.spatial[2])};
     const std::string unit = unitOf(*n, layout);
-    Dataset dataset(channelInfos(*n, layout), 1);
-    for (std::size_t c = 0; c < layout.channels; ++c) {
+    Dataset dataset(channelInfos(*n, layout), layout.frames);
+    for (std::size_t i = 0; i < layout.channels * layout.frames; ++i) {
+      const std::size_t c = i % layout.channels, f = i / layout.channels;
       Volume v;
-      if (layout.channels == 1) {
+      if (layout.channels == 1 && layout.frames == 1) {
         // One channel is already x-fastest: take teem's malloc'd buffer instead of copying.
         auto* data = static_cast<std::byte*>(n->data);
         n->data = nullptr;  // nrrdNuke then frees the rest of the struct only
         v = Volume::adopt(layout.type, layout.extent, data, [](std::byte* p) { std::free(p); });
       } else {
-        v = visitVoxelType(layout.type,
-                           [&](auto tag) { return extractChannel<decltype(tag)>(*n, layout, c); });
+        v = visitVoxelType(
+            layout.type, [&](auto tag) { return extractChannel<decltype(tag)>(*n, layout, c, f); });
       }
       v.setSpacing(spacing);
       v.setUnit(unit);
-      dataset.setVolume(c, 0, std::move(v));
+      dataset.setVolume(c, f, std::move(v));
     }
     dataset.setSource(path.string());
     dataset.setReader("nrrd");
