@@ -35,6 +35,36 @@ glm::vec3 defaultChannelColor(std::size_t index, std::size_t count) {
   return fiji[index % 7];
 }
 
+AutoLevels seriesLevels(const Dataset& dataset, std::size_t channel, std::size_t frame) {
+  const std::size_t frames = dataset.frameCount();
+  if (frames <= 1)
+    return autoLevels(dataset.volume(channel, frame));
+  // One range for the whole series, so that brightness does not flicker
+  // from one time point to the next: from up to five time points spread
+  // over it (first and last included), the middle of their lows and the
+  // largest of their highs, so that the brightest time point is not
+  // saturated.
+  const std::size_t samples = std::min<std::size_t>(frames, 5);
+  std::vector<double> lows;
+  AutoLevels series;
+  series.high = 0.0;
+  for (std::size_t i = 0; i < samples; ++i) {
+    const std::size_t f = i * (frames - 1) / (samples - 1);
+    const AutoLevels one = autoLevels(dataset.volume(channel, f));
+    lows.push_back(one.low);
+    series.high = std::max(series.high, one.high);
+    if (f == frame) {
+      series.background = one.background;
+      series.noise = one.noise;
+    }
+  }
+  std::nth_element(lows.begin(), lows.begin() + static_cast<std::ptrdiff_t>(lows.size() / 2),
+                   lows.end());
+  series.low = lows[lows.size() / 2];
+  series.high = std::max(series.high, series.low + 1e-6);
+  return series;
+}
+
 ChannelSettings defaultChannelSettings(const Dataset& dataset, std::size_t channel,
                                        std::size_t frame) {
   ChannelSettings s;
@@ -44,7 +74,7 @@ ChannelSettings defaultChannelSettings(const Dataset& dataset, std::size_t chann
   if (std::max({s.color.r, s.color.g, s.color.b}) < 0.2f) {
     s.color = defaultChannelColor(channel, dataset.channelCount());
   }
-  const AutoLevels levels = autoLevels(dataset.volume(channel, frame));
+  const AutoLevels levels = seriesLevels(dataset, channel, frame);
   s.rangeMin = static_cast<float>(levels.low);
   s.rangeMax = static_cast<float>(std::max(levels.high, levels.low + 1e-6));
   // The noise floor maps to 0: start the tent just above it and ramp up to

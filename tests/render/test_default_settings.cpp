@@ -33,6 +33,41 @@ ChannelSettings plainChannel() {
   return s;
 }
 
+// Noise around 20 with a bright cube whose brightness grows with time.
+Dataset brighteningSeries(std::size_t frames) {
+  Dataset d({ChannelInfo{}}, frames);
+  for (std::size_t t = 0; t < frames; ++t) {
+    Volume v = Volume::zeros(VoxelType::UInt8, {32, 32, 16});
+    auto voxels = v.voxels<std::uint8_t>();
+    std::uint32_t seed = 7;
+    for (std::size_t i = 0; i < voxels.size(); ++i) {
+      seed = seed * 1664525u + 1013904223u;
+      voxels[i] = static_cast<std::uint8_t>(16 + (seed >> 29));  // 16..23
+      const std::size_t x = i % 32, y = (i / 32) % 32;
+      if (x >= 8 && x < 24 && y >= 8 && y < 24)
+        voxels[i] = static_cast<std::uint8_t>(80 + 40 * t);
+    }
+    d.setVolume(0, t, std::move(v));
+  }
+  return d;
+}
+
+TEST(DefaultSettings, ATimeSeriesGetsOneRangeThatClipsNoTimePoint) {
+  const Dataset d = brighteningSeries(5);
+  const ChannelSettings first = defaultChannelSettings(d, 0, 0);
+  const ChannelSettings later = defaultChannelSettings(d, 0, 3);
+  // The same range whichever time point shows: no flicker.
+  EXPECT_FLOAT_EQ(first.rangeMin, later.rangeMin);
+  EXPECT_FLOAT_EQ(first.rangeMax, later.rangeMax);
+  // The brightest time point (240) is not clipped, as time point 0's own
+  // levels (its cube at 80) would clip it.
+  EXPECT_GE(first.rangeMax, 239.0f);
+  EXPECT_LE(autoLevels(d.volume(0, 0)).high, 81.0);
+  // The noise floor stays below the range.
+  EXPECT_GT(first.rangeMin, 20.0f);
+  EXPECT_LT(first.rangeMin, 80.0f);
+}
+
 TEST(DefaultSettings, FramingZoomFitsTheForeground) {
   const std::vector<ChannelSettings> channels = {plainChannel()};
   // A box half the volume's size on each axis: zoom 2.
