@@ -1,3 +1,5 @@
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -8,12 +10,17 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/Commands.h"
+#include "cli/Progress.h"
 #include "cli/RenderSetup.h"
 #include "core/Error.h"
 #include "io/AtomicFile.h"
+#include "io/MovieFile.h"
 #include "io/PngFile.h"
 #include "io/ProjectFile.h"
+#include "io/VideoEncoder.h"
 #include "render/RenderEngine.h"
+#include "scene/Movie.h"
+#include "scene/MovieRender.h"
 
 namespace fluxel::cli {
 
@@ -30,6 +37,7 @@ struct ApplyOptions {
   std::size_t width = 512, height = 512;
   std::string renderer = "auto";
   bool noUserDefaults = false;
+  std::string movie;  // a movie spec made for every sample, and side by side
 };
 
 // The project's settings on other data: the same views, channel looks,
@@ -89,6 +97,68 @@ std::string uniqueStem(const std::string& path, std::set<std::string>& used) {
   return name;
 }
 
+// The movie of every sample (STEM.mp4) and all of them side by side in the
+// sheet's order (sheet.mp4), drawn frame by frame in one pass: each frame of
+// each sample is drawn once, for its movie and the sheet's.
+void makeMovies(Renderer& renderer, MovieSpec spec, const std::vector<ProjectScene*>& scenes,
+                const std::vector<std::string>& stems, const ApplyOptions& o,
+                glm::vec3 background) {
+  spec.width = o.width;
+  spec.height = o.height;
+  for (const ProjectScene* scene : scenes)
+    checkMovieTargets(spec, scene->project);
+  const std::size_t frames = movieFrameCount(spec);
+  struct Output {
+    fs::path target, temp;
+    std::unique_ptr<VideoEncoder> encoder;
+  };
+  std::vector<Output> outputs;
+  auto open = [&](const std::string& name, std::size_t w, std::size_t h) {
+    Output out;
+    out.target = fs::path(o.outDir) / name;
+    out.temp = out.target.string() + ".tmp-" + std::to_string(static_cast<long>(::getpid()));
+    VideoSettings video;
+    video.width = w;
+    video.height = h;
+    video.fps = spec.fps;
+    video.quality = spec.encoding.quality;
+    video.bitrateKbps = spec.encoding.bitrateKbps;
+    video.padColor = background;
+    out.encoder = std::make_unique<VideoEncoder>(out.temp, video);
+    outputs.push_back(std::move(out));
+  };
+  try {
+    for (const std::string& stem : stems)
+      open(stem + ".mp4", o.width, o.height);
+    TerminalProgress bar("movies");
+    for (std::size_t k = 0; k < frames; ++k) {
+      std::vector<Image> row;
+      for (std::size_t i = 0; i < scenes.size(); ++i) {
+        row.push_back(renderMovieFrame(renderer, *scenes[i], spec, k, o.width, o.height));
+        outputs[i].encoder->add(row.back());
+      }
+      const Image sheet = contactSheet(row, o.height, 8, background);
+      if (outputs.size() == scenes.size())
+        open("sheet.mp4", sheet.width, sheet.height);
+      outputs.back().encoder->add(sheet);
+      bar.update(static_cast<double>(k + 1) / static_cast<double>(frames));
+    }
+    for (Output& out : outputs) {
+      out.encoder->finish();
+      out.encoder.reset();
+      fs::rename(out.temp, out.target);
+      std::printf("wrote %s\n", out.target.c_str());
+    }
+  } catch (...) {
+    for (Output& out : outputs) {
+      out.encoder.reset();
+      std::error_code ec;
+      fs::remove(out.temp, ec);
+    }
+    throw;
+  }
+}
+
 void run(const ApplyOptions& o) {
   if (!isProjectFile(o.project))
     throw Error(ErrorCode::InvalidArgument, o.project, "expected a project file (.fluxel)");
@@ -100,7 +170,7 @@ void run(const ApplyOptions& o) {
     throw Error(ErrorCode::InvalidArgument, o.project,
                 "the project has no dataset " + std::to_string(o.dataset));
   }
-  const ProjectScene reference = loadScene(opened.project, defaults);
+  ProjectScene reference = loadScene(opened.project, defaults);
   std::error_code ec;
   fs::create_directories(o.outDir, ec);
   if (ec)
@@ -129,15 +199,25 @@ void run(const ApplyOptions& o) {
     std::fprintf(stderr, "%s: its own data are missing (%s); only the other samples are drawn\n",
                  o.project.c_str(), reference.datasets[o.dataset].problem.c_str());
   }
+  // With a movie, every sample's scene stays loaded: the side-by-side
+  // movie draws them all, frame by frame.
+  std::vector<ProjectScene> kept;
+  std::vector<std::string> stems;
+  if (reference.datasets[o.dataset].data)
+    stems.push_back("project");
   for (const std::string& path : o.to) {
-    const ProjectScene scene =
+    ProjectScene scene =
         sceneFor(opened.project, reference.datasets[o.dataset], o.dataset, path, o, defaults);
     Image image = renderLayout(*renderer, scene, o.width, o.height);
-    const std::string name = uniqueStem(path, used) + ".png";
+    const std::string stem = uniqueStem(path, used);
+    const std::string name = stem + ".png";
     writePng(image, fs::path(o.outDir) / name);
     std::printf("wrote %s\n", (fs::path(o.outDir) / name).c_str());
     listing.push_back({{"image", name}, {"data", fs::absolute(path).lexically_normal().string()}});
     images.push_back(std::move(image));
+    stems.push_back(stem);
+    if (!o.movie.empty())
+      kept.push_back(std::move(scene));
   }
   const Image sheet = contactSheet(images, o.height, 8, background);
   writePng(sheet, fs::path(o.outDir) / "sheet.png");
@@ -145,6 +225,14 @@ void run(const ApplyOptions& o) {
                           nlohmann::json{{"left_to_right", listing}}.dump(2) + "\n");
   std::printf("wrote %s (%zu × %zu, %zu samples)\n", (fs::path(o.outDir) / "sheet.png").c_str(),
               sheet.width, sheet.height, images.size());
+  if (o.movie.empty())
+    return;
+  std::vector<ProjectScene*> scenes;
+  if (reference.datasets[o.dataset].data)
+    scenes.push_back(&reference);
+  for (ProjectScene& scene : kept)
+    scenes.push_back(&scene);
+  makeMovies(*renderer, readMovieFile(o.movie), scenes, stems, o, background);
 }
 
 }  // namespace
@@ -175,6 +263,9 @@ void addApplyCommand(CLI::App& app) {
   addRendererOption(*cmd, o->renderer);
   cmd->add_flag("--no-user-defaults", o->noUserDefaults,
                 "Ignore the settings saved with `fluxel defaults`");
+  cmd->add_option("--movie", o->movie,
+                  "A movie spec (docs/movies.md): also make it of every sample (NAME.mp4) and of "
+                  "all of them side by side (sheet.mp4), at --width × --height each");
   cmd->callback([o] { run(*o); });
 }
 

@@ -302,5 +302,40 @@ TEST_F(MovieCli, TheMovieIsSavedInTheProjectAndMadeFromIt) {
     EXPECT_TRUE(readPng(a / name).rgba == readPng(b / name).rgba) << name;
 }
 
+// ffprobe's frame count and size of a movie: "frames width height".
+std::string probe(const fs::path& movie) {
+  std::string out;
+  test::runCommand(
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=nb_read_frames,width,height -of csv=p=0:nk=1 " +
+          q(movie),
+      &out);
+  while (!out.empty() && (out.back() == '\n' || out.back() == ','))
+    out.pop_back();
+  return out;
+}
+
+TEST_F(MovieCli, ApplyMakesTheMovieOfEverySampleAndSideBySide) {
+  const fs::path project = out_ / "p.fluxel", spec = out_ / "spec.json", outDir = out_ / "applied";
+  std::string log;
+  ASSERT_EQ(fluxel("movie " + q(dir_ / "still.tif") +
+                       " --orbit data-y:60 --seconds 0.3 --fps 10 --save-project " + q(project) +
+                       " --save-spec " + q(spec),
+                   &log),
+            0)
+      << log;
+  ASSERT_EQ(fluxel("apply " + q(project) + " --to " + q(dir_ / "series.tif") + " -o " + q(outDir) +
+                       " --width 48 --height 40 --renderer cpu --movie " + q(spec),
+                   &log),
+            0)
+      << log;
+  EXPECT_EQ(probe(outDir / "project.mp4"), "48,40,3");
+  EXPECT_EQ(probe(outDir / "series.mp4"), "48,40,3");
+  // Two samples of 48 × 40 side by side, with a gap of 8 around and between.
+  EXPECT_EQ(probe(outDir / "sheet.mp4"), "120,56,3");
+  for (const auto& entry : fs::directory_iterator(outDir))
+    EXPECT_EQ(entry.path().string().find(".tmp-"), std::string::npos) << entry.path();
+}
+
 }  // namespace
 }  // namespace fluxel

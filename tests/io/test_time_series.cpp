@@ -72,8 +72,8 @@ TEST(TimeSeries, ANrrdWithChannelsAndTimeReadsBoth) {
   EXPECT_EQ(d.volume(1, 2).voxels<std::uint8_t>()[(1 * 3 + 1) * 4 + 2], value(2, 1, 1, 1, 0));
   EXPECT_EQ(d.volume(0, 1).voxels<std::uint8_t>()[5], value(1, 1, 0, 0, 1));
   // Two time axes are refused, naming the file.
-  writeNrrd(dir / "bad.nrrd", "dimension: 5\nsizes: 2 4 3 2 3\nkinds: time domain domain domain time",
-            values);
+  writeNrrd(dir / "bad.nrrd",
+            "dimension: 5\nsizes: 2 4 3 2 3\nkinds: time domain domain domain time", values);
   try {
     openDataset(dir / "bad.nrrd");
     FAIL() << "no error";
