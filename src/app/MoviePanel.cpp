@@ -24,6 +24,7 @@
 
 #include "app/Session.h"
 #include "core/Error.h"
+#include "io/MovieFile.h"
 #include "scene/Movie.h"
 #include "scene/MovieRender.h"
 
@@ -292,7 +293,11 @@ void MoviePanel::refresh() {
     time->setDecimals(2);
     time->setSuffix(tr(" s"));
     time->setValue(key.time);
+    // Guarded: a cell's editor losing focus while the list is rebuilt
+    // must not edit the movie from inside the rebuild.
     connect(time, &QDoubleSpinBox::editingFinished, this, [this, row, time] {
+      if (refreshing_)
+        return;
       edit(
           [&](MovieSpec& spec) {
             spec.keys.at(static_cast<std::size_t>(row)).time = time->value();
@@ -303,6 +308,8 @@ void MoviePanel::refresh() {
     QComboBox* easing = easingBox(keys_);
     easing->setCurrentIndex(static_cast<int>(key.easing));
     connect(easing, &QComboBox::currentIndexChanged, this, [this, row](int index) {
+      if (refreshing_)
+        return;
       edit(
           [&](MovieSpec& spec) {
             spec.keys.at(static_cast<std::size_t>(row)).easing = static_cast<Easing>(index);
@@ -328,8 +335,12 @@ void MoviePanel::refresh() {
 }
 
 void MoviePanel::edit(const std::function<void(MovieSpec&)>& change, const QString& text) {
-  MovieSpec m = session_.movie();
+  const MovieSpec before = session_.movie();
+  MovieSpec m = before;
   change(m);
+  // A field left without a change (editing finished) is no undo step.
+  if (session_.hasMovie() && movieToJson(m) == movieToJson(before))
+    return;
   try {
     session_.setMovie(m, text);
   } catch (const Error& e) {
