@@ -413,6 +413,10 @@ MainWindow::~MainWindow() {
   // are being destroyed (its undo stack signals on destruction).
   session_.undoStack().disconnect(this);
   session_.disconnect(this);
+  // Docks hide as the window goes; the movie dock's hiding ends a preview
+  // in the session, which is gone by then.
+  if (movieDock_)
+    movieDock_->disconnect(this);
 }
 
 void MainWindow::buildActions() {

@@ -117,14 +117,8 @@ void makeMovies(Renderer& renderer, MovieSpec spec, const std::vector<ProjectSce
     Output out;
     out.target = fs::path(o.outDir) / name;
     out.temp = out.target.string() + ".tmp-" + std::to_string(static_cast<long>(::getpid()));
-    VideoSettings video;
-    video.width = w;
-    video.height = h;
-    video.fps = spec.fps;
-    video.quality = spec.encoding.quality;
-    video.bitrateKbps = spec.encoding.bitrateKbps;
-    video.padColor = background;
-    out.encoder = std::make_unique<VideoEncoder>(out.temp, video);
+    out.encoder =
+        std::make_unique<VideoEncoder>(out.temp, movieVideoSettings(spec, w, h, background));
     outputs.push_back(std::move(out));
   };
   try {

@@ -97,6 +97,18 @@ std::size_t movieHeight(const MovieSpec& spec, std::size_t fallback) {
   return spec.height > 0 ? spec.height : fallback;
 }
 
+VideoSettings movieVideoSettings(const MovieSpec& spec, std::size_t width, std::size_t height,
+                                 glm::vec3 padColor) {
+  VideoSettings video;
+  video.width = width;
+  video.height = height;
+  video.fps = spec.fps;
+  video.quality = spec.encoding.quality;
+  video.bitrateKbps = spec.encoding.bitrateKbps;
+  video.padColor = padColor;
+  return video;
+}
+
 std::string movieFrameName(std::size_t k) {
   char name[32];
   std::snprintf(name, sizeof name, "frame-%05zu.png", k);
@@ -176,14 +188,10 @@ MovieStats renderMovie(Renderer& renderer, ProjectScene& scene, const MovieSpec&
   if (output.video.empty()) {
     produce(writePngFrame);
   } else {
-    VideoSettings video;
-    video.width = width;
-    video.height = height;
-    video.fps = spec.fps;
-    video.quality = spec.encoding.quality;
-    video.bitrateKbps = spec.encoding.bitrateKbps;
-    if (!scene.project.views.empty())
-      video.padColor = scene.project.views.front().settings.background;
+    const VideoSettings video = movieVideoSettings(
+        spec, width, height,
+        scene.project.views.empty() ? glm::vec3(0.0f)
+                                    : scene.project.views.front().settings.background);
     writeFileAtomically(output.video, [&](const std::filesystem::path& temp) {
       try {
         VideoEncoder encoder(temp, video);

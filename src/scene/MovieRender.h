@@ -6,6 +6,7 @@
 
 #include "core/Image.h"
 #include "core/Movie.h"
+#include "io/VideoEncoder.h"
 #include "render/FrameRequest.h"
 #include "scene/ProjectScene.h"
 
@@ -29,6 +30,11 @@ struct MovieStats {
 // given one.
 std::size_t movieWidth(const MovieSpec& spec, std::size_t fallback);
 std::size_t movieHeight(const MovieSpec& spec, std::size_t fallback);
+
+// How a movie's frames of width × height are encoded (io/VideoEncoder.h):
+// the spec's rate and encoding, odd sizes padded in `padColor`.
+VideoSettings movieVideoSettings(const MovieSpec& spec, std::size_t width, std::size_t height,
+                                 glm::vec3 padColor);
 
 // The file name of frame k in a PNG sequence.
 std::string movieFrameName(std::size_t k);
