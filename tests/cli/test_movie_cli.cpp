@@ -21,11 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 
 int fluxel(const std::string& args, std::string* log) {
-  const auto config = test::emptyConfigDir();
-  return test::runCommand(
-      "env -u DISPLAY -u WAYLAND_DISPLAY XDG_CONFIG_HOME=" + test::shellQuote(config.string()) +
-          " " + test::shellQuote(test::fluxelBinary().string()) + " " + args,
-      log);
+  return test::runFluxel(args, test::emptyConfigDir(), log);
 }
 
 std::string q(const fs::path& p) {

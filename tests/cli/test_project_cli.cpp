@@ -16,13 +16,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Runs fluxel without a display, with `config` as the user's settings
-// folder; returns the exit status, output in `log`.
 int fluxel(const std::string& args, const fs::path& config, std::string* log) {
-  return test::runCommand(
-      "env -u DISPLAY -u WAYLAND_DISPLAY XDG_CONFIG_HOME=" + test::shellQuote(config.string()) +
-          " " + test::shellQuote(test::fluxelBinary().string()) + " " + args,
-      log);
+  return test::runFluxel(args, config, log);
 }
 
 std::string q(const fs::path& p) {

@@ -132,6 +132,13 @@ std::string shellQuote(const std::string& text) {
   return quoted + "'";
 }
 
+int runFluxel(const std::string& args, const std::filesystem::path& config, std::string* output) {
+  return runCommand(
+      "env -u DISPLAY -u WAYLAND_DISPLAY XDG_CONFIG_HOME=" + shellQuote(config.string()) + " " +
+          shellQuote(fluxelBinary().string()) + " " + args,
+      output);
+}
+
 double signedVolume(const TriangleMesh& m) {
   double v = 0.0;
   for (const auto& t : m.triangles) {

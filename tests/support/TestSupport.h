@@ -52,4 +52,10 @@ std::string python();
 int runCommand(const std::string& command, std::string* output = nullptr);
 std::string shellQuote(const std::string& text);
 
+// Runs the fluxel binary with `args` (already quoted) as a user without a
+// display would, with `config` as the settings folder (XDG_CONFIG_HOME);
+// returns the exit status, the output in `output`.
+int runFluxel(const std::string& args, const std::filesystem::path& config,
+              std::string* output = nullptr);
+
 }  // namespace fluxel::test
