@@ -192,10 +192,12 @@ class Session : public QObject {
   // Time series: the most time points a dataset has (1 for still data), the
   // one shown, and a step to another (every dataset shows it, or its last
   // when it has fewer). Not an undo step, as a camera move is not; views
-  // draw the new time point at interactive quality, then refine.
+  // draw the new time point at interactive quality, then refine. A
+  // streamed series reads the time point `ahead` steps on meanwhile
+  // (wrapping around for a looping player).
   std::size_t timePoints() const;
   std::size_t timePoint() const;
-  void setTimePoint(std::size_t point);
+  void setTimePoint(std::size_t point, int ahead = 1, bool wrap = false);
 
   // The project's movie (core/Movie.h), or the one a new movie starts
   // from: a turn of 360° about the screen's vertical axis in 6 s at 30 fps.
@@ -317,6 +319,9 @@ class Session : public QObject {
   bool placing_ = false, placeScheduled_ = false, placingCancelled_ = false;
   std::string placingProblem_;  // why the last placing did not finish
   void placeLater();
+  // Stops a placing in progress without adopting it (its sources are about
+  // to go); the next change places again.
+  void stopPlacing();
   void placeInBackground();
   void adopt(PreparedDataset prepared);
   void adoptScene(ProjectScene scene, const std::filesystem::path& path);

@@ -150,6 +150,18 @@ void Session::cancelLoading() {
     loader_->cancelled = true;
 }
 
+void Session::stopPlacing() {
+  if (!placing_ || !loader_)
+    return;
+  loader_->cancelled = true;
+  loader_->wait();
+  ++loadJob_;  // what it made is not adopted
+  loader_->deleteLater();
+  loader_ = nullptr;
+  placing_ = false;
+  emit placingFinished(QString());
+}
+
 void Session::applyPlacement(std::size_t dataset, const Placement& placement) {
   scene_.project.datasets.at(dataset).placement = placement;
   emit settingsChanged();
@@ -203,7 +215,7 @@ void Session::placeInBackground() {
       },
       [this, jobs, results] {
         for (std::size_t i = 0; i < jobs.size(); ++i)
-          scene_.placed->put(jobs[i].key, std::move((*results)[i]));
+          scene_.placed->put(jobs[i].key, std::move((*results)[i]), jobs[i].life);
       });
   emit placingStarted(tr("Placing the datasets in one world frame…"));
 }
@@ -277,8 +289,11 @@ void Session::relocateDataset(std::size_t dataset, const std::vector<std::string
 }
 
 FrameRequest Session::request(std::size_t view, std::size_t width, std::size_t height) {
-  // Resampling for the world frame runs in the background (placeLater),
-  // never here: until its volumes are in, the view says so.
+  // The time points shown are resident (they may have gone for a preview
+  // or a movie, or failed to read). Resampling for the world frame runs in
+  // the background (placeLater), never here: until its volumes are in, the
+  // view says so.
+  showTimePoints(scene_, 0);
   if (placing_ || !missingPlacements(scene_, view).empty()) {
     throw Error(ErrorCode::InvalidArgument,
                 placingCancelled_ ? placingProblem_ + " Show, hide or move a dataset to try again."
@@ -291,6 +306,7 @@ FrameRequest Session::request(std::size_t view, std::size_t width, std::size_t h
     Project frame = movieFrame(movie(), scene_.project, *moviePreview_, sceneTimePoints(scene_));
     std::swap(frame, scene_.project);
     try {
+      showTimePoints(scene_, 0);
       r = viewRequest(scene_, view, width, height, WhenMissing::Skip);
     } catch (...) {
       std::swap(frame, scene_.project);

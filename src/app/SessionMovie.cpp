@@ -4,6 +4,7 @@
 
 #include "app/Session.h"
 #include "app/StateCommand.h"
+#include "core/Error.h"
 #include "render/RenderEngine.h"
 #include "scene/Movie.h"
 
@@ -27,7 +28,7 @@ std::size_t Session::timePoint() const {
   return point;
 }
 
-void Session::setTimePoint(std::size_t point) {
+void Session::setTimePoint(std::size_t point, int ahead, bool wrap) {
   point = std::min(point, timePoints() - 1);
   bool changed = false;
   for (std::size_t d = 0; d < scene_.datasets.size(); ++d) {
@@ -42,6 +43,14 @@ void Session::setTimePoint(std::size_t point) {
   }
   if (!changed)
     return;
+  // Resampling for the world frame reads the time point shown before: it
+  // stops (and starts again for the new one) before that one may go.
+  stopPlacing();
+  try {
+    showTimePoints(scene_, ahead, wrap);
+  } catch (const Error&) {
+    // The views say what cannot be read when they ask for their frames.
+  }
   emit timeChanged(point);
   emit settingsChanged();
 }
@@ -79,6 +88,7 @@ void Session::applyMovie(const std::optional<MovieSpec>& movie) {
 
 MovieStats Session::renderMovie(const MovieOutput& output, std::size_t width, std::size_t height,
                                 const std::function<bool(std::size_t, std::size_t)>& progress) {
+  stopPlacing();  // the movie's time points replace the ones it reads
   RenderEngine engine = makeRenderEngine(EngineChoice::Auto);
   MovieSpec spec = movie();
   spec.width = width;

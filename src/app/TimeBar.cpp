@@ -107,6 +107,7 @@ void TimeBar::step(int by) {
     return;
   long next = static_cast<long>(session_.timePoint()) + by;
   const auto rule = static_cast<AtEnd>(atEnd_->currentIndex());
+  bool bounced = false;
   if (next >= points || next < 0) {
     switch (rule) {
       case AtEnd::Loop:
@@ -115,6 +116,7 @@ void TimeBar::step(int by) {
       case AtEnd::Bounce:
         direction_ = -direction_;
         next = static_cast<long>(session_.timePoint()) - by;
+        bounced = true;
         break;
       case AtEnd::Stop:
         next = std::clamp(next, 0L, points - 1);
@@ -122,7 +124,12 @@ void TimeBar::step(int by) {
         break;
     }
   }
-  session_.setTimePoint(static_cast<std::size_t>(std::clamp(next, 0L, points - 1)));
+  // Read ahead the way the player goes on (back after a bounce).
+  int ahead = by < 0 ? -1 : 1;
+  if (bounced)
+    ahead = -ahead;
+  session_.setTimePoint(static_cast<std::size_t>(std::clamp(next, 0L, points - 1)), ahead,
+                        rule == AtEnd::Loop);
 }
 
 void TimeBar::tick() {

@@ -4,6 +4,7 @@ add_library(fluxel_core
   Error.cpp
   Volume.cpp
   Dataset.cpp
+  FrameStream.cpp
   VoxelType.cpp
   SettingsSchema.cpp
   Project.cpp
@@ -12,5 +13,6 @@ add_library(fluxel_core
   Movie.cpp
 )
 target_include_directories(fluxel_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(fluxel_core PUBLIC glm::glm)
+find_package(Threads REQUIRED)
+target_link_libraries(fluxel_core PUBLIC glm::glm Threads::Threads)
 fluxel_target_options(fluxel_core)

@@ -1,12 +1,15 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <glm/vec3.hpp>
 
+#include "core/FrameStream.h"
 #include "core/Volume.h"
 
 namespace fluxel {
@@ -19,23 +22,52 @@ struct ChannelInfo {
 };
 
 // A multi-channel, possibly time-lapse acquisition: channels × frames volumes
-// of one extent, type and spacing.
+// of one extent, type and spacing. A time series may be streamed: it then
+// keeps only some time points in memory (resident), within a budget of
+// bytes, and reads the others from its files when they are shown.
 class Dataset {
  public:
-  Dataset() = default;
+  Dataset();
   Dataset(std::vector<ChannelInfo> channels, std::size_t frames);
+  // A streamed series: no time point is resident until shown. It keeps as
+  // many as `budget` bytes hold, and always the one shown and the next.
+  static Dataset streamed(std::vector<ChannelInfo> channels, std::size_t frames,
+                          const FrameShape& shape, std::shared_ptr<const FrameSource> source,
+                          std::size_t budget);
 
-  Dataset(Dataset&&) noexcept = default;
-  Dataset& operator=(Dataset&&) noexcept = default;
+  Dataset(Dataset&&) noexcept;
+  Dataset& operator=(Dataset&&) noexcept;
+  ~Dataset();
 
   std::size_t channelCount() const { return channels_.size(); }
   std::size_t frameCount() const { return frames_; }
   const std::vector<ChannelInfo>& channels() const { return channels_; }
   std::vector<ChannelInfo>& channels() { return channels_; }
 
+  // The volume of a channel at a time point; throws Error for a time point
+  // of a streamed series that is not resident (show it first).
   Volume& volume(std::size_t channel, std::size_t frame = 0);
   const Volume& volume(std::size_t channel, std::size_t frame = 0) const;
   void setVolume(std::size_t channel, std::size_t frame, Volume volume);
+
+  bool isStreamed() const { return stream_ != nullptr; }
+  bool isResident(std::size_t frame) const;
+  // Makes time point `frame` resident (reading it, or taking it from the
+  // loader thread that read it ahead) and starts reading `next` ahead. The
+  // time points shown least recently go when the budget is full. Does
+  // nothing but check the range for a dataset wholly in memory. Throws
+  // Error naming the file when a time point cannot be read.
+  void showFrame(std::size_t frame, std::optional<std::size_t> next = std::nullopt);
+  // Calls `use` with the volumes of `frame`, one per channel: the resident
+  // ones, or ones read for the call and dropped after it.
+  void withFrame(std::size_t frame,
+                 const std::function<void(const std::vector<const Volume*>&)>& use) const;
+  // Bytes of the resident time points, and the budget of a streamed series
+  // (0 for one in memory).
+  std::size_t residentBytes() const;
+  std::size_t frameBudget() const;
+  // Time points read from the files since the series opened.
+  std::size_t framesRead() const;
 
   // Properties shared by all volumes, read from the first one.
   VoxelType type() const;
@@ -45,6 +77,7 @@ class Dataset {
   // Sets spacing (and unit when not empty) on every volume.
   void setSpacing(const glm::dvec3& spacing, const std::string& unit = {});
 
+  // Bytes of every volume: of the whole series, resident or not.
   std::size_t byteSize() const;
 
   // Where the data came from and which reader read it (e.g. "tiff/imagej").
@@ -53,15 +86,22 @@ class Dataset {
   const std::string& reader() const { return reader_; }
   void setReader(std::string reader) { reader_ = std::move(reader); }
 
-  // Appends the channels of `other` (same extent, type and frames).
+  // Appends the channels of `other` (same extent, type and frames). Two
+  // streamed series stream together; a streamed one joined to one in memory
+  // is read whole first.
   void appendChannels(Dataset&& other);
 
  private:
+  struct Stream;
+  void placeFrame(std::size_t frame, std::vector<Volume> volumes);
+  void readWhole();
+
   std::vector<ChannelInfo> channels_;
   std::size_t frames_ = 0;
   std::vector<Volume> volumes_;  // frame-major: volumes_[frame * channels + channel]
   std::string source_;
   std::string reader_;
+  std::unique_ptr<Stream> stream_;
 };
 
 }  // namespace fluxel

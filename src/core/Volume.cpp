@@ -53,6 +53,7 @@ Volume Volume::allocate(VoxelType type, Extent extent) {
   std::byte* bytes = allocateBytes(v.byteSize(), huge);
   v.data_ = Buffer(bytes, huge ? &releaseAligned : &releaseNew);
   v.id_ = nextId();
+  v.life_ = std::make_shared<const char>('\0');
   return v;
 }
 
@@ -69,6 +70,7 @@ Volume Volume::adopt(VoxelType type, Extent extent, std::byte* data, void (*rele
   v.extent_ = extent;
   v.data_ = Buffer(data, release);
   v.id_ = nextId();
+  v.life_ = std::make_shared<const char>('\0');
   return v;
 }
 

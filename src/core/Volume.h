@@ -77,6 +77,10 @@ class Volume {
   std::uint64_t version() const { return version_; }
   // Call after changing voxels in place so caches rebuild.
   void markModified() { ++version_; }
+  // Expires when this buffer is freed, so that caches of it (GPU textures,
+  // the CPU ray caster's copies) can let go at once rather than when unused
+  // for a while: a time series played through frees a time point per step.
+  std::weak_ptr<const void> lifetime() const { return life_; }
 
   std::size_t index(std::size_t x, std::size_t y, std::size_t z) const {
     return (z * extent_.y + y) * extent_.x + x;
@@ -96,6 +100,7 @@ class Volume {
   Buffer data_{nullptr, &releaseNew};
   std::uint64_t id_ = 0;
   std::uint64_t version_ = 0;
+  std::shared_ptr<const void> life_;
 };
 
 }  // namespace fluxel

@@ -1,10 +1,14 @@
 #include "io/MemoryBudget.h"
 
+#include <atomic>
+#include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <string>
 #include <system_error>
+#include <utility>
 
 #include "core/Error.h"
 
@@ -20,6 +24,52 @@ std::size_t availableMemory() {
       return kib * 1024;
   }
   return std::numeric_limits<std::size_t>::max() / 4;
+}
+
+namespace {
+std::atomic<std::size_t> frameBudgetSet{0};
+}  // namespace
+
+std::size_t defaultFrameBudget() {
+  if (const std::size_t set = frameBudgetSet.load())
+    return set;
+  if (const char* env = std::getenv("FLUXEL_FRAME_MEMORY")) {
+    if (const auto bytes = parseByteSize(env); bytes && *bytes > 0)
+      return *bytes;
+  }
+  return availableMemory() / 4;
+}
+
+void setDefaultFrameBudget(std::size_t bytes) {
+  frameBudgetSet = bytes;
+}
+
+std::optional<std::size_t> parseByteSize(std::string_view text) {
+  std::string t(text);
+  char* end = nullptr;
+  const double number = std::strtod(t.c_str(), &end);
+  if (end == t.c_str() || !(number >= 0.0))
+    return std::nullopt;
+  std::string unit(end);
+  std::erase(unit, ' ');
+  for (char& ch : unit)
+    ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (unit.ends_with("ib"))
+    unit.erase(unit.size() - 2);
+  else if (unit.size() > 1 && unit.back() == 'b')
+    unit.pop_back();
+  static const std::pair<const char*, double> scales[] = {
+      {"", 1.0}, {"b", 1.0}, {"k", 1024.0}, {"m", 1048576.0}, {"g", 1073741824.0},
+      {"t", 1099511627776.0}};
+  for (const auto& [name, scale] : scales) {
+    if (unit == name) {
+      const double bytes = number * scale;
+      if (bytes > 1.8e19)
+        return std::nullopt;
+      return static_cast<std::size_t>(bytes);
+    }
+  }
+  return std::nullopt;
 }
 
 std::string humanBytes(double bytes) {

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <initializer_list>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -27,6 +28,17 @@ std::size_t checkedByteCount(const std::filesystem::path& file,
 // available).
 std::size_t checkedItemBytes(const std::filesystem::path& file, std::uint64_t count,
                              std::size_t bytesEach, std::string_view what, std::size_t memoryLimit);
+
+// The bytes a streamed time series may keep in memory (ReadOptions::
+// frameBudget) when its options give none: what was set here, else the
+// environment's FLUXEL_FRAME_MEMORY ("512M", "2G"), else a quarter of the
+// memory available.
+std::size_t defaultFrameBudget();
+void setDefaultFrameBudget(std::size_t bytes);  // 0: back to the default
+
+// "512M", "2G", "1.5GiB", "800k", "4096" (bytes): a size a user writes;
+// nullopt when it is none.
+std::optional<std::size_t> parseByteSize(std::string_view text);
 
 // "1.5 GiB": a byte count for messages.
 std::string humanBytes(double bytes);

@@ -17,6 +17,12 @@ struct ReadOptions {
   // Upper bound on the bytes a reader may allocate; 0 means "what the system
   // reports as available".
   std::size_t memoryLimit = 0;
+  // A time series may be streamed (core/Dataset.h): read one time point at
+  // a time, as it is shown, keeping at most `frameBudget` bytes of time
+  // points (0: defaultFrameBudget() of io/MemoryBudget.h; never fewer than two time
+  // points). Readers that cannot read a time point alone read the whole.
+  bool streamFrames = false;
+  std::size_t frameBudget = 0;
   // Threads decoding pages; 0 = one per core.
   unsigned threads = 0;
   // Called with the fraction of planes read so far, from one thread at a

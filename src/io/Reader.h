@@ -2,6 +2,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string_view>
 
@@ -27,6 +28,18 @@ class Reader {
   virtual bool probe(const ProbeInput& input) const = 0;
   // Reads the whole dataset, or throws fluxel::Error naming the file.
   virtual Dataset read(const std::filesystem::path& path, const ReadOptions& options) const = 0;
+  // Opens a time series streamed (Dataset::streamed): its header now, its
+  // time points as they are shown, with `budget` bytes for them. Nullopt
+  // when the file holds one time point or this reader cannot read one
+  // alone (then read() reads the whole).
+  virtual std::optional<Dataset> openStreamed(const std::filesystem::path& path,
+                                              const ReadOptions& options,
+                                              std::size_t budget) const {
+    (void)path;
+    (void)options;
+    (void)budget;
+    return std::nullopt;
+  }
 };
 
 }  // namespace fluxel

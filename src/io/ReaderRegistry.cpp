@@ -202,19 +202,86 @@ Dataset openTimePoints(const std::filesystem::path& pattern,
   return dataset;
 }
 
+// A time point of a file pattern: its own file, read whole.
+class TimePointFiles final : public FrameSource {
+ public:
+  TimePointFiles(std::vector<std::filesystem::path> files, ReadOptions options)
+      : files_(std::move(files)), options_(std::move(options)) {
+    options_.progress = nullptr;
+    options_.streamFrames = false;
+  }
+  std::vector<Volume> readFrame(std::size_t frame) const override {
+    Dataset d = openDataset(files_.at(frame), options_);
+    if (d.frameCount() != 1)
+      throw Error(ErrorCode::Unsupported, files_[frame],
+                  "holds " + std::to_string(d.frameCount()) +
+                      " time points; a file pattern of time points needs one in each file");
+    std::vector<Volume> volumes;
+    for (std::size_t c = 0; c < d.channelCount(); ++c)
+      volumes.push_back(std::move(d.volume(c, 0)));
+    return volumes;
+  }
+
+ private:
+  std::vector<std::filesystem::path> files_;
+  ReadOptions options_;
+};
+
+// The same, streamed: the first file tells the shape; each time point is
+// read when shown, and checked against the first then.
+Dataset streamTimePoints(const std::filesystem::path& pattern,
+                         const std::vector<std::filesystem::path>& files,
+                         const ReadOptions& options, std::size_t budget) {
+  for (const auto& f : files) {
+    if (!std::filesystem::exists(f))
+      throw Error(ErrorCode::NotFound, f,
+                  "does not exist (time point " + std::to_string(&f - files.data()) + " of " +
+                      pattern.filename().string() + ")");
+  }
+  auto source = std::make_shared<TimePointFiles>(files, options);
+  ReadOptions first = options;
+  first.streamFrames = false;
+  Dataset d = openDataset(files[0], first);
+  if (d.frameCount() != 1)
+    throw Error(ErrorCode::Unsupported, files[0],
+                "holds " + std::to_string(d.frameCount()) +
+                    " time points; a file pattern of time points needs one in each file");
+  FrameShape shape{d.type(), d.extent(), d.spacing(), d.unit(), d.channelCount()};
+  Dataset dataset = Dataset::streamed(d.channels(), files.size(), shape, source, budget);
+  dataset.setSource(pattern.string());
+  dataset.setReader(d.reader() + "+time");
+  return dataset;
+}
+
+std::size_t frameBudgetOf(const ReadOptions& options) {
+  return options.frameBudget ? options.frameBudget : defaultFrameBudget();
+}
+
 }  // namespace
 
 Dataset openDataset(const std::filesystem::path& path, const ReadOptions& options) {
+  std::optional<Dataset> opened;
+  const Reader* reader = nullptr;
   if (!std::filesystem::exists(path)) {
-    if (const auto files = timePointFiles(path))
-      return openTimePoints(path, *files, options);
+    if (const auto files = timePointFiles(path)) {
+      if (options.streamFrames && files->size() > 1)
+        opened = streamTimePoints(path, *files, options, frameBudgetOf(options));
+      else
+        opened = openTimePoints(path, *files, options);
+    }
   }
-  const Reader& reader = ReaderRegistry::instance().readerFor(path);
-  Dataset dataset = reader.read(path, options);
+  if (!opened) {
+    reader = &ReaderRegistry::instance().readerFor(path);
+    if (options.streamFrames)
+      opened = reader->openStreamed(path, options, frameBudgetOf(options));
+    if (!opened)
+      opened = reader->read(path, options);
+  }
+  Dataset dataset = std::move(*opened);
   if (dataset.source().empty())
     dataset.setSource(path.string());
-  if (dataset.reader().empty())
-    dataset.setReader(std::string(reader.name()));
+  if (dataset.reader().empty() && reader)
+    dataset.setReader(std::string(reader->name()));
   if (options.spacing) {
     const glm::dvec3& s = *options.spacing;
     if (!(s.x > 0 && s.y > 0 && s.z > 0)) {

@@ -35,38 +35,51 @@ glm::vec3 defaultChannelColor(std::size_t index, std::size_t count) {
   return fiji[index % 7];
 }
 
-AutoLevels seriesLevels(const Dataset& dataset, std::size_t channel, std::size_t frame) {
+std::vector<AutoLevels> seriesLevels(const Dataset& dataset, std::size_t frame) {
   const std::size_t frames = dataset.frameCount();
-  if (frames <= 1)
-    return autoLevels(dataset.volume(channel, frame));
+  const std::size_t channels = dataset.channelCount();
+  std::vector<AutoLevels> levels(channels);
+  if (frames <= 1) {
+    for (std::size_t c = 0; c < channels; ++c)
+      levels[c] = autoLevels(dataset.volume(c, frame));
+    return levels;
+  }
   // One range for the whole series, so that brightness does not flicker
   // from one time point to the next: from up to five time points spread
   // over it (first and last included), the middle of their lows and the
   // largest of their highs, so that the brightest time point is not
-  // saturated.
+  // saturated. A streamed series reads the ones it does not hold.
   const std::size_t samples = std::min<std::size_t>(frames, 5);
-  std::vector<double> lows;
-  AutoLevels series;
-  series.high = 0.0;
+  std::vector<std::vector<double>> lows(channels);
+  for (AutoLevels& l : levels)
+    l.high = 0.0;
   for (std::size_t i = 0; i < samples; ++i) {
     const std::size_t f = i * (frames - 1) / (samples - 1);
-    const AutoLevels one = autoLevels(dataset.volume(channel, f));
-    lows.push_back(one.low);
-    series.high = std::max(series.high, one.high);
-    if (f == frame) {
-      series.background = one.background;
-      series.noise = one.noise;
-    }
+    dataset.withFrame(f, [&](const std::vector<const Volume*>& volumes) {
+      for (std::size_t c = 0; c < channels; ++c) {
+        const AutoLevels one = autoLevels(*volumes[c]);
+        lows[c].push_back(one.low);
+        levels[c].high = std::max(levels[c].high, one.high);
+        if (f == frame) {
+          levels[c].background = one.background;
+          levels[c].noise = one.noise;
+        }
+      }
+    });
   }
-  std::nth_element(lows.begin(), lows.begin() + static_cast<std::ptrdiff_t>(lows.size() / 2),
-                   lows.end());
-  series.low = lows[lows.size() / 2];
-  series.high = std::max(series.high, series.low + 1e-6);
-  return series;
+  for (std::size_t c = 0; c < channels; ++c) {
+    std::vector<double>& l = lows[c];
+    std::nth_element(l.begin(), l.begin() + static_cast<std::ptrdiff_t>(l.size() / 2), l.end());
+    levels[c].low = l[l.size() / 2];
+    levels[c].high = std::max(levels[c].high, levels[c].low + 1e-6);
+  }
+  return levels;
 }
 
-ChannelSettings defaultChannelSettings(const Dataset& dataset, std::size_t channel,
-                                       std::size_t frame) {
+namespace {
+
+ChannelSettings channelDefaults(const Dataset& dataset, std::size_t channel, std::size_t frame,
+                                const AutoLevels& levels) {
   ChannelSettings s;
   const ChannelInfo& info = dataset.channels().at(channel);
   s.color = info.color.value_or(defaultChannelColor(channel, dataset.channelCount()));
@@ -74,7 +87,6 @@ ChannelSettings defaultChannelSettings(const Dataset& dataset, std::size_t chann
   if (std::max({s.color.r, s.color.g, s.color.b}) < 0.2f) {
     s.color = defaultChannelColor(channel, dataset.channelCount());
   }
-  const AutoLevels levels = seriesLevels(dataset, channel, frame);
   s.rangeMin = static_cast<float>(levels.low);
   s.rangeMax = static_cast<float>(std::max(levels.high, levels.low + 1e-6));
   // The noise floor maps to 0: start the tent just above it and ramp up to
@@ -94,11 +106,18 @@ ChannelSettings defaultChannelSettings(const Dataset& dataset, std::size_t chann
   return s;
 }
 
-std::vector<ChannelSettings> defaultChannelSettings(const Dataset& dataset, std::size_t frame) {
+}  // namespace
+
+ChannelSettings defaultChannelSettings(const Dataset& dataset, std::size_t channel,
+                                       std::size_t frame) {
+  return channelDefaults(dataset, channel, frame, seriesLevels(dataset, frame).at(channel));
+}
+
+std::vector<ChannelSettings> allChannelDefaults(const Dataset& dataset, std::size_t frame) {
+  const std::vector<AutoLevels> levels = seriesLevels(dataset, frame);
   std::vector<ChannelSettings> all;
-  for (std::size_t c = 0; c < dataset.channelCount(); ++c) {
-    all.push_back(defaultChannelSettings(dataset, c, frame));
-  }
+  for (std::size_t c = 0; c < dataset.channelCount(); ++c)
+    all.push_back(channelDefaults(dataset, c, frame, levels[c]));
   return all;
 }
 

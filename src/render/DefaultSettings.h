@@ -19,17 +19,18 @@ glm::vec3 defaultChannelColor(std::size_t index, std::size_t count);
 // range from the channel's auto levels (noise floor below, brightest
 // structures near the top), and a ramp transfer function that shows them.
 // A time series gets one range for all its time points (seriesLevels).
+// The second form does all channels at once (sampling the series once).
 ChannelSettings defaultChannelSettings(const Dataset& dataset, std::size_t channel,
                                        std::size_t frame = 0);
+std::vector<ChannelSettings> allChannelDefaults(const Dataset& dataset, std::size_t frame = 0);
 
-std::vector<ChannelSettings> defaultChannelSettings(const Dataset& dataset, std::size_t frame = 0);
-
-// A channel's auto levels over a time series: from up to five time points
-// spread over it (the first and last among them), the median of their lows
-// and the largest of their highs, so that brightness holds from one time
-// point to the next and the brightest is not clipped. One time point: its
-// own levels.
-AutoLevels seriesLevels(const Dataset& dataset, std::size_t channel, std::size_t frame = 0);
+// Each channel's auto levels over a time series: from up to five time
+// points spread over it (the first and last among them), the median of
+// their lows and the largest of their highs, so that brightness holds from
+// one time point to the next and the brightest is not clipped. One time
+// point: its own levels. Time point `frame` must be resident; the samples
+// of a streamed series are read for the moment.
+std::vector<AutoLevels> seriesLevels(const Dataset& dataset, std::size_t frame = 0);
 
 // Auto exposure: brightens each channel (its luminance, never down) so that
 // its brightest pixels in a small preview of the default view reach a

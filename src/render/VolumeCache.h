@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <iterator>
@@ -16,7 +17,9 @@ namespace fluxel {
 // (its version) or another volume takes an id's place, and dropped when not
 // drawn for a while (closed datasets, discarded filter results): for a
 // number of frames and a time both, so that a renderer shared by several
-// views (whose frames interleave) keeps what each of them shows. `Copy` has
+// views (whose frames interleave) keeps what each of them shows. A copy of
+// a volume that has been freed (a time point a streamed series let go) is
+// dropped at the next evict(). `Copy` has
 // volumes(), the volumes it was made from.
 template <typename Copy>
 class VolumeCache {
@@ -26,15 +29,19 @@ class VolumeCache {
   template <typename Make>
   Copy& get(const std::vector<const Volume*>& volumes, std::uint64_t frame, Make&& make) {
     std::vector<std::uint64_t> ids, versions;
+    std::vector<std::weak_ptr<const void>> lives;
     for (const Volume* v : volumes) {
       ids.push_back(v->id());
       versions.push_back(v->version());
+      if (!v->empty())
+        lives.push_back(v->lifetime());
     }
     Entry& entry = entries_[ids];
     if (!entry.copy || entry.versions != versions || entry.copy->volumes() != volumes) {
       entry.copy.reset();  // free the old copy before making the new one
       entry.copy = make();
       entry.versions = versions;
+      entry.lives = std::move(lives);
     }
     entry.lastFrame = frame;
     entry.lastUse = Clock::now();
@@ -42,12 +49,15 @@ class VolumeCache {
   }
 
   // Drops the copies drawn neither in the last `age` frames nor in the last
-  // `keep` of time.
+  // `keep` of time, and those of freed volumes.
   void evict(std::uint64_t frame, std::uint64_t age = 16,
              std::chrono::milliseconds keep = std::chrono::seconds(30)) {
     const auto now = Clock::now();
     for (auto it = entries_.begin(); it != entries_.end();) {
-      const bool old = frame - it->second.lastFrame > age && now - it->second.lastUse > keep;
+      const bool freed = std::any_of(it->second.lives.begin(), it->second.lives.end(),
+                                     [](const auto& life) { return life.expired(); });
+      const bool old =
+          freed || (frame - it->second.lastFrame > age && now - it->second.lastUse > keep);
       it = old ? entries_.erase(it) : std::next(it);
     }
   }
@@ -60,6 +70,7 @@ class VolumeCache {
   struct Entry {
     std::unique_ptr<Copy> copy;
     std::vector<std::uint64_t> versions;
+    std::vector<std::weak_ptr<const void>> lives;
     std::uint64_t lastFrame = 0;
     Clock::time_point lastUse;
   };

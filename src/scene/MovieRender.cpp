@@ -117,8 +117,17 @@ std::string movieFrameName(std::size_t k) {
 
 Image renderMovieFrame(Renderer& renderer, ProjectScene& scene, const MovieSpec& spec,
                        std::size_t k, std::size_t width, std::size_t height) {
-  Project frame = movieFrame(spec, scene.project, k, sceneTimePoints(scene));
+  const std::vector<std::size_t> points = sceneTimePoints(scene);
+  Project frame = movieFrame(spec, scene.project, k, points);
+  // A streamed series reads the next frame's time point while this one draws.
+  std::optional<Project> upcoming;
+  if (k + 1 < movieFrameCount(spec))
+    upcoming = movieFrame(spec, scene.project, k + 1, points);
   ProjectSwap swap(scene, std::move(frame));
+  if (upcoming)
+    showTimePoints(scene, *upcoming);
+  else
+    showTimePoints(scene, 0);
   return renderLayout(renderer, scene, width, height);
 }
 

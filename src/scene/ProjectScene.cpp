@@ -14,27 +14,61 @@
 
 namespace fluxel {
 
-Dataset openSource(const DataSource& source, ReadOptions read) {
+Dataset openSource(const DataSource& source, ReadOptions read, std::size_t frame) {
   if (source.paths.empty())
     throw Error(ErrorCode::InvalidArgument, "a dataset names no files");
   read.spacing = source.spacing;
   read.unit = source.unit;
+  read.streamFrames = true;
   if (!source.filesAreChannels && source.paths.size() > 1) {
     throw Error(ErrorCode::InvalidArgument, source.paths[1],
                 "several files in one dataset must be its channels (files_are_channels)");
   }
   std::vector<std::filesystem::path> paths(source.paths.begin(), source.paths.end());
-  return openChannels(paths, read);
+  Dataset data = openChannels(paths, read);
+  if (frame >= data.frameCount()) {
+    throw Error(ErrorCode::Inconsistent, source.paths.front(),
+                "the project shows time point " + std::to_string(frame) + " of " +
+                    std::to_string(data.frameCount()));
+  }
+  data.showFrame(frame, frame + 1);
+  return data;
+}
+
+void showTimePoints(ProjectScene& scene, int step, bool wrap) {
+  for (std::size_t d = 0; d < scene.datasets.size() && d < scene.project.datasets.size(); ++d) {
+    if (!scene.datasets[d].data)
+      continue;
+    Dataset& data = *scene.datasets[d].data;
+    const std::size_t frame = scene.project.datasets[d].frame;
+    const auto frames = static_cast<long long>(data.frameCount());
+    long long next = static_cast<long long>(frame) + step;
+    if (wrap && frames > 0)
+      next = ((next % frames) + frames) % frames;
+    std::optional<std::size_t> ahead;
+    if (step != 0 && next >= 0 && next < frames)
+      ahead = static_cast<std::size_t>(next);
+    data.showFrame(frame, ahead);
+  }
+}
+
+void showTimePoints(ProjectScene& scene, const Project& upcoming) {
+  for (std::size_t d = 0; d < scene.datasets.size() && d < scene.project.datasets.size(); ++d) {
+    if (!scene.datasets[d].data)
+      continue;
+    std::optional<std::size_t> ahead;
+    if (d < upcoming.datasets.size())
+      ahead = upcoming.datasets[d].frame;
+    scene.datasets[d].data->showFrame(scene.project.datasets[d].frame, ahead);
+  }
 }
 
 std::vector<ChannelSettings> startingChannelSettings(const Dataset& data,
                                                      const UserDefaults& defaults,
                                                      std::size_t frame) {
-  std::vector<ChannelSettings> channels;
-  for (std::size_t c = 0; c < data.channelCount(); ++c) {
-    channels.push_back(defaultChannelSettings(data, c, frame));
-    apply(defaults.channel, channels.back());
-  }
+  std::vector<ChannelSettings> channels = allChannelDefaults(data, frame);
+  for (ChannelSettings& s : channels)
+    apply(defaults.channel, s);
   // Metered with the user's look in place; a saved luminance is the user's.
   bool userLuminance = false;
   for (const auto& kv : defaults.channel.values)
@@ -51,12 +85,7 @@ void loadDataset(ProjectScene& scene, std::size_t index, const UserDefaults& def
   try {
     ReadOptions read;
     read.progress = std::move(progress);
-    Dataset data = openSource(ds.source, read);
-    if (ds.frame >= data.frameCount()) {
-      throw Error(ErrorCode::Inconsistent, ds.source.paths.front(),
-                  "the project shows time point " + std::to_string(ds.frame) + " of " +
-                      std::to_string(data.frameCount()));
-    }
+    Dataset data = openSource(ds.source, read, ds.frame);
     // More channels than the project knows: the new ones start fresh.
     if (ds.channels.size() < data.channelCount()) {
       const auto fresh = startingChannelSettings(data, defaults, ds.frame);
@@ -263,16 +292,20 @@ std::vector<double> PlacedVolumes::key(const Volume& source, const glm::dmat4& w
 const Volume& PlacedVolumes::get(const Volume& source, const glm::dmat4& worldToVoxel,
                                  const WorldGrid& grid) {
   Entry& e = entries_[key(source, worldToVoxel, grid)];
-  if (!e.volume)
+  if (!e.volume) {
     e.volume = std::make_unique<Volume>(resample(source, worldToVoxel, grid));
+    e.source = source.lifetime();
+  }
   e.lastRequest = request_;
   e.lastUse = std::chrono::steady_clock::now();
   return *e.volume;
 }
 
-void PlacedVolumes::put(const std::vector<double>& key, std::unique_ptr<Volume> volume) {
+void PlacedVolumes::put(const std::vector<double>& key, std::unique_ptr<Volume> volume,
+                        std::weak_ptr<const void> source) {
   Entry& e = entries_[key];
   e.volume = std::move(volume);
+  e.source = std::move(source);
   e.lastRequest = request_;
   e.lastUse = std::chrono::steady_clock::now();
 }
@@ -281,8 +314,9 @@ void PlacedVolumes::endRequest() {
   ++request_;
   const auto now = std::chrono::steady_clock::now();
   for (auto it = entries_.begin(); it != entries_.end();) {
-    const bool old = request_ - it->second.lastRequest > 16 &&
-                     now - it->second.lastUse > std::chrono::seconds(30);
+    const bool old = it->second.source.expired() ||
+                     (request_ - it->second.lastRequest > 16 &&
+                      now - it->second.lastUse > std::chrono::seconds(30));
     it = old ? entries_.erase(it) : std::next(it);
   }
 }
@@ -388,7 +422,7 @@ void addMissing(const ProjectScene& scene, std::size_t v, std::vector<PlacementJ
       const bool listed = std::any_of(jobs.begin(), jobs.end(),
                                       [&](const PlacementJob& j) { return j.key == key; });
       if (!listed && !scene.placed->contains(key))
-        jobs.push_back({&source, toVoxel, grid, std::move(key)});
+        jobs.push_back({&source, toVoxel, grid, std::move(key), source.lifetime()});
     }
   }
 }

@@ -30,7 +30,8 @@ struct SceneDataset {
 
 // Volumes of datasets resampled onto a view's world grid, reused while
 // their source, placement and grid stay (viewRequest). Entries not used by
-// the last 16 requests for over 30 s are dropped.
+// the last 16 requests for over 30 s are dropped, and those whose source
+// was freed (a time point a streamed series let go).
 class PlacedVolumes {
  public:
   // What identifies a resampled volume: the source (id, version), the
@@ -41,13 +42,15 @@ class PlacedVolumes {
   const Volume& get(const Volume& source, const glm::dmat4& worldToVoxel, const WorldGrid& grid);
   // Made elsewhere (on a worker thread, see missingPlacements).
   bool contains(const std::vector<double>& key) const { return entries_.count(key) > 0; }
-  void put(const std::vector<double>& key, std::unique_ptr<Volume> volume);
+  void put(const std::vector<double>& key, std::unique_ptr<Volume> volume,
+           std::weak_ptr<const void> source);
   void endRequest();
   std::size_t size() const { return entries_.size(); }
 
  private:
   struct Entry {
     std::unique_ptr<Volume> volume;
+    std::weak_ptr<const void> source;
     std::uint64_t lastRequest = 0;
     std::chrono::steady_clock::time_point lastUse;
   };
@@ -93,14 +96,27 @@ struct PlacementJob {
   glm::dmat4 worldToVoxel{1.0};
   WorldGrid grid;
   std::vector<double> key;
+  std::weak_ptr<const void> life;  // the source's (Volume::lifetime)
 };
 // Every such volume of every view, each once; or of one view only.
 std::vector<PlacementJob> missingPlacements(const ProjectScene& scene);
 std::vector<PlacementJob> missingPlacements(const ProjectScene& scene, std::size_t view);
 
 // Reads a data source as the project describes it (reader overrides
-// included); throws Error naming the file.
-Dataset openSource(const DataSource& source, ReadOptions read = {});
+// included); throws Error naming the file. A time series is streamed
+// (Dataset::streamed, within defaultFrameBudget() of io/MemoryBudget.h)
+// where its reader can read a time point alone; time point `frame` is then
+// resident, and the next one is being read.
+Dataset openSource(const DataSource& source, ReadOptions read = {}, std::size_t frame = 0);
+
+// Makes the time point each dataset shows resident (ProjectDataset::frame is
+// the one place it is chosen) and reads the next one ahead: `step` time
+// points on, wrapping around when `wrap` (a looping player); 0 reads none
+// ahead. The second form reads ahead what `upcoming` (the next movie frame's
+// project) shows. A dataset that cannot read its time point keeps the one
+// it had and the error is thrown.
+void showTimePoints(ProjectScene& scene, int step = 1, bool wrap = false);
+void showTimePoints(ProjectScene& scene, const Project& upcoming);
 
 // The settings a channel of freshly opened data starts from: what the data
 // suggest (auto levels, Fiji colours), then the user's defaults on top.

@@ -16,6 +16,8 @@
 #include <cstring>
 #include <memory>
 #include <mutex>
+#include <optional>
+#include <span>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -156,6 +158,7 @@ struct Header {
   FilePtr dataFile;
   long dataOffset = 0;
   long byteSkip = 0;
+  int endian = airEndianUnknown;  // of raw data in the file
 };
 
 // nrrdLoad does not open "-" as a file but reads standard input.
@@ -187,6 +190,7 @@ Header readHeader(const fs::path& path) {
   if (nio->dataFNArr && nio->dataFNArr->len > 0)
     h.dataName = nio->dataFN[0];
   h.byteSkip = nio->byteSkip;
+  h.endian = nio->endian;
   if (h.dataFile)
     h.dataOffset = std::ftell(h.dataFile.get());
   return h;
@@ -392,10 +396,11 @@ NrrdPtr readData(const fs::path& path, const Header& h, std::size_t needed) {
   throw Error(code, path, message);
 }
 
-// Copies channel c at time point f out of teem's array (axis 0 fastest) into a new
-// x-fastest volume.
+// Copies channel c at time point f out of `data`, laid out as teem's array (axis 0
+// fastest), into a new x-fastest volume.
 template <typename T>
-Volume extractChannel(const Nrrd& n, const Layout& l, std::size_t c, std::size_t f) {
+Volume extractChannel(const Nrrd& n, const Layout& l, std::size_t c, std::size_t f,
+                      const void* data) {
   std::array<std::size_t, 5> stride{1, 1, 1, 1, 1};
   for (unsigned a = 1; a < n.dim; ++a)
     stride[a] = stride[a - 1] * n.axis[a - 1].size;
@@ -405,7 +410,7 @@ Volume extractChannel(const Nrrd& n, const Layout& l, std::size_t c, std::size_t
   const std::size_t sf = l.timeAxis >= 0 ? stride[static_cast<unsigned>(l.timeAxis)] : 0;
   Volume v = Volume::allocate(l.type, l.extent);
   T* dst = v.voxels<T>().data();
-  const T* src = static_cast<const T*>(n.data) + c * sc + f * sf;
+  const T* src = static_cast<const T*>(data) + c * sc + f * sf;
   for (std::size_t z = 0; z < l.extent.z; ++z) {
     for (std::size_t y = 0; y < l.extent.y; ++y) {
       const T* row = src + z * sz + y * sy;
@@ -416,6 +421,59 @@ Volume extractChannel(const Nrrd& n, const Layout& l, std::size_t c, std::size_t
   return v;
 }
 
+// Reverses the bytes of each `size`-byte value.
+void swapBytes(std::span<std::byte> bytes, std::size_t size) {
+  if (size < 2)
+    return;
+  for (std::size_t i = 0; i + size <= bytes.size(); i += size)
+    std::reverse(bytes.begin() + static_cast<std::ptrdiff_t>(i),
+                 bytes.begin() + static_cast<std::ptrdiff_t>(i + size));
+}
+
+// The time points of a raw NRRD whose time axis is the slowest: each one run of
+// bytes in the data file, read with one seek.
+class NrrdFrames final : public FrameSource {
+ public:
+  NrrdFrames(fs::path path, Header header, const Layout& layout)
+      : path_(std::move(path)), header_(std::move(header)), layout_(layout) {
+    frameBytes_ = layout.extent.voxelCount() * layout.channels * bytesPerVoxel(layout.type);
+  }
+  std::vector<Volume> readFrame(std::size_t frame) const override {
+    FILE* f = header_.dataFile.get();
+    const long offset = header_.dataOffset + static_cast<long>(frame * frameBytes_);
+    Volume raw = Volume::allocate(layout_.type, {frameBytes_ / bytesPerVoxel(layout_.type), 1, 1});
+    if (std::fseek(f, offset, SEEK_SET) != 0 ||
+        std::fread(raw.bytes().data(), 1, frameBytes_, f) != frameBytes_) {
+      throw Error(ErrorCode::Truncated, path_,
+                  "the data of time point " + std::to_string(frame + 1) + " of " +
+                      std::to_string(layout_.frames) + " end early (the file changed?)");
+    }
+    const bool swap = header_.endian != airEndianUnknown && header_.endian != airMyEndian();
+    if (swap)
+      swapBytes(raw.bytes(), bytesPerVoxel(layout_.type));
+    std::vector<Volume> volumes;
+    const bool plain = layout_.channels == 1 && layout_.spatial == std::array<unsigned, 3>{0, 1, 2};
+    for (std::size_t c = 0; c < layout_.channels; ++c) {
+      if (plain) {
+        Volume v = Volume::allocate(layout_.type, layout_.extent);
+        std::memcpy(v.bytes().data(), raw.bytes().data(), frameBytes_);
+        volumes.push_back(std::move(v));
+        continue;
+      }
+      volumes.push_back(visitVoxelType(layout_.type, [&](auto tag) {
+        return extractChannel<decltype(tag)>(*header_.nrrd, layout_, c, 0, raw.bytes().data());
+      }));
+    }
+    return volumes;
+  }
+
+ private:
+  fs::path path_;
+  Header header_;
+  Layout layout_;
+  std::size_t frameBytes_ = 0;
+};
+
 class NrrdReader final : public Reader {
  public:
   std::string_view name() const override { return "nrrd"; }
@@ -424,6 +482,39 @@ class NrrdReader final : public Reader {
     static constexpr std::string_view magic = "NRRD000";
     return !input.isDirectory && input.head.size() >= magic.size() &&
            std::memcmp(input.head.data(), magic.data(), magic.size()) == 0;
+  }
+
+  std::optional<Dataset> openStreamed(const fs::path& path, const ReadOptions& options,
+                                      std::size_t budget) const override {
+    Header header = readHeader(path);
+    const Layout layout = describe(path, *header.nrrd);
+    const Nrrd& n = *header.nrrd;
+    ReadOptions unlimited;  // the series need not fit, only what is kept of it
+    unlimited.memoryLimit = SIZE_MAX;
+    if (layout.frames <= 1 || header.encoding != "raw" || !header.dataFile ||
+        layout.timeAxis != static_cast<int>(n.dim) - 1)
+      return std::nullopt;
+    const std::size_t bytes =
+        checkedByteCount(path,
+                         {layout.extent.x, layout.extent.y, layout.extent.z, layout.channels,
+                          layout.frames, bytesPerVoxel(layout.type)},
+                         unlimited);
+    // Two time points are kept, and one more is read.
+    checkedByteCount(path,
+                     {layout.extent.x, layout.extent.y, layout.extent.z, layout.channels, 3,
+                      bytesPerVoxel(layout.type)},
+                     options);
+    checkDataFile(path, header, bytes);
+    FrameShape shape{layout.type, layout.extent,
+                     {spacingOf(n, layout.spatial[0]), spacingOf(n, layout.spatial[1]),
+                      spacingOf(n, layout.spatial[2])},
+                     unitOf(n, layout), layout.channels};
+    std::vector<ChannelInfo> infos = channelInfos(n, layout);
+    auto source = std::make_shared<NrrdFrames>(path, std::move(header), layout);
+    Dataset dataset = Dataset::streamed(std::move(infos), layout.frames, shape, source, budget);
+    dataset.setSource(path.string());
+    dataset.setReader("nrrd");
+    return dataset;
   }
 
   Dataset read(const fs::path& path, const ReadOptions& options) const override {
@@ -462,7 +553,8 @@ class NrrdReader final : public Reader {
         v = Volume::adopt(layout.type, layout.extent, data, [](std::byte* p) { std::free(p); });
       } else {
         v = visitVoxelType(
-            layout.type, [&](auto tag) { return extractChannel<decltype(tag)>(*n, layout, c, f); });
+            layout.type,
+            [&](auto tag) { return extractChannel<decltype(tag)>(*n, layout, c, f, n->data); });
       }
       v.setSpacing(spacing);
       v.setUnit(unit);

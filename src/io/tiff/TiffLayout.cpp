@@ -129,6 +129,48 @@ void readPages(TiffFile& file, const TiffLayout& layout, Dataset& dataset, std::
 
 }  // namespace
 
+std::vector<ChannelInfo> channelNames(const TiffLayout& layout) {
+  std::vector<ChannelInfo> infos = layout.channelInfo;
+  infos.resize(layout.channels);
+  for (std::size_t c = 0; c < infos.size(); ++c) {
+    if (infos[c].name.empty())
+      infos[c].name = "Channel " + std::to_string(c + 1);
+  }
+  return infos;
+}
+
+void checkLayout(const TiffFile& file, const TiffLayout& layout) {
+  checkCoverage(file, layout);
+}
+
+std::optional<TiffLayout> frameLayout(const TiffLayout& layout, std::size_t frame) {
+  TiffLayout one = layout;
+  one.frames = 1;
+  one.planes.clear();
+  std::optional<std::size_t> first;
+  std::size_t last = 0;
+  for (std::size_t i = 0; i < layout.planes.size(); ++i) {
+    PlaneRef p = layout.planes[i];
+    if (p.frame != frame)
+      continue;
+    if (!first)
+      first = i;
+    last = i;
+    p.frame = 0;
+    one.planes.push_back(p);
+  }
+  if (!first)
+    return std::nullopt;
+  if (layout.contiguousOffset) {
+    if (last - *first + 1 != one.planes.size())
+      return std::nullopt;  // interleaved with other time points
+    const std::size_t planeBytes =
+        layout.extent.x * layout.extent.y * bytesPerVoxel(layout.type);
+    one.contiguousOffset = *layout.contiguousOffset + *first * planeBytes;
+  }
+  return one;
+}
+
 Dataset readLayout(TiffFile& file, const TiffLayout& layout, const ReadOptions& options) {
   checkCoverage(file, layout);
   const Extent e = layout.extent;
@@ -136,13 +178,7 @@ Dataset readLayout(TiffFile& file, const TiffLayout& layout, const ReadOptions& 
                    {e.x, e.y, e.z, layout.channels, layout.frames, bytesPerVoxel(layout.type)},
                    options);
 
-  std::vector<ChannelInfo> infos = layout.channelInfo;
-  infos.resize(layout.channels);
-  for (std::size_t c = 0; c < infos.size(); ++c) {
-    if (infos[c].name.empty())
-      infos[c].name = "Channel " + std::to_string(c + 1);
-  }
-  Dataset dataset(std::move(infos), layout.frames);
+  Dataset dataset(channelNames(layout), layout.frames);
   for (std::size_t t = 0; t < layout.frames; ++t) {
     for (std::size_t c = 0; c < layout.channels; ++c) {
       Volume v = Volume::allocate(layout.type, e);

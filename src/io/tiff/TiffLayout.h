@@ -43,6 +43,18 @@ struct TiffLayout {
 // with the layout, and that the size fits the memory budget.
 Dataset readLayout(TiffFile& file, const TiffLayout& layout, const ReadOptions& options);
 
+// The layout's channels, each named ("Channel 2" where the file names none).
+std::vector<ChannelInfo> channelNames(const TiffLayout& layout);
+
+// Checks that the planes cover each (channel, z, frame) exactly once
+// (readLayout does this first).
+void checkLayout(const TiffFile& file, const TiffLayout& layout);
+
+// Time point `frame` of the layout as a layout of one time point, to read
+// it alone; nullopt when its planes cannot be read alone (raw planes after
+// one page whose time point is not one run of them).
+std::optional<TiffLayout> frameLayout(const TiffLayout& layout, std::size_t frame);
+
 // Pixel spacing from the XResolution/YResolution tags, converted to µm when
 // the resolution unit is inch or centimetre. Unset when the tags are absent.
 struct ResolutionSpacing {

@@ -1,7 +1,9 @@
 #include <cstring>
+#include <optional>
 #include <memory>
 #include <string>
 
+#include "io/MemoryBudget.h"
 #include "io/Readers.h"
 #include "io/tiff/Dialects.h"
 
@@ -50,6 +52,47 @@ bool hasTiffMagic(std::span<const std::byte> head) {
   return little || big;
 }
 
+tiff::TiffLayout layoutOf(tiff::TiffFile& file) {
+  const tiff::PageInfo first = tiff::readPageInfo(file);
+  if (tiff::isLsm(file))
+    return tiff::lsmLayout(file, first);
+  if (tiff::isOme(first))
+    return tiff::omeLayout(file, first);
+  if (tiff::isImageJ(first))
+    return tiff::imageJLayout(file, first);
+  return tiff::plainLayout(file, first);
+}
+
+// The time points of a TIFF series, each read alone from the pages the
+// layout gives it. The file stays open between reads: finding a page far
+// into a file of many pages costs a walk from the first one.
+class TiffFrames final : public FrameSource {
+ public:
+  TiffFrames(std::filesystem::path path, tiff::TiffLayout layout, ReadOptions options)
+      : path_(std::move(path)), layout_(std::move(layout)), options_(std::move(options)) {
+    options_.progress = nullptr;
+  }
+  std::vector<Volume> readFrame(std::size_t frame) const override {
+    const std::optional<tiff::TiffLayout> one = tiff::frameLayout(layout_, frame);
+    if (!one)
+      throw Error(ErrorCode::Inconsistent, path_,
+                  "time point " + std::to_string(frame + 1) + " has no planes");
+    if (!file_)
+      file_ = std::make_unique<tiff::TiffFile>(path_, "rm");
+    Dataset d = tiff::readLayout(*file_, *one, options_);
+    std::vector<Volume> volumes;
+    for (std::size_t c = 0; c < d.channelCount(); ++c)
+      volumes.push_back(std::move(d.volume(c, 0)));
+    return volumes;
+  }
+
+ private:
+  std::filesystem::path path_;
+  tiff::TiffLayout layout_;
+  ReadOptions options_;
+  mutable std::unique_ptr<tiff::TiffFile> file_;  // used by one thread at a time
+};
+
 class TiffReader final : public Reader {
  public:
   std::string_view name() const override { return "tiff"; }
@@ -60,18 +103,33 @@ class TiffReader final : public Reader {
     // "m": no memory map. libtiff then reads uncompressed strips straight
     // into our planes, without faulting in a mapping first.
     tiff::TiffFile file(path, "rm");
-    const tiff::PageInfo first = tiff::readPageInfo(file);
-    tiff::TiffLayout layout;
-    if (tiff::isLsm(file)) {
-      layout = tiff::lsmLayout(file, first);
-    } else if (tiff::isOme(first)) {
-      layout = tiff::omeLayout(file, first);
-    } else if (tiff::isImageJ(first)) {
-      layout = tiff::imageJLayout(file, first);
-    } else {
-      layout = tiff::plainLayout(file, first);
+    return tiff::readLayout(file, layoutOf(file), options);
+  }
+  std::optional<Dataset> openStreamed(const std::filesystem::path& path,
+                                      const ReadOptions& options,
+                                      std::size_t budget) const override {
+    tiff::TiffFile file(path, "rm");
+    tiff::TiffLayout layout = layoutOf(file);
+    if (layout.frames <= 1)
+      return std::nullopt;
+    tiff::checkLayout(file, layout);
+    for (std::size_t t = 0; t < layout.frames; ++t) {
+      if (!tiff::frameLayout(layout, t))
+        return std::nullopt;
     }
-    return tiff::readLayout(file, layout, options);
+    const Extent e = layout.extent;
+    // Two time points are always kept: they must fit.
+    checkedByteCount(path, {e.x, e.y, e.z, layout.channels, 2, bytesPerVoxel(layout.type)},
+                     options);
+    std::vector<ChannelInfo> infos = tiff::channelNames(layout);
+    const FrameShape shape{layout.type, e, layout.spacing, layout.unit, layout.channels};
+    const std::string flavour = layout.flavour;
+    const std::size_t frames = layout.frames;
+    auto source = std::make_shared<TiffFrames>(path, std::move(layout), options);
+    Dataset dataset = Dataset::streamed(std::move(infos), frames, shape, source, budget);
+    dataset.setReader(flavour);
+    dataset.setSource(path.string());
+    return dataset;
   }
 };
 
