@@ -84,8 +84,7 @@ void Dataset::setVolume(std::size_t channel, std::size_t frame, Volume volume) {
 bool Dataset::isResident(std::size_t frame) const {
   if (!stream_)
     return frame < frames_;
-  return std::find(stream_->recent.begin(), stream_->recent.end(), frame) !=
-         stream_->recent.end();
+  return std::find(stream_->recent.begin(), stream_->recent.end(), frame) != stream_->recent.end();
 }
 
 void Dataset::placeFrame(std::size_t frame, std::vector<Volume> volumes) {

@@ -68,7 +68,7 @@ class FrameLoader {
   std::condition_variable changed_;
   std::optional<std::size_t> wanted_;  // the time point to read next
   std::optional<std::size_t> reading_;
-  std::optional<std::size_t> ready_;   // what `result_` holds
+  std::optional<std::size_t> ready_;  // what `result_` holds
   std::vector<Volume> result_;
   std::exception_ptr error_;
   std::size_t reads_ = 0;

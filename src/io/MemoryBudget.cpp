@@ -59,8 +59,8 @@ std::optional<std::size_t> parseByteSize(std::string_view text) {
   else if (unit.size() > 1 && unit.back() == 'b')
     unit.pop_back();
   static const std::pair<const char*, double> scales[] = {
-      {"", 1.0}, {"b", 1.0}, {"k", 1024.0}, {"m", 1048576.0}, {"g", 1073741824.0},
-      {"t", 1099511627776.0}};
+      {"", 1.0},        {"b", 1.0},          {"k", 1024.0},
+      {"m", 1048576.0}, {"g", 1073741824.0}, {"t", 1099511627776.0}};
   for (const auto& [name, scale] : scales) {
     if (unit == name) {
       const double bytes = number * scale;

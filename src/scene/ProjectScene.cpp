@@ -314,9 +314,9 @@ void PlacedVolumes::endRequest() {
   ++request_;
   const auto now = std::chrono::steady_clock::now();
   for (auto it = entries_.begin(); it != entries_.end();) {
-    const bool old = it->second.source.expired() ||
-                     (request_ - it->second.lastRequest > 16 &&
-                      now - it->second.lastUse > std::chrono::seconds(30));
+    const bool old =
+        it->second.source.expired() || (request_ - it->second.lastRequest > 16 &&
+                                        now - it->second.lastUse > std::chrono::seconds(30));
     it = old ? entries_.erase(it) : std::next(it);
   }
 }

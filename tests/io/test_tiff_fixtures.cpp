@@ -11,6 +11,7 @@
 
 #include "core/Error.h"
 #include "io/FixtureManifest.h"
+#include "io/ReadOptions.h"
 #include "io/ReaderRegistry.h"
 #include "support/TestSupport.h"
 
@@ -82,6 +83,37 @@ TEST_P(TiffFixtures, OpensWithExactValuesAndMetadata) {
       EXPECT_EQ(std::memcmp(v.bytes().data(), raw.data() + offset, v.byteSize()), 0)
           << "voxels differ in channel " << ch << ", frame " << t;
       offset += v.byteSize();
+    }
+  }
+}
+
+// Streamed, with room for only two time points, every time point read alone
+// holds the voxels the whole read does.
+TEST_P(TiffFixtures, StreamedTimePointsHoldTheSameVoxels) {
+  const nlohmann::json& c = find(GetParam());
+  ASSERT_FALSE(c.is_null());
+  ReadOptions options;
+  options.streamFrames = true;
+  options.frameBudget = 1;
+  Dataset d = openDataset(dir_ / c["file"].get<std::string>(), options);
+  const std::size_t frames = c["frames"].get<std::size_t>();
+  ASSERT_EQ(d.frameCount(), frames);
+  EXPECT_EQ(d.isStreamed(), frames > 1);
+  EXPECT_EQ(d.reader(), c["reader"].get<std::string>());
+  const std::vector<char> raw = readAll(dir_ / c["raw"].get<std::string>());
+  ASSERT_EQ(raw.size(), d.byteSize());
+  std::size_t offset = 0;
+  for (std::size_t t = 0; t < frames; ++t) {
+    d.showFrame(t, t + 1);
+    for (std::size_t ch = 0; ch < d.channelCount(); ++ch) {
+      const Volume& v = d.volume(ch, t);
+      EXPECT_EQ(v.spacing(), d.spacing());
+      EXPECT_EQ(std::memcmp(v.bytes().data(), raw.data() + offset, v.byteSize()), 0)
+          << "voxels differ in channel " << ch << ", frame " << t;
+      offset += v.byteSize();
+    }
+    if (d.isStreamed()) {
+      EXPECT_LE(d.residentBytes(), 2 * d.byteSize() / frames);
     }
   }
 }

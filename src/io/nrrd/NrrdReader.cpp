@@ -505,10 +505,12 @@ class NrrdReader final : public Reader {
                       bytesPerVoxel(layout.type)},
                      options);
     checkDataFile(path, header, bytes);
-    FrameShape shape{layout.type, layout.extent,
+    FrameShape shape{layout.type,
+                     layout.extent,
                      {spacingOf(n, layout.spatial[0]), spacingOf(n, layout.spatial[1]),
                       spacingOf(n, layout.spatial[2])},
-                     unitOf(n, layout), layout.channels};
+                     unitOf(n, layout),
+                     layout.channels};
     std::vector<ChannelInfo> infos = channelInfos(n, layout);
     auto source = std::make_shared<NrrdFrames>(path, std::move(header), layout);
     Dataset dataset = Dataset::streamed(std::move(infos), layout.frames, shape, source, budget);
@@ -552,9 +554,9 @@ class NrrdReader final : public Reader {
         n->data = nullptr;  // nrrdNuke then frees the rest of the struct only
         v = Volume::adopt(layout.type, layout.extent, data, [](std::byte* p) { std::free(p); });
       } else {
-        v = visitVoxelType(
-            layout.type,
-            [&](auto tag) { return extractChannel<decltype(tag)>(*n, layout, c, f, n->data); });
+        v = visitVoxelType(layout.type, [&](auto tag) {
+          return extractChannel<decltype(tag)>(*n, layout, c, f, n->data);
+        });
       }
       v.setSpacing(spacing);
       v.setUnit(unit);

@@ -164,8 +164,7 @@ std::optional<TiffLayout> frameLayout(const TiffLayout& layout, std::size_t fram
   if (layout.contiguousOffset) {
     if (last - *first + 1 != one.planes.size())
       return std::nullopt;  // interleaved with other time points
-    const std::size_t planeBytes =
-        layout.extent.x * layout.extent.y * bytesPerVoxel(layout.type);
+    const std::size_t planeBytes = layout.extent.x * layout.extent.y * bytesPerVoxel(layout.type);
     one.contiguousOffset = *layout.contiguousOffset + *first * planeBytes;
   }
   return one;

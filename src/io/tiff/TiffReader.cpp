@@ -1,6 +1,6 @@
 #include <cstring>
-#include <optional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "io/MemoryBudget.h"
@@ -105,8 +105,7 @@ class TiffReader final : public Reader {
     tiff::TiffFile file(path, "rm");
     return tiff::readLayout(file, layoutOf(file), options);
   }
-  std::optional<Dataset> openStreamed(const std::filesystem::path& path,
-                                      const ReadOptions& options,
+  std::optional<Dataset> openStreamed(const std::filesystem::path& path, const ReadOptions& options,
                                       std::size_t budget) const override {
     tiff::TiffFile file(path, "rm");
     tiff::TiffLayout layout = layoutOf(file);
