@@ -10,6 +10,7 @@ add_executable(fluxel
   Progress.cpp
   RenderCommand.cpp
   MovieCommand.cpp
+  PlayBenchCommand.cpp
   SettingsCommand.cpp
   BenchRenderCommand.cpp
   ApplyCommand.cpp

@@ -18,6 +18,7 @@ void addRenderCommand(CLI::App& app);
 void addMovieCommand(CLI::App& app);
 // Adds `movie` under the `bench` sub-command.
 void addBenchMovieCommand(CLI::App& bench);
+void addBenchPlayCommand(CLI::App& bench);
 void addSettingsCommand(CLI::App& app);
 void addApplyCommand(CLI::App& app);
 void addRegionsCommand(CLI::App& app);

@@ -10,6 +10,7 @@
 #include "cli/Progress.h"
 #include "core/Error.h"
 #include "core/SettingsSchema.h"
+#include "io/MemoryBudget.h"
 #include "io/ProjectFile.h"
 #include "render/RayGeometry.h"
 
@@ -60,6 +61,10 @@ void addSceneOptions(CLI::App& cmd, SceneOptions& o) {
                  "value, same grid as the data), LABELS.tif:V,V,... (those values) or "
                  "LABELS.tif:any (every voxel that is not 0); for cull, cull_region and "
                  "channel.N.region.R.KEY");
+  cmd.add_option("--frame-memory", o.frameMemory,
+                 "Memory a time series may keep its time points in, e.g. 512M or 2G; the "
+                 "others are read as they are shown (default: FLUXEL_FRAME_MEMORY, else a "
+                 "quarter of the memory available)");
   cmd.add_option("--set", o.sets,
                  "KEY=VALUE: any rendering setting (see `fluxel settings`); channel keys apply "
                  "to every channel, or to one as channel.N.KEY, and inside region R as "
@@ -226,6 +231,13 @@ UserDefaults userDefaults(const SceneOptions& o) {
 }
 
 ProjectScene buildScene(const SceneOptions& o) {
+  if (!o.frameMemory.empty()) {
+    const auto bytes = parseByteSize(o.frameMemory);
+    if (!bytes || *bytes == 0)
+      throw Error(ErrorCode::InvalidArgument,
+                  "--frame-memory " + o.frameMemory + ": give a size such as 512M or 2G");
+    setDefaultFrameBudget(*bytes);
+  }
   const UserDefaults defaults = userDefaults(o);
   ProjectScene scene;
   if (o.inputs.size() == 1 && isProjectFile(o.inputs[0])) {

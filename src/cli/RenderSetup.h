@@ -29,6 +29,7 @@ struct SceneOptions {
   std::vector<std::string> presets;  // NAME or NAME@CHANNEL
   std::string presetRange = "scale";
   bool noUserDefaults = false;
+  std::string frameMemory;  // "512M": what a streamed time series may keep
   std::size_t width = 1024, height = 1024;
 };
 

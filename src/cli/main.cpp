@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   fluxel::cli::addBenchRenderCommand(*app.get_subcommand("bench"));
   fluxel::cli::addBenchMaskCommand(*app.get_subcommand("bench"));
   fluxel::cli::addBenchMovieCommand(*app.get_subcommand("bench"));
+  fluxel::cli::addBenchPlayCommand(*app.get_subcommand("bench"));
   fluxel::cli::addRenderCommand(app);
   fluxel::cli::addMovieCommand(app);
   fluxel::cli::addSettingsCommand(app);

@@ -104,6 +104,7 @@ void Dataset::placeFrame(std::size_t frame, std::vector<Volume> volumes) {
     }
     v.setSpacing(shape.spacing);
     v.setUnit(shape.unit);
+    v.setShortLived(true);
     volumes_[frame * channels_.size() + c] = std::move(v);
   }
 }

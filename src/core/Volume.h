@@ -81,6 +81,10 @@ class Volume {
   // the CPU ray caster's copies) can let go at once rather than when unused
   // for a while: a time series played through frees a time point per step.
   std::weak_ptr<const void> lifetime() const { return life_; }
+  // A time point of a streamed series, soon replaced by the next: caches
+  // keep their copies of it only while it is drawn.
+  bool shortLived() const { return shortLived_; }
+  void setShortLived(bool shortLived) { shortLived_ = shortLived; }
 
   std::size_t index(std::size_t x, std::size_t y, std::size_t z) const {
     return (z * extent_.y + y) * extent_.x + x;
@@ -101,6 +105,7 @@ class Volume {
   std::uint64_t id_ = 0;
   std::uint64_t version_ = 0;
   std::shared_ptr<const void> life_;
+  bool shortLived_ = false;
 };
 
 }  // namespace fluxel

@@ -19,7 +19,9 @@ namespace fluxel {
 // number of frames and a time both, so that a renderer shared by several
 // views (whose frames interleave) keeps what each of them shows. A copy of
 // a volume that has been freed (a time point a streamed series let go) is
-// dropped at the next evict(). `Copy` has
+// dropped at the next evict(), and one of a short-lived volume (a time point
+// of a streamed series) once not drawn for two frames: a series played
+// through would otherwise hold a copy of every time point it keeps. `Copy` has
 // volumes(), the volumes it was made from.
 template <typename Copy>
 class VolumeCache {
@@ -30,7 +32,9 @@ class VolumeCache {
   Copy& get(const std::vector<const Volume*>& volumes, std::uint64_t frame, Make&& make) {
     std::vector<std::uint64_t> ids, versions;
     std::vector<std::weak_ptr<const void>> lives;
+    bool shortLived = false;
     for (const Volume* v : volumes) {
+      shortLived = shortLived || v->shortLived();
       ids.push_back(v->id());
       versions.push_back(v->version());
       if (!v->empty())
@@ -43,6 +47,7 @@ class VolumeCache {
       entry.versions = versions;
       entry.lives = std::move(lives);
     }
+    entry.shortLived = shortLived;
     entry.lastFrame = frame;
     entry.lastUse = Clock::now();
     return *entry.copy;
@@ -56,8 +61,9 @@ class VolumeCache {
     for (auto it = entries_.begin(); it != entries_.end();) {
       const bool freed = std::any_of(it->second.lives.begin(), it->second.lives.end(),
                                      [](const auto& life) { return life.expired(); });
-      const bool old =
-          freed || (frame - it->second.lastFrame > age && now - it->second.lastUse > keep);
+      const std::uint64_t unused = frame - it->second.lastFrame;
+      const bool old = freed || (it->second.shortLived && unused > 2) ||
+                       (unused > age && now - it->second.lastUse > keep);
       it = old ? entries_.erase(it) : std::next(it);
     }
   }
@@ -71,6 +77,7 @@ class VolumeCache {
     std::unique_ptr<Copy> copy;
     std::vector<std::uint64_t> versions;
     std::vector<std::weak_ptr<const void>> lives;
+    bool shortLived = false;
     std::uint64_t lastFrame = 0;
     Clock::time_point lastUse;
   };

@@ -27,11 +27,12 @@ class CountingSource final : public FrameSource {
       std::this_thread::sleep_for(std::chrono::milliseconds(30));
     ++reads;
     if (frame == broken)
-      throw Error(ErrorCode::Corrupt, "series.tif", "time point " + std::to_string(frame + 1) +
-                                                        " is damaged");
+      throw Error(ErrorCode::Corrupt, "series.tif",
+                  "time point " + std::to_string(frame + 1) + " is damaged");
     std::vector<Volume> volumes;
     for (std::size_t c = 0; c < kChannels; ++c) {
-      Volume v = Volume::allocate(VoxelType::UInt16, frame == wrongSize ? Extent{2, 2, 2} : kExtent);
+      Volume v =
+          Volume::allocate(VoxelType::UInt16, frame == wrongSize ? Extent{2, 2, 2} : kExtent);
       auto voxels = v.voxels<std::uint16_t>();
       for (std::size_t i = 0; i < voxels.size(); ++i)
         voxels[i] = static_cast<std::uint16_t>(frame * 100 + c * 10 + i % 10);
@@ -142,8 +143,7 @@ TEST(FrameStream, AnUnreadableTimePointIsAnErrorAndTheShownOneStays) {
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::Corrupt);
-    EXPECT_NE(std::string(e.what()).find("time point 4 is damaged"), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("time point 4 is damaged"), std::string::npos) << e.what();
   }
   EXPECT_EQ(first(d, 0, 2), 203);  // still there
   try {
