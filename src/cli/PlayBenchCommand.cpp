@@ -57,8 +57,8 @@ struct Pass {
 
 // `steps` time points on from `start`, each waited for (read, or taken from
 // the loader thread) and drawn; `ahead` reads the next one meanwhile.
-Pass play(ProjectScene& scene, Renderer& renderer, std::size_t start, std::size_t steps,
-          bool ahead, std::size_t width, std::size_t height) {
+Pass play(ProjectScene& scene, Renderer& renderer, std::size_t start, std::size_t steps, bool ahead,
+          std::size_t width, std::size_t height) {
   using Clock = std::chrono::steady_clock;
   auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   const std::size_t points = scene.datasets[0].data->frameCount();
@@ -111,21 +111,20 @@ void run(const PlayBenchOptions& o) {
   const Pass alone = play(scene, *engine.renderer, 1 + points / 2, steps, false, w, h);
   const double frameMiB =
       static_cast<double>(data.byteSize()) / static_cast<double>(points) / 1048576.0;
-  const nlohmann::json out{
-      {"benchmark", "play"},
-      {"source", data.source()},
-      {"reader", data.reader()},
-      {"streamed", data.isStreamed()},
-      {"time_points", points},
-      {"time_point_mib", frameMiB},
-      {"series_mib", static_cast<double>(data.byteSize()) / 1048576.0},
-      {"budget_mib", static_cast<double>(data.frameBudget()) / 1048576.0},
-      {"renderer", engine.description},
-      {"image", std::to_string(w) + "x" + std::to_string(h)},
-      {"steps", steps},
-      {"read_ahead", report(ahead)},
-      {"no_read_ahead", report(alone)},
-      {"peak_resident_mib", peakMiB()}};
+  const nlohmann::json out{{"benchmark", "play"},
+                           {"source", data.source()},
+                           {"reader", data.reader()},
+                           {"streamed", data.isStreamed()},
+                           {"time_points", points},
+                           {"time_point_mib", frameMiB},
+                           {"series_mib", static_cast<double>(data.byteSize()) / 1048576.0},
+                           {"budget_mib", static_cast<double>(data.frameBudget()) / 1048576.0},
+                           {"renderer", engine.description},
+                           {"image", std::to_string(w) + "x" + std::to_string(h)},
+                           {"steps", steps},
+                           {"read_ahead", report(ahead)},
+                           {"no_read_ahead", report(alone)},
+                           {"peak_resident_mib", peakMiB()}};
   std::cout << out.dump(2) << "\n";
 }
 

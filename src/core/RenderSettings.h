@@ -31,6 +31,9 @@ struct ChannelSettings {
   bool mip = false;  // maximum intensity projection instead of compositing
   // Display range in voxel units: the value mapped to 0 and to 1.
   float rangeMin = 0.0f, rangeMax = 255.0f;
+  // A time series: each time point's own auto levels set the display range
+  // while it is drawn, instead of rangeMin and rangeMax.
+  bool levelsPerTimePoint = false;
   // Voxels inside or outside region `cullRegion` (an index into the
   // dataset's regions) are drawn as if they were zero; the data stay.
   CullMode cull = CullMode::None;

@@ -154,6 +154,10 @@ const std::vector<Setting<ChannelSettings>>& channelSettingsSchema() {
                       "Voxel value shown as intensity 0 (auto levels set it)."),
       floatSetting<C>("range_max", &C::rangeMax, -1e30, 1e30,
                       "Voxel value shown as intensity 1 (auto levels set it)."),
+      boolSetting<C>("levels_per_time_point", &C::levelsPerTimePoint,
+                     "A time series: each time point's own auto levels set the display range "
+                     "while it is shown, in place of range_min and range_max (brightness that "
+                     "drifts, as in bleaching); off, one range serves every time point."),
       choiceSetting<C, CullMode>(
           "cull", [](C& c) -> CullMode& { return c.cull; }, {"none", "inside", "outside"},
           "Hide the channel inside or outside region cull_region, as if those voxels were "

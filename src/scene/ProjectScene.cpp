@@ -9,6 +9,7 @@
 #include "core/Error.h"
 #include "io/MeshReader.h"
 #include "io/ReaderRegistry.h"
+#include "process/AutoLevels.h"
 #include "process/Resample.h"
 #include "render/DefaultSettings.h"
 
@@ -310,6 +311,19 @@ void PlacedVolumes::put(const std::vector<double>& key, std::unique_ptr<Volume> 
   e.lastUse = std::chrono::steady_clock::now();
 }
 
+std::pair<float, float> TimePointLevels::range(const Volume& volume) {
+  for (auto it = entries_.begin(); it != entries_.end();)
+    it = it->second.life.expired() ? entries_.erase(it) : std::next(it);
+  Entry& e = entries_[{volume.id(), volume.version()}];
+  if (e.life.expired()) {
+    const AutoLevels levels = autoLevels(volume);
+    e.range = {static_cast<float>(levels.low),
+               static_cast<float>(std::max(levels.high, levels.low + 1e-6))};
+    e.life = volume.lifetime();
+  }
+  return e.range;
+}
+
 void PlacedVolumes::endRequest() {
   ++request_;
   const auto now = std::chrono::steady_clock::now();
@@ -482,6 +496,8 @@ FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::
                                      glm::scale(glm::dmat4(1.0), grid.spacing)};
     if (!placing)
       drawn = {data.extent(), glm::inverse(worldToVoxelOf(scene, shown, d))};
+    const std::size_t firstOfDataset = r.channels.size();
+    std::vector<std::size_t> channelOf;  // the data channel of each request channel
     for (std::size_t c = 0; c < data.channelCount(); ++c) {
       const auto layer = static_cast<std::ptrdiff_t>(layers++);
       renumber.push_back(layer);
@@ -489,6 +505,7 @@ FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::
       const Volume* volume = placing ? &scene.placed->get(own, worldToVoxel, grid) : &own;
       if (!channelHasParts(ds, c)) {
         r.channels.push_back({volume, ds.channels.at(c), nullptr, layer});
+        channelOf.push_back(c);
         continue;
       }
       const std::size_t before = r.channels.size();
@@ -499,6 +516,16 @@ FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::
         hidden.visible = false;
         r.channels.push_back({volume, hidden, nullptr, layer});
       }
+      channelOf.resize(r.channels.size() - firstOfDataset, c);
+    }
+    // Each time point's own display range, where a channel asks for it.
+    for (std::size_t i = firstOfDataset; i < r.channels.size(); ++i) {
+      const std::size_t c = channelOf[i - firstOfDataset];
+      if (!ds.channels.at(c).levelsPerTimePoint)
+        continue;
+      const auto [low, high] = scene.levels->range(data.volume(c, ds.frame));
+      r.channels[i].settings.rangeMin = low;
+      r.channels[i].settings.rangeMax = high;
     }
   }
   scene.placed->endRequest();  // also when no view resamples any more

@@ -58,6 +58,22 @@ class PlacedVolumes {
   std::uint64_t request_ = 0;
 };
 
+// The auto levels of time points drawn with levels_per_time_point, by
+// volume (id and version), each computed once and dropped with its volume.
+class TimePointLevels {
+ public:
+  // The display range (low, high) auto levels give `volume`.
+  std::pair<float, float> range(const Volume& volume);
+  std::size_t size() const { return entries_.size(); }
+
+ private:
+  struct Entry {
+    std::pair<float, float> range;
+    std::weak_ptr<const void> life;
+  };
+  std::map<std::pair<std::uint64_t, std::uint64_t>, Entry> entries_;
+};
+
 // A mesh of the project in memory, or why there is none (its file is
 // missing or unreadable); shared, as meshes never change once made.
 struct SceneMesh {
@@ -73,6 +89,7 @@ struct ProjectScene {
   // Shared, not copied with a request: the scene is const where it draws.
   std::shared_ptr<PlacedVolumes> placed = std::make_shared<PlacedVolumes>();
   std::shared_ptr<RegionCache> regions = std::make_shared<RegionCache>();
+  std::shared_ptr<TimePointLevels> levels = std::make_shared<TimePointLevels>();
 };
 
 // True when a view's datasets must be resampled onto one world grid to be

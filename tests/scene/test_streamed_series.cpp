@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "io/MemoryBudget.h"
+#include "process/AutoLevels.h"
 #include "render/CpuRenderer.h"
 #include "scene/ProjectScene.h"
 #include "support/TestSupport.h"
@@ -116,6 +117,48 @@ TEST(StreamedSeries, PlaysASeriesLargerThanItsBudgetInBoundedMemory) {
     EXPECT_LT(grew, 40.0 * 1048576.0);
   }
   setDefaultFrameBudget(0);
+}
+
+// A series that bleaches: each time point dimmer than the one before.
+TEST(StreamedSeries, LevelsPerTimePointFollowEachTimePoint) {
+  constexpr std::size_t kPoints = 3;
+  Dataset data({ChannelInfo{}}, kPoints);
+  for (std::size_t t = 0; t < kPoints; ++t) {
+    Volume v = Volume::zeros(VoxelType::UInt16, {32, 32, 8});
+    auto voxels = v.voxels<std::uint16_t>();
+    for (std::size_t i = 0; i < voxels.size(); ++i) {
+      const bool bright = (i / 32) % 32 > 12 && (i / 32) % 32 < 20 && i % 32 > 10 && i % 32 < 20;
+      voxels[i] = static_cast<std::uint16_t>((bright ? 4000 : 100 + i % 7 * 10) / (t + 1));
+    }
+    data.setVolume(0, t, std::move(v));
+  }
+  ProjectScene scene;
+  ProjectDataset ds;
+  ds.channels.resize(1);
+  ds.channels[0].rangeMin = 0;
+  ds.channels[0].rangeMax = 4000;
+  scene.project.datasets.push_back(ds);
+  ProjectView view;
+  view.datasets = {0};
+  scene.project.views.push_back(view);
+  scene.datasets.push_back(SceneDataset{std::move(data), {}});
+
+  auto range = [&](std::size_t t) {
+    scene.project.datasets[0].frame = t;
+    const FrameRequest r = viewRequest(scene, 0, 16, 16);
+    return std::pair{r.channels.at(0).settings.rangeMin, r.channels.at(0).settings.rangeMax};
+  };
+  // Off: the channel's own range at every time point.
+  EXPECT_EQ(range(0), (std::pair{0.0f, 4000.0f}));
+  EXPECT_EQ(range(2), (std::pair{0.0f, 4000.0f}));
+  // On: each time point's auto levels, which fall as it bleaches.
+  scene.project.datasets[0].channels[0].levelsPerTimePoint = true;
+  const auto first = range(0), last = range(2);
+  const AutoLevels own = autoLevels(scene.datasets[0].data->volume(0, 2));
+  EXPECT_FLOAT_EQ(last.first, static_cast<float>(own.low));
+  EXPECT_FLOAT_EQ(last.second, static_cast<float>(own.high));
+  EXPECT_GT(first.second, 2.5f * last.second);
+  EXPECT_LE(scene.levels->size(), kPoints);
 }
 
 }  // namespace

@@ -186,9 +186,12 @@ struct CpuRayCaster::Impl {
     std::vector<double> key = {static_cast<double>(reinterpret_cast<std::uintptr_t>(&volume))};
     for (std::size_t k = 0; k < kLanes; ++k)
       key.insert(key.end(), {setup.scale[k], setup.bias[k], setup.low[k], setup.high[k]});
+    // The volumes' ids too: a copy made for new volumes (the next time point
+    // of a streamed series) may take a freed copy's address.
     for (std::size_t c : march.channels) {
-      key.insert(key.end(), {static_cast<double>(c),
-                             static_cast<double>(request.channels[c].volume->version())});
+      key.insert(key.end(),
+                 {static_cast<double>(c), static_cast<double>(request.channels[c].volume->id()),
+                  static_cast<double>(request.channels[c].volume->version())});
     }
     SkipEntry& entry = skipCache[key];
     entry.lastFrame = frame;
