@@ -26,11 +26,17 @@ namespace fluxel::app {
 class HistogramPanel::Worker : public QThread {
  public:
   // `keep`: the voxels culling leaves (a copy the worker owns), or none.
-  Worker(const Volume& volume, std::optional<Volume> keep, Task& task)
-      : volume_(volume), keep_(std::move(keep)), task_(task) {}
+  // A time point of a streamed series may go while the worker counts (the
+  // player moves on): then it counts a copy of its own.
+  Worker(const Volume& volume, bool copy, std::optional<Volume> keep, Task& task)
+      : keep_(std::move(keep)), task_(task) {
+    if (copy)
+      own_ = volume.clone();
+    volume_ = own_ ? &*own_ : &volume;
+  }
   void run() override {
     try {
-      result = histogram2D(volume_, 0, task_, keep_ ? &*keep_ : nullptr);
+      result = histogram2D(*volume_, 0, task_, keep_ ? &*keep_ : nullptr);
     } catch (const Cancelled&) {
       result.reset();
     }
@@ -38,7 +44,8 @@ class HistogramPanel::Worker : public QThread {
   std::optional<Histogram2D> result;
 
  private:
-  const Volume& volume_;
+  std::optional<Volume> own_;
+  const Volume* volume_ = nullptr;
   std::optional<Volume> keep_;
   Task& task_;
 };
@@ -105,8 +112,11 @@ void HistogramPanel::cancel() {
 void HistogramPanel::compute() {
   const ProjectScene& scene = session_.scene();
   const std::size_t d = session_.selectedDataset(), c = session_.selectedChannel();
+  // Nothing to count: no data, or a time point that could not be read (the
+  // views say why).
   if (d >= scene.datasets.size() || !scene.datasets[d].data ||
-      c >= scene.datasets[d].data->channelCount()) {
+      c >= scene.datasets[d].data->channelCount() ||
+      !scene.datasets[d].data->isResident(scene.project.datasets[d].frame)) {
     histogram_.reset();
     counts_ = {};
     update();
@@ -146,7 +156,7 @@ void HistogramPanel::compute() {
     }
   }
   task_ = std::make_unique<Task>();
-  worker_ = new Worker(volume, std::move(keep), *task_);
+  worker_ = new Worker(volume, scene.datasets[d].data->isStreamed(), std::move(keep), *task_);
   progress_->setValue(0);
   progress_->show();
   cancel_->show();
