@@ -159,6 +159,12 @@ MoviePanel::MoviePanel(Session& session, QWidget* parent) : QWidget(parent), ses
   QPushButton* up = keyButton("movieKeyUp", tr("Earlier"), tr("Swap with the keyframe before"));
   QPushButton* down = keyButton("movieKeyDown", tr("Later"), tr("Swap with the keyframe after"));
   keyLayout->addLayout(keyButtons);
+  keyLooks_ = new QCheckBox(tr("Keyframes hold the channels' looks too"), keys);
+  keyLooks_->setObjectName("movieKeyLooks");
+  keyLooks_->setToolTip(
+      tr("A keyframe added holds every channel's settings besides the camera, "
+         "so that a colour, opacity or range changed between keyframes fades"));
+  keyLayout->addWidget(keyLooks_);
   layout->addWidget(keys);
 
   auto* previewBox = new QGroupBox(tr("Preview"), this);
@@ -358,13 +364,16 @@ void MoviePanel::addKeyframe() {
     time = std::min(m.keys.back().time + 1.0, m.seconds);
   const std::size_t view = session_.activeView();
   ViewSettings settings = session_.scene().project.views.at(view).settings;
-  // While previewing, the key holds the camera the view shows.
+  // While previewing, the key holds the camera (and looks) the view shows.
+  Project shown = session_.scene().project;
   if (session_.moviePreview()) {
-    const Project frame = movieFrame(m, session_.scene().project, *session_.moviePreview(),
-                                     sceneTimePoints(session_.scene()));
-    settings = frame.views.at(view).settings;
+    shown = movieFrame(m, session_.scene().project, *session_.moviePreview(),
+                       sceneTimePoints(session_.scene()));
+    settings = shown.views.at(view).settings;
   }
   MovieKey key = cameraKey(settings, time, Easing::EaseInOut);
+  if (keyLooks_->isChecked())
+    keyChannelLooks(key, shown);
   edit([&](MovieSpec& spec) { spec.keys.push_back(key); }, tr("Add keyframe"));
   // The new key, where the sort put it.
   const MovieSpec after = session_.movie();

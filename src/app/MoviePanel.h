@@ -70,6 +70,7 @@ class MoviePanel : public QWidget {
   QSpinBox* timeLast_ = nullptr;
   QDoubleSpinBox* timeRate_ = nullptr;
   QTableWidget* keys_ = nullptr;
+  QCheckBox* keyLooks_ = nullptr;  // Add keys every channel's settings too
   QCheckBox* previewOn_ = nullptr;
   QSlider* previewSlider_ = nullptr;
   QLabel* previewLabel_ = nullptr;

@@ -262,6 +262,20 @@ std::vector<std::size_t> sceneTimePoints(const ProjectScene& scene) {
   return points;
 }
 
+void keyChannelLooks(MovieKey& key, const Project& project) {
+  std::vector<std::string_view> keys;
+  for (const auto& s : channelSettingsSchema()) {
+    if (!s.key.starts_with("cull"))
+      keys.push_back(s.key);
+  }
+  key.channels.clear();
+  std::size_t n = 0;
+  for (const ProjectDataset& d : project.datasets) {
+    for (const ChannelSettings& c : d.channels)
+      key.channels.emplace_back(n++, capture(c, keys));
+  }
+}
+
 MovieKey cameraKey(const ViewSettings& view, double time, Easing easing) {
   std::vector<std::string_view> keys;
   for (const auto& s : viewSettingsSchema()) {

@@ -61,4 +61,9 @@ void checkMovieTargets(const MovieSpec& spec, const Project& project);
 // what "Add keyframe" in the viewer captures.
 MovieKey cameraKey(const ViewSettings& view, double time, Easing easing = Easing::Linear);
 
+// Adds to `key` the look of every channel as `project` has it (every key of
+// the channel schema but culling; channels counted across the datasets, as
+// keyframes count them), so that looks changed between keys fade.
+void keyChannelLooks(MovieKey& key, const Project& project);
+
 }  // namespace fluxel

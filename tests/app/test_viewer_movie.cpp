@@ -126,12 +126,19 @@ class MovieViewerTest : public ViewerTestBase {
     camera.rotation = glm::vec3(0.0f, 80.0f, 0.0f);
     camera.zoom *= 1.5f;
     w->session().setCamera(0, camera);
+    // The second holds the channels' looks too.
+    auto* looks = w->findChild<QCheckBox*>("movieKeyLooks");
+    QVERIFY(looks && !looks->isChecked());
+    looks->setChecked(true);
     panel.addKeyframe();
+    looks->setChecked(false);
     QCOMPARE(panel.keyTable().rowCount(), 2);
     m = w->session().movie();
     QCOMPARE(m.keys.size(), std::size_t{2});
     QCOMPARE(m.keys[0].time, 0.0);
     QCOMPARE(m.keys[1].time, 1.0);
+    QVERIFY(m.keys[0].channels.empty());
+    QCOMPARE(m.keys[1].channels.size(), w->session().scene().project.datasets[0].channels.size());
 
     // Undo takes the second keyframe away, redo puts it back.
     w->session().undoStack().undo();

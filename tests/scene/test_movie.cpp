@@ -240,5 +240,37 @@ TEST(MovieFrames, ACameraKeyHoldsTheWholeCameraAndNothingElse) {
     EXPECT_TRUE(name.starts_with("camera.")) << name;
 }
 
+TEST(MovieFrames, KeyedChannelLooksFadeBetweenKeys) {
+  // Two datasets, one and two channels: channels 0, 1, 2 counted across them.
+  Project p = oneViewTwoChannels();
+  ProjectDataset one;
+  one.channels.resize(1);
+  p.datasets.insert(p.datasets.begin(), one);
+  p.views[0].datasets = {0, 1};
+  p.datasets[1].channels[1].alpha = 0.2f;
+  p.datasets[1].channels[1].color = {1, 0, 0};
+  p.datasets[1].channels[1].cull = CullMode::Inside;
+  MovieKey first = cameraKey(p.views[0].settings, 0.0);
+  keyChannelLooks(first, p);
+  ASSERT_EQ(first.channels.size(), 3u);
+  EXPECT_EQ(first.channels[2].first, 2u);
+  for (const auto& [name, value] : first.channels[2].second.values)
+    EXPECT_FALSE(name.starts_with("cull")) << name;
+  p.datasets[1].channels[1].alpha = 0.8f;
+  p.datasets[1].channels[1].color = {0, 0, 1};
+  MovieKey last = cameraKey(p.views[0].settings, 2.0);
+  keyChannelLooks(last, p);
+
+  MovieSpec m = spec(2.0, 10.0);
+  m.keys = {first, last};
+  const Project middle = movieFrame(m, p, 10, {1, 1});  // t = 1 s
+  const ChannelSettings& c = middle.datasets[1].channels[1];
+  EXPECT_NEAR(c.alpha, 0.5f, 1e-5);
+  EXPECT_NEAR(c.color.r, 0.5f, 1e-5);
+  EXPECT_NEAR(c.color.b, 0.5f, 1e-5);
+  EXPECT_EQ(c.cull, CullMode::Inside);  // not keyed: the project's
+  EXPECT_NEAR(middle.datasets[0].channels[0].alpha, p.datasets[0].channels[0].alpha, 1e-6);
+}
+
 }  // namespace
 }  // namespace fluxel
