@@ -156,17 +156,30 @@ std::optional<std::vector<std::filesystem::path>> timePointFiles(
 
 namespace {
 
-// One file per time point ("t{000..119}.tif"): each a dataset of one time
-// point, of one extent, type and channel count, combined in order.
-Dataset openTimePoints(const std::filesystem::path& pattern,
-                       const std::vector<std::filesystem::path>& files,
-                       const ReadOptions& options) {
+// A file of a time-point pattern holds one time point.
+void requireOneTimePoint(const Dataset& d, const std::filesystem::path& file) {
+  if (d.frameCount() != 1)
+    throw Error(ErrorCode::Unsupported, file,
+                "holds " + std::to_string(d.frameCount()) +
+                    " time points; a file pattern of time points needs one in each file");
+}
+
+void requireEveryFile(const std::filesystem::path& pattern,
+                      const std::vector<std::filesystem::path>& files) {
   for (const auto& f : files) {
     if (!std::filesystem::exists(f))
       throw Error(ErrorCode::NotFound, f,
                   "does not exist (time point " + std::to_string(&f - files.data()) + " of " +
                       pattern.filename().string() + ")");
   }
+}
+
+// One file per time point ("t{000..119}.tif"): each a dataset of one time
+// point, of one extent, type and channel count, combined in order.
+Dataset openTimePoints(const std::filesystem::path& pattern,
+                       const std::vector<std::filesystem::path>& files,
+                       const ReadOptions& options) {
+  requireEveryFile(pattern, files);
   const std::size_t count = files.size();
   std::vector<Dataset> points;
   for (std::size_t t = 0; t < count; ++t) {
@@ -177,10 +190,7 @@ Dataset openTimePoints(const std::filesystem::path& pattern,
       };
     }
     Dataset d = openDataset(files[t], one);
-    if (d.frameCount() != 1)
-      throw Error(ErrorCode::Unsupported, files[t],
-                  "holds " + std::to_string(d.frameCount()) +
-                      " time points; a file pattern of time points needs one in each file");
+    requireOneTimePoint(d, files[t]);
     if (t == 0) {
       // All of them, as the first one is: checked before the rest are read.
       checkedByteCount(pattern, {d.byteSize(), count}, options);
@@ -212,10 +222,7 @@ class TimePointFiles final : public FrameSource {
   }
   std::vector<Volume> readFrame(std::size_t frame) const override {
     Dataset d = openDataset(files_.at(frame), options_);
-    if (d.frameCount() != 1)
-      throw Error(ErrorCode::Unsupported, files_[frame],
-                  "holds " + std::to_string(d.frameCount()) +
-                      " time points; a file pattern of time points needs one in each file");
+    requireOneTimePoint(d, files_[frame]);
     std::vector<Volume> volumes;
     for (std::size_t c = 0; c < d.channelCount(); ++c)
       volumes.push_back(std::move(d.volume(c, 0)));
@@ -232,20 +239,12 @@ class TimePointFiles final : public FrameSource {
 Dataset streamTimePoints(const std::filesystem::path& pattern,
                          const std::vector<std::filesystem::path>& files,
                          const ReadOptions& options, std::size_t budget) {
-  for (const auto& f : files) {
-    if (!std::filesystem::exists(f))
-      throw Error(ErrorCode::NotFound, f,
-                  "does not exist (time point " + std::to_string(&f - files.data()) + " of " +
-                      pattern.filename().string() + ")");
-  }
+  requireEveryFile(pattern, files);
   auto source = std::make_shared<TimePointFiles>(files, options);
   ReadOptions first = options;
   first.streamFrames = false;
   Dataset d = openDataset(files[0], first);
-  if (d.frameCount() != 1)
-    throw Error(ErrorCode::Unsupported, files[0],
-                "holds " + std::to_string(d.frameCount()) +
-                    " time points; a file pattern of time points needs one in each file");
+  requireOneTimePoint(d, files[0]);
   FrameShape shape{d.type(), d.extent(), d.spacing(), d.unit(), d.channelCount()};
   Dataset dataset = Dataset::streamed(d.channels(), files.size(), shape, source, budget);
   dataset.setSource(pattern.string());
