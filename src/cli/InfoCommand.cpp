@@ -42,7 +42,8 @@ nlohmann::json describe(const Dataset& d) {
           {"type", std::string(toString(d.type()))},
           {"spacing", {s.x, s.y, s.z}},
           {"unit", d.unit()},
-          {"bytes", d.byteSize()}};
+          {"bytes", d.byteSize()},
+          {"streamed", d.isStreamed()}};
 }
 
 void printText(const Dataset& d) {
@@ -57,7 +58,8 @@ void printText(const Dataset& d) {
   std::printf("\n  frames    %zu\n", d.frameCount());
   std::printf("  type      %s\n", std::string(toString(d.type())).c_str());
   std::printf("  spacing   %g × %g × %g %s\n", s.x, s.y, s.z, d.unit().c_str());
-  std::printf("  memory    %.1f MiB\n", static_cast<double>(d.byteSize()) / (1024.0 * 1024.0));
+  std::printf("  memory    %.1f MiB%s\n", static_cast<double>(d.byteSize()) / (1024.0 * 1024.0),
+              d.isStreamed() ? " (a time point at a time when shown)" : "");
 }
 
 // A mesh file: per part, its vertices, triangles, bounds and whether it is
@@ -119,6 +121,7 @@ void run(const InfoOptions& o) {
     }
   }
   ReadOptions read;
+  read.streamFrames = true;  // a series is described without reading its voxels
   if (!o.spacing.empty()) {
     const auto s = parseTriple(o.spacing, "--spacing");
     read.spacing = glm::dvec3(s[0], s[1], s[2]);

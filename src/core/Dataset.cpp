@@ -239,7 +239,8 @@ void Dataset::appendChannels(Dataset&& other) {
   }
   if (stream_ && other.stream_) {
     auto joined = std::make_shared<JoinedSource>(stream_->source, other.stream_->source);
-    const std::size_t budget = stream_->budget + other.stream_->budget;
+    // Each was opened with the budget of the whole.
+    const std::size_t budget = std::max(stream_->budget, other.stream_->budget);
     std::vector<ChannelInfo> infos = std::move(channels_);
     for (ChannelInfo& info : other.channels_)
       infos.push_back(std::move(info));
