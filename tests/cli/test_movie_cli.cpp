@@ -153,9 +153,18 @@ TEST_F(MovieCli, EachFrameOfATimeMovieIsTheRenderOfItsTimePoint) {
   const std::string args = q(dir_ / "series.tif") +
                            " --time --seconds 0.7 --fps 10 --width 48 --height 40 --renderer cpu";
   std::string log;
-  ASSERT_EQ(fluxel("movie " + args + " --png-dir " + q(pngs), &log), 0) << log;
+  // The movie streams the series with room for two time points only; each
+  // frame still equals the render of the series read whole.
+  ASSERT_EQ(fluxel("movie " + args + " --frame-memory 1 --png-dir " + q(pngs), &log), 0) << log;
   for (std::size_t k : {0u, 3u, 6u})
     expectFrameIsTheRender(args, k, pngs);
+  ASSERT_EQ(fluxel("info --json " + q(dir_ / "series.tif"), &log), 0) << log;
+  const nlohmann::json info = nlohmann::json::parse(log.substr(log.find('{')));
+  EXPECT_EQ(info["streamed"], true);
+  EXPECT_EQ(info["frames"], 5);
+  EXPECT_EQ(info["bytes"], 40 * 36 * 12 * 2 * 5);
+  EXPECT_NE(fluxel("movie " + args + " --frame-memory lots -o " + q(out_ / "x.mp4"), &log), 0);
+  EXPECT_NE(log.find("--frame-memory lots"), std::string::npos) << log;
   std::ifstream in(out_ / "frame-6.fluxel");
   EXPECT_EQ(nlohmann::json::parse(in)["datasets"][0]["frame"], 4);  // held at the last
   // The ball moves between time points.
