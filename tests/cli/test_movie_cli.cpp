@@ -160,9 +160,9 @@ TEST_F(MovieCli, EachFrameOfATimeMovieIsTheRenderOfItsTimePoint) {
     expectFrameIsTheRender(args, k, pngs);
   ASSERT_EQ(fluxel("info --json " + q(dir_ / "series.tif"), &log), 0) << log;
   const nlohmann::json info = nlohmann::json::parse(log.substr(log.find('{')));
-  EXPECT_EQ(info["streamed"], true);
-  EXPECT_EQ(info["frames"], 5);
-  EXPECT_EQ(info["bytes"], 40 * 36 * 12 * 2 * 5);
+  EXPECT_EQ(info.value("streamed", false), true);
+  EXPECT_EQ(info.value("frames", 0), 5);
+  EXPECT_EQ(info.value("bytes", 0), 40 * 36 * 12 * 2 * 5);
   EXPECT_NE(fluxel("movie " + args + " --frame-memory lots -o " + q(out_ / "x.mp4"), &log), 0);
   EXPECT_NE(log.find("--frame-memory lots"), std::string::npos) << log;
   std::ifstream in(out_ / "frame-6.fluxel");
