@@ -2,6 +2,7 @@
 # the CLI and the viewer, above io and render.
 add_library(fluxel_scene
   ProjectScene.cpp
+  TimePoints.cpp
   Regions.cpp
   Movie.cpp
   MovieRender.cpp

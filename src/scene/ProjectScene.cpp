@@ -9,7 +9,6 @@
 #include "core/Error.h"
 #include "io/MeshReader.h"
 #include "io/ReaderRegistry.h"
-#include "process/AutoLevels.h"
 #include "process/Resample.h"
 #include "render/DefaultSettings.h"
 
@@ -34,34 +33,6 @@ Dataset openSource(const DataSource& source, ReadOptions read, std::size_t frame
   }
   data.showFrame(frame, frame + 1);
   return data;
-}
-
-void showTimePoints(ProjectScene& scene, int step, bool wrap) {
-  for (std::size_t d = 0; d < scene.datasets.size() && d < scene.project.datasets.size(); ++d) {
-    if (!scene.datasets[d].data)
-      continue;
-    Dataset& data = *scene.datasets[d].data;
-    const std::size_t frame = scene.project.datasets[d].frame;
-    const auto frames = static_cast<long long>(data.frameCount());
-    long long next = static_cast<long long>(frame) + step;
-    if (wrap && frames > 0)
-      next = ((next % frames) + frames) % frames;
-    std::optional<std::size_t> ahead;
-    if (step != 0 && next >= 0 && next < frames)
-      ahead = static_cast<std::size_t>(next);
-    data.showFrame(frame, ahead);
-  }
-}
-
-void showTimePoints(ProjectScene& scene, const Project& upcoming) {
-  for (std::size_t d = 0; d < scene.datasets.size() && d < scene.project.datasets.size(); ++d) {
-    if (!scene.datasets[d].data)
-      continue;
-    std::optional<std::size_t> ahead;
-    if (d < upcoming.datasets.size())
-      ahead = upcoming.datasets[d].frame;
-    scene.datasets[d].data->showFrame(scene.project.datasets[d].frame, ahead);
-  }
 }
 
 std::vector<ChannelSettings> startingChannelSettings(const Dataset& data,
@@ -309,19 +280,6 @@ void PlacedVolumes::put(const std::vector<double>& key, std::unique_ptr<Volume> 
   e.source = std::move(source);
   e.lastRequest = request_;
   e.lastUse = std::chrono::steady_clock::now();
-}
-
-std::pair<float, float> TimePointLevels::range(const Volume& volume) {
-  for (auto it = entries_.begin(); it != entries_.end();)
-    it = it->second.life.expired() ? entries_.erase(it) : std::next(it);
-  Entry& e = entries_[{volume.id(), volume.version()}];
-  if (e.life.expired()) {
-    const AutoLevels levels = autoLevels(volume);
-    e.range = {static_cast<float>(levels.low),
-               static_cast<float>(std::max(levels.high, levels.low + 1e-6))};
-    e.life = volume.lifetime();
-  }
-  return e.range;
 }
 
 void PlacedVolumes::endRequest() {
