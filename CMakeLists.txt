@@ -29,6 +29,9 @@ find_library(TEEM_LIBRARY teem REQUIRED)
 find_path(TEEM_INCLUDE_DIR teem/nrrd.h REQUIRED)
 # Movies: FFmpeg's libraries (H.264 through libx264, MP4).
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libswscale libavutil)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)
+pkg_check_modules(JXR REQUIRED IMPORTED_TARGET libjxr)
 
 add_subdirectory(src/core)
 add_subdirectory(src/io)

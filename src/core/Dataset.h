@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "core/FrameStream.h"
@@ -14,11 +15,18 @@
 
 namespace fluxel {
 
-// What the file says about one channel: its name and display colour (RGB in
-// [0, 1]) when it has them.
+// What the file says about one channel: its name, display colour (RGB in
+// [0, 1]) and display range (in voxel values: OME-Zarr's omero window, a
+// LUT's limits) when it has them.
 struct ChannelInfo {
+  ChannelInfo() = default;
+  ChannelInfo(std::string name_, std::optional<glm::vec3> color_ = std::nullopt,
+              std::optional<glm::dvec2> displayRange_ = std::nullopt)
+      : name(std::move(name_)), color(color_), displayRange(displayRange_) {}
+
   std::string name;
   std::optional<glm::vec3> color;
+  std::optional<glm::dvec2> displayRange;
 };
 
 // A multi-channel, possibly time-lapse acquisition: channels × frames volumes
@@ -85,6 +93,10 @@ class Dataset {
   void setSource(std::string source) { source_ = std::move(source); }
   const std::string& reader() const { return reader_; }
   void setReader(std::string reader) { reader_ = std::move(reader); }
+  // The image of a file holding several (a CZI scene, a LIF image), as
+  // Reader::listSeries names it; empty for files of one image.
+  const std::string& series() const { return series_; }
+  void setSeries(std::string series) { series_ = std::move(series); }
 
   // Appends the channels of `other` (same extent, type and frames). Two
   // streamed series stream together; a streamed one joined to one in memory
@@ -101,6 +113,7 @@ class Dataset {
   std::vector<Volume> volumes_;  // frame-major: volumes_[frame * channels + channel]
   std::string source_;
   std::string reader_;
+  std::string series_;
   std::unique_ptr<Stream> stream_;
 };
 

@@ -23,6 +23,12 @@ struct ReadOptions {
   // points). Readers that cannot read a time point alone read the whole.
   bool streamFrames = false;
   std::size_t frameBudget = 0;
+  // Which image of a file holding several (Reader::listSeries), counted from
+  // 0; unset: the first. A file of one image takes only 0.
+  std::optional<std::size_t> series;
+  // Which resolution level of a pyramid, 0 the finest; unset: the finest
+  // whose voxels fit `memoryLimit` (the memory available).
+  std::optional<std::size_t> level;
   // Threads decoding pages; 0 = one per core.
   unsigned threads = 0;
   // Called with the fraction of planes read so far, from one thread at a

@@ -4,7 +4,9 @@
 #include <filesystem>
 #include <optional>
 #include <span>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/Dataset.h"
 #include "io/ReadOptions.h"
@@ -19,6 +21,24 @@ struct ProbeInput {
   std::span<const std::byte> head;  // up to 512 bytes; empty for folders
 };
 
+// One image of a file that holds several: a CZI scene, a LIF image, an ND2
+// stage position, an OME-Zarr series (bioformats2raw) or well field. What
+// `fluxel info` lists and the viewer offers before reading any voxels.
+struct SeriesInfo {
+  std::string name;
+  Extent extent;  // of the full resolution, after stitching tiles
+  std::size_t frames = 1;
+  VoxelType type = VoxelType::UInt8;
+  glm::dvec3 spacing{1.0};
+  std::string unit;
+  std::vector<ChannelInfo> channels;
+  std::size_t tiles = 1;       // mosaic tiles placed into each plane
+  std::vector<Extent> levels;  // resolution levels, finest first; one without a pyramid
+  // What the reader made of the file that a user should know: "the λ axis
+  // (20 emission steps) is read as channels", "z descends: planes reversed".
+  std::vector<std::string> notes;
+};
+
 // One file format. Readers are stateless; the registry owns one of each.
 class Reader {
  public:
@@ -27,7 +47,17 @@ class Reader {
   // True when this reader recognises the content (not only the extension).
   virtual bool probe(const ProbeInput& input) const = 0;
   // Reads the whole dataset, or throws fluxel::Error naming the file.
+  // The series of `options.series` (the first when unset) and, for a
+  // pyramid, the level of `options.level`.
   virtual Dataset read(const std::filesystem::path& path, const ReadOptions& options) const = 0;
+  // The series the file holds, read from its metadata alone. Empty for
+  // formats of one image per file (TIFF, NRRD), whose read() says the rest.
+  virtual std::vector<SeriesInfo> listSeries(const std::filesystem::path& path,
+                                             const ReadOptions& options) const {
+    (void)path;
+    (void)options;
+    return {};
+  }
   // Opens a time series streamed (Dataset::streamed): its header now, its
   // time points as they are shown, with `budget` bytes for them. Nullopt
   // when the file holds one time point or this reader cannot read one
@@ -41,5 +71,18 @@ class Reader {
     return std::nullopt;
   }
 };
+
+// The index `options.series` picks among the series of `file`, named by
+// `names`: 0 when unset. Error(InvalidArgument) naming the file and listing
+// the series when it is past the last.
+std::size_t chooseSeries(const std::filesystem::path& file, const ReadOptions& options,
+                         const std::vector<std::string>& names);
+
+// The resolution level `options.level` picks among a pyramid's levels whose
+// voxels take `levelBytes` (finest first), or when unset the finest that fits
+// `options.memoryLimit` (0: the memory available). Error(InvalidArgument)
+// for a level past the last, Error(TooLarge) when not even the coarsest fits.
+std::size_t chooseLevel(const std::filesystem::path& file, const ReadOptions& options,
+                        const std::vector<std::size_t>& levelBytes);
 
 }  // namespace fluxel

@@ -19,6 +19,10 @@ namespace fluxel {
 ReaderRegistry::ReaderRegistry() {
   readers_.push_back(makeTiffReader());
   readers_.push_back(makeNrrdReader());
+  readers_.push_back(makeCziReader());
+  readers_.push_back(makeLifReader());
+  readers_.push_back(makeNd2Reader());
+  readers_.push_back(makeZarrReader());
   readers_.push_back(makePlaneSequenceReader());
 }
 
@@ -48,7 +52,8 @@ std::string lowerExtension(const std::filesystem::path& path) {
 std::string describeUnreadable(const std::filesystem::path& path, std::span<const std::byte> head) {
   const std::string ext = lowerExtension(path);
   const std::string volumes =
-      "Fluxel opens volumes from TIFF (ImageJ, OME, LSM), NRRD and folders of TIFF planes";
+      "Fluxel opens volumes from TIFF (ImageJ, OME, LSM), NRRD, Zeiss CZI, Leica LIF, Nikon ND2, "
+      "OME-Zarr and folders of TIFF planes";
   auto mesh = [&](const std::string& kind) {
     return "this is " + kind + " (polygon data), not a volume. " + volumes +
            "; open a mesh with a volume to show it inside: File > Open Mesh in the viewer, or "
@@ -70,12 +75,15 @@ std::string describeUnreadable(const std::filesystem::path& path, std::span<cons
     return mesh("a Wavefront OBJ mesh");
   if (startsWith(head, "# AmiraMesh") || ext == ".am")
     return vendor("an AmiraMesh file");
-  if (startsWith(head, "ZISRAWFILE"))
-    return vendor("a Zeiss CZI file");
-  if (startsWith(head, "\xda\xce\xbe\x0a") || ext == ".nd2")
-    return vendor("a Nikon ND2 file");
-  if (ext == ".lif" || startsWith(head, std::string_view("\x70\x00\x00\x00", 4)))
-    return vendor("a Leica LIF file");
+  if (ext == ".czi")
+    return "the file is named .czi but does not start as a Zeiss CZI file does (ZISRAWFILE)";
+  if (ext == ".nd2")
+    return "the file is named .nd2 but is no Nikon ND2 file this version reads (ND2 v3, the "
+           "chunk-map format; export older JPEG 2000 files as OME-TIFF from NIS-Elements)";
+  if (ext == ".lif")
+    return "the file is named .lif but does not start as a Leica LIF file does";
+  if (ext == ".oib" || ext == ".oif")
+    return vendor("an Olympus FluoView file");
   if (startsWith(head, "\x89PNG") || startsWith(head, "\xff\xd8\xff"))
     return "this is a 2D picture (PNG or JPEG), not a volume. " + volumes;
   return "the content is none that Fluxel reads. " + volumes;
@@ -93,15 +101,7 @@ const Reader& ReaderRegistry::readerFor(const std::filesystem::path& path) const
       throw Error(ErrorCode::NotFound, path, "no such file or folder");
     }
     input.isDirectory = std::filesystem::is_directory(status);
-    if (input.isDirectory) {
-      for (const char* marker : {".zattrs", ".zgroup", "zarr.json"}) {
-        if (std::filesystem::exists(path / marker, ec)) {
-          throw Error(ErrorCode::Unsupported, path,
-                      "this folder is a Zarr store (OME-Zarr), which this version cannot read; "
-                      "convert it to OME-TIFF, or open a folder of TIFF planes");
-        }
-      }
-    } else {
+    if (!input.isDirectory) {
       std::ifstream file(path, std::ios::binary);
       if (!file)
         throw Error(ErrorCode::Unreadable, path, "cannot open the file for reading");
@@ -258,6 +258,51 @@ std::size_t frameBudgetOf(const ReadOptions& options) {
 
 }  // namespace
 
+std::size_t chooseSeries(const std::filesystem::path& file, const ReadOptions& options,
+                         const std::vector<std::string>& names) {
+  const std::size_t index = options.series.value_or(0);
+  if (index < names.size())
+    return index;
+  std::string list;
+  for (std::size_t i = 0; i < names.size() && i < 20; ++i)
+    list += (i ? ", " : "") + std::to_string(i) + (names[i].empty() ? "" : " \"" + names[i] + "\"");
+  if (names.size() > 20)
+    list += ", …";
+  throw Error(ErrorCode::InvalidArgument, file,
+              "has no series " + std::to_string(index) + ": it holds " +
+                  std::to_string(names.size()) + " series" +
+                  (names.empty() ? "" : " (" + list + ")") + ", counted from 0");
+}
+
+std::size_t chooseLevel(const std::filesystem::path& file, const ReadOptions& options,
+                        const std::vector<std::size_t>& levelBytes) {
+  if (levelBytes.empty())
+    throw Error(ErrorCode::Inconsistent, file, "the pyramid has no levels");
+  if (options.level) {
+    if (*options.level >= levelBytes.size()) {
+      throw Error(ErrorCode::InvalidArgument, file,
+                  "has no level " + std::to_string(*options.level) + ": its pyramid has " +
+                      std::to_string(levelBytes.size()) + " (0 the finest to " +
+                      std::to_string(levelBytes.size() - 1) + ")");
+    }
+    return *options.level;
+  }
+  const std::size_t limit = options.memoryLimit ? options.memoryLimit : availableMemory();
+  for (std::size_t l = 0; l < levelBytes.size(); ++l) {
+    if (levelBytes[l] <= limit)
+      return l;
+  }
+  throw Error(ErrorCode::TooLarge, file,
+              "not even its coarsest level (" + humanBytes(static_cast<double>(levelBytes.back())) +
+                  ") fits the memory limit of " + humanBytes(static_cast<double>(limit)));
+}
+
+std::vector<SeriesInfo> listSeries(const std::filesystem::path& path, const ReadOptions& options) {
+  if (!std::filesystem::exists(path))
+    return {};  // patterns and time-point ranges: one image
+  return ReaderRegistry::instance().readerFor(path).listSeries(path, options);
+}
+
 Dataset openDataset(const std::filesystem::path& path, const ReadOptions& options) {
   std::optional<Dataset> opened;
   const Reader* reader = nullptr;
@@ -271,6 +316,14 @@ Dataset openDataset(const std::filesystem::path& path, const ReadOptions& option
   }
   if (!opened) {
     reader = &ReaderRegistry::instance().readerFor(path);
+    if ((options.series.value_or(0) > 0 || options.level.value_or(0) > 0) &&
+        reader->listSeries(path, options).empty()) {
+      throw Error(
+          ErrorCode::InvalidArgument, path,
+          options.series.value_or(0) > 0
+              ? "holds one image: there is no series " + std::to_string(*options.series)
+              : "holds one resolution: there is no level " + std::to_string(*options.level));
+    }
     if (options.streamFrames)
       opened = reader->openStreamed(path, options, frameBudgetOf(options));
     if (!opened)

@@ -25,11 +25,16 @@ class ReaderRegistry {
   std::vector<std::unique_ptr<Reader>> readers_;
 };
 
-// Opens one source: a file, a folder of single-plane files (one subfolder per
-// channel), a file pattern such as "stack/z*.tif", or one file per time
-// point named by a numbered range, "series/t{000..119}.tif" (zero-padded to
-// the first number's width). Applies the spacing override of `options`.
+// Opens one source: a file (its series `options.series`), a folder of single-plane files (one
+// subfolder per channel), a file pattern such as "stack/z*.tif", or one file per time point named
+// by a numbered range, "series/t{000..119}.tif" (zero-padded to the first number's width). Applies
+// the spacing override of `options`.
 Dataset openDataset(const std::filesystem::path& path, const ReadOptions& options = {});
+
+// The series a source holds (Reader::listSeries): empty for a source of one
+// image.
+std::vector<SeriesInfo> listSeries(const std::filesystem::path& path,
+                                   const ReadOptions& options = {});
 
 // Opens several sources, each holding one or more channels of the same
 // acquisition, and combines them as channels of one dataset.

@@ -89,6 +89,12 @@ ChannelSettings channelDefaults(const Dataset& dataset, std::size_t channel, std
   }
   s.rangeMin = static_cast<float>(levels.low);
   s.rangeMax = static_cast<float>(std::max(levels.high, levels.low + 1e-6));
+  // A display range the file holds (OME-Zarr's omero window) is the one the
+  // user chose where the data were made: it wins over ours.
+  if (info.displayRange && info.displayRange->y > info.displayRange->x) {
+    s.rangeMin = static_cast<float>(info.displayRange->x);
+    s.rangeMax = static_cast<float>(info.displayRange->y);
+  }
   // The noise floor maps to 0: start the tent just above it and ramp up to
   // the brightest structures.
   s.low = 0.05f;
