@@ -157,6 +157,39 @@ TEST(Nd2, ZlibFramesMatchTheSameDecoding) {
   EXPECT_TRUE(zlibNote);
 }
 
+TEST(Nd2, XmlMetadataAndStagePositions) {
+  // Made by the fixture: 3 stage positions, the third marked invalid, of 3 planes each.
+  const fs::path file = decodedFixture() / "positions_xml.nd2";
+  const std::vector<SeriesInfo> series = listSeries(file);
+  ASSERT_EQ(series.size(), 2u);
+  EXPECT_EQ(series[0].name, "A1");
+  EXPECT_EQ(series[1].name, "Position 2");
+  EXPECT_EQ(series[1].extent, (Extent{8, 6, 3}));
+  EXPECT_EQ(series[1].type, VoxelType::UInt8);
+  ReadOptions options;
+  options.series = 1;
+  const Dataset d = openDataset(file, options);
+  EXPECT_EQ(d.series(), "Position 2");
+  EXPECT_EQ(d.frameCount(), 1u);
+  ASSERT_EQ(d.channelCount(), 1u);
+  EXPECT_EQ(d.channels()[0].name, "DAPI");
+  ASSERT_TRUE(d.channels()[0].color);
+  EXPECT_EQ(*d.channels()[0].color, glm::vec3(0.0f, 0.0f, 1.0f));  // 0xFF0000 is BGR
+  EXPECT_DOUBLE_EQ(d.spacing().x, 0.25);
+  EXPECT_DOUBLE_EQ(d.spacing().z, 2.0);
+  EXPECT_EQ(d.unit(), "µm");
+  // Rows are padded to 12 bytes; voxel (x, y, z) of position p is 100 p + 10 z + x + y.
+  const Volume& v = d.volume(0);
+  for (std::size_t z = 0; z < 3; ++z) {
+    for (std::size_t y = 0; y < 6; ++y) {
+      for (std::size_t x = 0; x < 8; ++x)
+        ASSERT_EQ(v.valueAt(x, y, z), static_cast<double>(100 + 10 * z + x + y)) << x << y << z;
+    }
+  }
+  options.series = 2;
+  EXPECT_EQ(readError(file, options).code(), ErrorCode::InvalidArgument);
+}
+
 TEST(Nd2, StreamedTimePointsEqualTheWholeRead) {
   const Dataset whole = openDataset(clusterFile());
   ReadOptions options;

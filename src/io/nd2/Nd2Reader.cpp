@@ -389,6 +389,13 @@ class ChunkFile {
                   "the chunk map is said to start at offset " + std::to_string(mapOffset) +
                       ", past the end of the file (" + std::to_string(size) +
                       " bytes): the chunk map is damaged");
+    std::array<std::byte, 4> magic{};
+    file_.read(mapOffset, magic, "the chunk map");
+    if (std::memcmp(magic.data(), &kChunkMagic, 4) != 0)
+      throw Error(ErrorCode::Corrupt, p,
+                  "the end of the file places the chunk map at offset " +
+                      std::to_string(mapOffset) +
+                      ", but no chunk starts there: the chunk map is damaged");
     const auto [data, length] = locateAt(mapOffset, std::string(kMapName));
     const std::vector<std::byte> map = file_.bytes(data, length, "the chunk map");
     const auto* bytes = reinterpret_cast<const char*>(map.data());
@@ -762,8 +769,9 @@ Layout describe(const ChunkFile& chunks) {
     }
     layout.notes.push_back(
         "the " + plural(layout.sequenceCount, "frame") + " are read as " +
-        plural(layout.positions, "position") + " × " + plural(layout.frames, "time point") + " × " +
-        plural(layout.planes, "z plane") + " (loops outermost first: " + order + ")");
+        (layout.positions > 1 ? plural(layout.positions, "position") + " × " : std::string()) +
+        plural(layout.frames, "time point") + " × " + plural(layout.planes, "z plane") +
+        " (loops outermost first: " + order + ")");
   }
   return layout;
 }
