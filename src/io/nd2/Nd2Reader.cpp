@@ -809,6 +809,10 @@ void readPlane(const ChunkFile& chunks, const Layout& layout, std::size_t index,
                 "chunk " + name + " holds " + std::to_string(length) + " bytes, but a frame of " +
                     std::to_string(layout.height) + " rows of " + std::to_string(layout.rowBytes) +
                     " bytes takes " + std::to_string(bytes) + " after its 8-byte time stamp");
+  if (layout.zlib && static_cast<double>(bytes) > static_cast<double>(length - 8) * 1032.0)
+    throw Error(ErrorCode::Corrupt, chunks.path(),
+                "chunk " + name + " holds " + std::to_string(length - 8) +
+                    " compressed bytes, which cannot make a frame of " + std::to_string(bytes));
   buffer.resize(bytes);
   if (layout.zlib) {
     const std::vector<std::byte> packed = chunks.file().bytes(offset + 8, length - 8, name);
