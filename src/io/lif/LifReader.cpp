@@ -430,6 +430,7 @@ Header readHeader(const BinaryFile& file) {
   if (characters <= 0)
     throw Error(ErrorCode::Corrupt, path, "its XML header is empty");
   const std::uint64_t bytes = 2 * static_cast<std::uint64_t>(characters);
+  checkedByteCount(path, {static_cast<std::size_t>(bytes), 2}, ReadOptions{});  // UTF-16 and UTF-8
   const std::vector<std::byte> text = file.bytes(13, bytes, "the XML header");
   const std::string xml = utf16ToUtf8(text);
 
@@ -535,7 +536,8 @@ Source open(const fs::path& path, const ReadOptions& options) {
   if (found == blocks.byId.end() && blocks.cut) {
     throw Error(ErrorCode::Truncated, path,
                 "the memory block " + layout.block + " of image \"" + layout.name +
-                    "\" is missing: the file ends within an earlier block");
+                    "\" is missing: the file ends (at " + std::to_string(file.size()) +
+                    " bytes) before it");
   }
   if (found == blocks.byId.end()) {
     throw Error(ErrorCode::Inconsistent, path,
