@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include "core/Error.h"
@@ -441,6 +442,29 @@ TEST(CziSynthetic, JpegXr) {
   const Dataset rgb = openDataset(synthetic("jxr_bgr24.czi"));
   // The encoded image's R of pixel (5, 3) is ((3 * 24 + 5) * 3) * 7 modulo 256.
   EXPECT_EQ(rgb.volume(0).valueAt(5, 3, 0), static_cast<double>(((3 * 24 + 5) * 3 * 7) % 256));
+}
+
+// jxrlib on damaged data: an Error naming the file, or (where the damage still decodes) an
+// image; never a crash or another exception.
+TEST(CziSynthetic, DamagedJpegXr) {
+  const fs::path source = synthetic("jxr_gray16.czi");
+  const fs::path dir = test::scratchDir("czi_bad_jxr");
+  const std::size_t data = 544 + 32 + 256;  // the first subblock's pixels
+  const std::pair<std::size_t, std::size_t> ranges[] = {{4, 30}, {40, 300}, {0, 8}};
+  for (std::size_t k = 0; k < std::size(ranges); ++k) {
+    const fs::path file = dir / ("bad" + std::to_string(k) + ".czi");
+    fs::copy_file(source, file);
+    std::string noise;
+    for (std::size_t i = ranges[k].first; i < ranges[k].second; ++i)
+      noise += static_cast<char>((i * 7919 + k * 31) & 0xff);
+    overwrite(file, data + ranges[k].first, noise);
+    try {
+      const Dataset d = openDataset(file);
+      EXPECT_EQ(d.extent(), (Extent{24, 13, 1}));
+    } catch (const Error& e) {
+      EXPECT_EQ(e.path(), file) << e.what();
+    }
+  }
 }
 
 TEST(CziSynthetic, UnsupportedPixelTypeAndCompressionAreNamed) {

@@ -733,6 +733,30 @@ void decodeJpegXr(std::span<const std::byte> in, std::size_t width, std::size_t 
   };
   if (in.empty())
     fail("is empty");
+  // jxrlib trusts the container's directory (it reads on past a failed read), so the
+  // container's magic and its directory of tags are checked to lie within the data first.
+  ByteReader container(in, file, block + " JPEG-XR container");
+  if (in.size() < 8 || container.u16() != 0x4949 || container.u8() != 0xbc)
+    fail("does not start with the JPEG-XR signature");
+  container.u8();  // version
+  const std::uint32_t directory = container.u32();
+  if (directory < 8 || std::uint64_t(directory) + 2 > in.size())
+    fail("places its directory of tags outside the data");
+  container.seek(directory);
+  const std::uint16_t tags = container.u16();
+  if (tags == 0 || std::uint64_t(directory) + 2 + 12 * std::uint64_t(tags) + 4 > in.size())
+    fail("has a directory of tags that does not fit the data");
+  for (std::uint16_t i = 0; i < tags; ++i) {
+    container.u16();  // tag
+    const std::uint16_t kind = container.u16();
+    const std::uint32_t count = container.u32();
+    const std::uint32_t value = container.u32();
+    static const std::uint8_t sizes[] = {0, 1, 1, 2, 4, 8, 1, 1, 2, 4, 8, 4, 8};
+    const std::uint64_t bytes = kind < std::size(sizes) ? std::uint64_t(sizes[kind]) * count : 0;
+    if (kind == 0 || kind >= std::size(sizes) ||
+        (bytes > 4 && std::uint64_t(value) + bytes > in.size()))
+      fail("has a damaged tag " + std::to_string(i) + " in its directory");
+  }
   // jxrlib reads from a buffer it does not change; its stream API takes a non-const pointer.
   std::vector<std::byte> copy(in.begin(), in.end());
   JxrDecoder d;
