@@ -674,6 +674,15 @@ bool MainWindow::openPaths(const QStringList& opened) {
       if (const auto stack = planeSequenceOf(files))
         sources = {QString::fromStdString(stack->string())};
     }
+    // A file of several images (CZI scenes, LIF images, OME-Zarr series):
+    // which one, before anything is read.
+    std::optional<std::size_t> series;
+    if (!project && sources.size() == 1) {
+      const std::optional<std::optional<std::size_t>> chosen = askSeries(sources[0]);
+      if (!chosen)
+        return false;
+      series = *chosen;
+    }
     pendingRecent_ = sources;
     pendingMeshes_ = meshes;
     showLoading(sources[0]);
@@ -683,7 +692,7 @@ bool MainWindow::openPaths(const QStringList& opened) {
       std::vector<std::string> files;
       for (const QString& p : sources)
         files.push_back(p.toStdString());
-      session_.openDataInBackground(files, files.size() > 1);
+      session_.openDataInBackground(files, files.size() > 1, series);
     }
     return true;
   } catch (const Error& e) {

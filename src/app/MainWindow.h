@@ -1,5 +1,7 @@
 #pragma once
 
+#include <optional>
+
 #include <QMainWindow>
 #include <QString>
 #include <QStringList>
@@ -66,6 +68,9 @@ class MainWindow : public QMainWindow {
   // Mesh files (looksLikeMesh) among them are added as meshes (openMeshes),
   // after the volumes when there are both.
   bool openPaths(const QStringList& paths);
+  // Which image of a file holding several the user opens: nullopt when the
+  // dialog is cancelled, an empty choice when the file holds one.
+  std::optional<std::optional<std::size_t>> askSeries(const QString& path);
   // Mesh files (OBJ, PLY, STL, glTF, Amira .surf), read in the background
   // and added to the active view as one undo step: Open Mesh… comes here.
   bool openMeshes(const QStringList& paths);

@@ -444,4 +444,38 @@ void MainWindow::locateDataset(std::size_t dataset) {
   }
 }
 
+std::optional<std::optional<std::size_t>> MainWindow::askSeries(const QString& path) {
+  const std::vector<SeriesInfo> series = listSeries(path.toStdString());
+  if (series.size() <= 1)
+    return std::optional<std::size_t>{};
+  QStringList items;
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    const SeriesInfo& s = series[i];
+    QString item =
+        QString("%1  %2 × %3 × %4, %5 channel%6")
+            .arg(s.name.empty() ? tr("Series %1").arg(i + 1) : QString::fromStdString(s.name))
+            .arg(s.extent.x)
+            .arg(s.extent.y)
+            .arg(s.extent.z)
+            .arg(s.channels.size())
+            .arg(s.channels.size() == 1 ? "" : "s");
+    if (s.frames > 1)
+      item += tr(", %1 time points").arg(s.frames);
+    if (s.tiles > 1)
+      item += tr(", %1 tiles").arg(s.tiles);
+    items << item;
+  }
+  QInputDialog dialog(this);
+  dialog.setObjectName("seriesDialog");
+  dialog.setWindowTitle(tr("Open Series"));
+  dialog.setLabelText(
+      tr("%1 holds %2 images. Open which?").arg(QFileInfo(path).fileName()).arg(series.size()));
+  dialog.setComboBoxItems(items);
+  dialog.setComboBoxEditable(false);
+  if (dialog.exec() != QDialog::Accepted)
+    return std::nullopt;
+  return std::optional<std::size_t>(
+      static_cast<std::size_t>(std::max(0, static_cast<int>(items.indexOf(dialog.textValue())))));
+}
+
 }  // namespace fluxel::app

@@ -51,7 +51,9 @@ class Session : public QObject {
   // The same on a worker thread, one load at a time: loadProgress while it
   // reads, then loadFinished with an error message, or empty once the data
   // are in (a project first sends projectOpened with its notes).
-  void openDataInBackground(const std::vector<std::string>& paths, bool filesAreChannels = false);
+  // `series`: the image of a file holding several (Reader::listSeries).
+  void openDataInBackground(const std::vector<std::string>& paths, bool filesAreChannels = false,
+                            std::optional<std::size_t> series = std::nullopt);
   void openProjectInBackground(const std::filesystem::path& path);
   bool loading() const { return loader_ != nullptr; }
   // Datasets of other grids being resampled onto a view's world grid (in

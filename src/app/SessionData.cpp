@@ -102,10 +102,12 @@ bool Session::startLoading(std::function<void(const std::function<bool(double)>&
   return true;
 }
 
-void Session::openDataInBackground(const std::vector<std::string>& paths, bool filesAreChannels) {
+void Session::openDataInBackground(const std::vector<std::string>& paths, bool filesAreChannels,
+                                   std::optional<std::size_t> series) {
   DataSource source;
   source.paths = paths;
   source.filesAreChannels = filesAreChannels;
+  source.series = series;
   auto result = std::make_shared<std::optional<PreparedDataset>>();
   startLoading(
       [source, defaults = readViewerDefaults(),

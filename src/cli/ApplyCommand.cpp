@@ -52,6 +52,9 @@ ProjectScene sceneFor(const Project& project, const SceneDataset& original, std:
   ProjectDataset& ds = p.datasets.at(index);
   DataSource source;
   source.paths = {fs::absolute(path).lexically_normal().string()};
+  // The same image of each sample's file: its acquisitions share a layout.
+  source.series = ds.source.series;
+  source.level = ds.source.level;
   Dataset data = openSource(source);
   const std::vector<ChannelSettings> fresh = startingChannelSettings(data, defaults);
   const VoxelType from = original.data ? original.data->type() : data.type();

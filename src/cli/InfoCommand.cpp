@@ -1,6 +1,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,18 +22,80 @@ struct InfoOptions {
   bool filesAreChannels = false;
   std::string spacing;
   std::string unit;
+  std::optional<std::size_t> series;
 };
+
+nlohmann::json channelJson(const ChannelInfo& c) {
+  nlohmann::json entry{{"name", c.name}};
+  if (c.color)
+    entry["color"] = {c.color->r, c.color->g, c.color->b};
+  if (c.displayRange)
+    entry["display_range"] = {c.displayRange->x, c.displayRange->y};
+  return entry;
+}
+
+std::string channelText(const ChannelInfo& c) {
+  std::string text = "[" + c.name + "]";
+  if (c.color) {
+    char hex[16];
+    std::snprintf(hex, sizeof hex, " #%02X%02X%02X", static_cast<int>(c.color->r * 255.0f + 0.5f),
+                  static_cast<int>(c.color->g * 255.0f + 0.5f),
+                  static_cast<int>(c.color->b * 255.0f + 0.5f));
+    text += hex;
+  }
+  return text;
+}
+
+// One image of a file holding several, from its metadata alone.
+nlohmann::json describeSeries(const SeriesInfo& s, std::size_t index) {
+  nlohmann::json channels = nlohmann::json::array();
+  for (const ChannelInfo& c : s.channels)
+    channels.push_back(channelJson(c));
+  nlohmann::json levels = nlohmann::json::array();
+  for (const Extent& e : s.levels)
+    levels.push_back({e.x, e.y, e.z});
+  return {{"series", index},
+          {"name", s.name},
+          {"size", {s.extent.x, s.extent.y, s.extent.z}},
+          {"channels", s.channels.size()},
+          {"channel_info", channels},
+          {"frames", s.frames},
+          {"type", std::string(toString(s.type))},
+          {"spacing", {s.spacing.x, s.spacing.y, s.spacing.z}},
+          {"unit", s.unit},
+          {"tiles", s.tiles},
+          {"levels", levels},
+          {"notes", s.notes}};
+}
+
+void printSeries(const SeriesInfo& s, std::size_t index, const char* indent) {
+  std::printf("%sseries %zu%s%s\n", indent, index, s.name.empty() ? "" : ": ", s.name.c_str());
+  std::printf("%s  size      %zu × %zu × %zu\n", indent, s.extent.x, s.extent.y, s.extent.z);
+  std::printf("%s  channels  %zu:", indent, s.channels.size());
+  for (const ChannelInfo& c : s.channels)
+    std::printf(" %s", channelText(c).c_str());
+  std::printf("\n%s  frames    %zu\n", indent, s.frames);
+  std::printf("%s  type      %s\n", indent, std::string(toString(s.type)).c_str());
+  std::printf("%s  spacing   %g × %g × %g %s\n", indent, s.spacing.x, s.spacing.y, s.spacing.z,
+              s.unit.c_str());
+  if (s.tiles > 1)
+    std::printf("%s  tiles     %zu, placed into each plane\n", indent, s.tiles);
+  if (s.levels.size() > 1) {
+    std::printf("%s  levels    %zu:", indent, s.levels.size());
+    for (const Extent& e : s.levels)
+      std::printf(" %zu×%zu×%zu", e.x, e.y, e.z);
+    std::printf("\n");
+  }
+  for (const std::string& note : s.notes)
+    std::printf("%s  note      %s\n", indent, note.c_str());
+}
 
 nlohmann::json describe(const Dataset& d) {
   const Extent e = d.extent();
   const glm::dvec3 s = d.spacing();
   nlohmann::json channels = nlohmann::json::array();
-  for (const ChannelInfo& c : d.channels()) {
-    nlohmann::json entry{{"name", c.name}};
-    if (c.color)
-      entry["color"] = {c.color->r, c.color->g, c.color->b};
-    channels.push_back(entry);
-  }
+  for (const ChannelInfo& c : d.channels())
+    channels.push_back(channelJson(c));
   return {{"file", d.source()},
           {"reader", d.reader()},
           {"size", {e.x, e.y, e.z}},
@@ -54,7 +117,7 @@ void printText(const Dataset& d) {
   std::printf("  size      %zu × %zu × %zu\n", e.x, e.y, e.z);
   std::printf("  channels  %zu:", d.channelCount());
   for (const ChannelInfo& c : d.channels())
-    std::printf(" [%s]", c.name.c_str());
+    std::printf(" %s", channelText(c).c_str());
   std::printf("\n  frames    %zu\n", d.frameCount());
   std::printf("  type      %s\n", std::string(toString(d.type())).c_str());
   std::printf("  spacing   %g × %g × %g %s\n", s.x, s.y, s.z, d.unit().c_str());
@@ -129,6 +192,60 @@ void run(const InfoOptions& o) {
   if (!o.unit.empty())
     read.unit = o.unit;
 
+  read.series = o.series;
+  // Files of several images are described from their metadata: every
+  // series, or the one --series names.
+  if (!o.filesAreChannels) {
+    nlohmann::json out = nlohmann::json::array();
+    bool anySeries = false;
+    for (const std::string& f : o.files) {
+      std::vector<SeriesInfo> series = listSeries(f, read);
+      for (SeriesInfo& s : series) {
+        if (read.spacing)
+          s.spacing = *read.spacing;
+        if (read.unit)
+          s.unit = *read.unit;
+      }
+      if (series.empty()) {
+        out.push_back(nullptr);
+        continue;
+      }
+      anySeries = true;
+      const std::string reader(ReaderRegistry::instance().readerFor(f).name());
+      std::vector<std::string> names;
+      for (const SeriesInfo& s : series)
+        names.push_back(s.name);
+      const std::size_t first = o.series ? chooseSeries(f, read, names) : 0;
+      const std::size_t last = o.series ? first + 1 : series.size();
+      nlohmann::json list = nlohmann::json::array();
+      for (std::size_t i = first; i < last; ++i)
+        list.push_back(describeSeries(series[i], i));
+      out.push_back(
+          {{"file", f}, {"reader", reader}, {"series_count", series.size()}, {"series", list}});
+      if (!o.json) {
+        std::printf("%s\n  reader    %s\n  holds     %zu series%s\n", f.c_str(), reader.c_str(),
+                    series.size(),
+                    series.size() > 1 && !o.series ? " (open one with --series N)" : "");
+        for (std::size_t i = first; i < last; ++i)
+          printSeries(series[i], i, "  ");
+      }
+    }
+    if (anySeries) {
+      // Files of one image among them are described as always.
+      for (std::size_t i = 0; i < o.files.size(); ++i) {
+        if (!out[i].is_null())
+          continue;
+        const Dataset d = openDataset(o.files[i], read);
+        if (o.json)
+          out[i] = describe(d);
+        else
+          printText(d);
+      }
+      if (o.json)
+        std::cout << (out.size() == 1 ? out[0] : out).dump(2) << "\n";
+      return;
+    }
+  }
   std::vector<Dataset> datasets;
   if (o.filesAreChannels) {
     std::vector<std::filesystem::path> paths(o.files.begin(), o.files.end());
@@ -156,7 +273,8 @@ void addInfoCommand(CLI::App& app) {
                                      "Describe volume files (size, channels, type, spacing) or "
                                      "mesh files (vertices, triangles, bounds, closed)");
   cmd->add_option("files", options->files,
-                  "TIFF/OME-TIFF/LSM/NRRD files, folders of single-plane TIFFs, patterns "
+                  "TIFF/OME-TIFF/LSM/NRRD, CZI, LIF, ND2 files, OME-Zarr stores, folders of "
+                  "single-plane TIFFs, patterns "
                   "such as 'stack/z*.tif', or meshes (OBJ, PLY, STL, glTF, Amira .surf)")
       ->required();
   cmd->add_flag("--json", options->json, "Print JSON (an object, or an array for several files)");
@@ -164,6 +282,9 @@ void addInfoCommand(CLI::App& app) {
                 "Combine all given files as the channels of one dataset");
   cmd->add_option("--spacing", options->spacing, "Override the voxel size: X,Y,Z");
   cmd->add_option("--unit", options->unit, "Override the unit of the voxel size");
+  cmd->add_option("--series,--scene", options->series,
+                  "Describe only this image of a file holding several (CZI scenes, LIF "
+                  "images, ND2 positions, OME-Zarr series), counted from 0");
   cmd->callback([options] { run(*options); });
 }
 

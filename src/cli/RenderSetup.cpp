@@ -23,6 +23,13 @@ void addSceneOptions(CLI::App& cmd, SceneOptions& o) {
   cmd.add_flag("--files-are-channels", o.filesAreChannels,
                "Combine all inputs as the channels of one dataset");
   cmd.add_option("--spacing", o.spacing, "Override the voxel size: X,Y,Z");
+  cmd.add_option("--series,--scene", o.series,
+                 "Which image of a file holding several (CZI scenes, LIF images, ND2 "
+                 "positions, OME-Zarr series or wells), counted from 0; `fluxel info` lists "
+                 "them (default: the first)");
+  cmd.add_option("--level", o.level,
+                 "Which resolution level of a pyramid (OME-Zarr), 0 the finest (default: the "
+                 "finest that fits in memory)");
   cmd.add_option("--width", o.width, "Image width in pixels")
       ->check(CLI::Range(1, 16384))
       ->capture_default_str();
@@ -241,9 +248,10 @@ ProjectScene buildScene(const SceneOptions& o) {
   const UserDefaults defaults = userDefaults(o);
   ProjectScene scene;
   if (o.inputs.size() == 1 && isProjectFile(o.inputs[0])) {
-    if (o.filesAreChannels || !o.spacing.empty()) {
+    if (o.filesAreChannels || !o.spacing.empty() || o.series || o.level) {
       throw Error(ErrorCode::InvalidArgument, o.inputs[0],
-                  "--files-are-channels and --spacing describe data, not a project");
+                  "--files-are-channels, --spacing, --series and --level describe data, not a "
+                  "project");
     }
     OpenedProject opened = readProject(o.inputs[0]);
     for (const std::string& note : opened.notes)
@@ -268,6 +276,8 @@ ProjectScene buildScene(const SceneOptions& o) {
     DataSource source;
     source.paths = o.inputs;
     source.filesAreChannels = o.filesAreChannels;
+    source.series = o.series;
+    source.level = o.level;
     if (!o.spacing.empty()) {
       const auto s = parseTriple(o.spacing, "--spacing");
       source.spacing = glm::dvec3(s[0], s[1], s[2]);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,8 @@ struct SceneOptions {
   std::vector<std::string> presets;  // NAME or NAME@CHANNEL
   std::string presetRange = "scale";
   bool noUserDefaults = false;
-  std::string frameMemory;  // "512M": what a streamed time series may keep
+  std::string frameMemory;                   // "512M": what a streamed time series may keep
+  std::optional<std::size_t> series, level;  // of a file holding several images, a pyramid
   std::size_t width = 1024, height = 1024;
 };
 

@@ -33,6 +33,11 @@ struct DataSource {
   bool filesAreChannels = false;
   std::optional<glm::dvec3> spacing;  // overrides the file's voxel size
   std::optional<std::string> unit;
+  // The image of a file holding several (a CZI scene, a LIF image), from 0;
+  // unset: the first. A pyramid's level, 0 the finest; unset: the finest
+  // that fits in memory.
+  std::optional<std::size_t> series;
+  std::optional<std::size_t> level;
 };
 
 // Where a dataset sits in the scene's world frame (µm, or the data's unit),

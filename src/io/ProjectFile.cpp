@@ -44,6 +44,10 @@ const std::vector<std::function<void(json&)>>& migrations() {
       // 2 → 3: regions (culling and region looks). A project of version 2
       // has none; its channels cull nothing.
       [](json&) {},
+      // 3 → 4: a dataset may name the series of a file holding several
+      // and a pyramid's level. A project of version 3 read the first
+      // series at the finest level, as a dataset naming neither does.
+      [](json&) {},
   };
   return steps;
 }
@@ -188,6 +192,10 @@ class ProjectReader {
     }
     if (d.contains("unit") && !d["unit"].is_null())
       ds.source.unit = get<std::string>(d["unit"], where + ".unit", "text");
+    if (d.contains("series") && !d["series"].is_null())
+      ds.source.series = get<std::size_t>(d["series"], where + ".series", "a series index");
+    if (d.contains("level") && !d["level"].is_null())
+      ds.source.level = get<std::size_t>(d["level"], where + ".level", "a resolution level");
     if (d.contains("frame"))
       ds.frame = get<std::size_t>(d["frame"], where + ".frame", "a time point index");
     if (d.contains("placement")) {
@@ -252,9 +260,9 @@ class ProjectReader {
       ds.channelUnknown.clear();
     if (!anyLooks)
       ds.regionLooks.clear();
-    ds.unknown =
-        jsonToUnknown(othersThan(d, {"name", "paths", "files_are_channels", "spacing", "unit",
-                                     "frame", "placement", "channels", "regions"}));
+    ds.unknown = jsonToUnknown(
+        othersThan(d, {"name", "paths", "files_are_channels", "spacing", "unit", "series", "level",
+                       "frame", "placement", "channels", "regions"}));
     return ds;
   }
 
@@ -523,6 +531,10 @@ std::string formatProject(const Project& p, const fs::path& file) {
     }
     if (ds.source.unit)
       d["unit"] = *ds.source.unit;
+    if (ds.source.series)
+      d["series"] = *ds.source.series;
+    if (ds.source.level)
+      d["level"] = *ds.source.level;
     d["frame"] = ds.frame;
     if (ds.placement != Placement{}) {
       d["placement"] = {

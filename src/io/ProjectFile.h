@@ -21,7 +21,7 @@ namespace fluxel {
 //                     "channels": [ { <channel keys> } ] } ],
 //     "views": [ { "datasets": [0], "synchronized", <view keys> } ],
 //     "layout": "1" | "2" | "4", "sync": { "rotation", "zoom", "pan" } }
-constexpr int kProjectFormatVersion = 3;
+constexpr int kProjectFormatVersion = 4;
 
 // A data file the project names that is not where it was.
 struct MissingData {

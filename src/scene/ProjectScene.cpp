@@ -19,6 +19,8 @@ Dataset openSource(const DataSource& source, ReadOptions read, std::size_t frame
     throw Error(ErrorCode::InvalidArgument, "a dataset names no files");
   read.spacing = source.spacing;
   read.unit = source.unit;
+  read.series = source.series;
+  read.level = source.level;
   read.streamFrames = true;
   if (!source.filesAreChannels && source.paths.size() > 1) {
     throw Error(ErrorCode::InvalidArgument, source.paths[1],
@@ -221,6 +223,9 @@ std::size_t addPrepared(ProjectScene& scene, PreparedDataset prepared,
                         const UserDefaults& defaults) {
   ProjectDataset ds;
   ds.name = std::filesystem::path(prepared.source.paths.front()).filename().string();
+  // An image of a file holding several is named by the file and the image.
+  if (!prepared.data.series().empty())
+    ds.name += " [" + prepared.data.series() + "]";
   ds.source = std::move(prepared.source);
   ds.channels = std::move(prepared.channels);
   scene.project.datasets.push_back(std::move(ds));

@@ -153,18 +153,18 @@ TEST(Cli, BadInputFailsWithAMessageNamingTheFile) {
           " -o " + test::shellQuote((dir / "surf.png").string()),
       &status);
   EXPECT_NE(surf.find("Amira HyperSurface mesh"), std::string::npos) << surf;
-  const std::string zarr = fluxel(
-      "info " + test::shellQuote(
-                    (test::sharedData() / "formats/ome-zarr/5d_dataset_v5.ome.zarr").string()),
-      &status);
+  // A vendor file of a kind this version does not read, and one that is
+  // named as a kind it reads but is not.
+  std::ofstream(dir / "scan.oib") << "Olympus";
+  const std::string oib = fluxel("info " + test::shellQuote((dir / "scan.oib").string()), &status);
   EXPECT_EQ(status, 1);
-  EXPECT_NE(zarr.find("Zarr store"), std::string::npos) << zarr;
-  const std::string czi = fluxel(
-      "info " +
-          test::shellQuote(
-              (test::sharedData() / "formats/czi/CellDivision_T3_Z5_CH2_X240_Y170.czi").string()),
-      &status);
-  EXPECT_NE(czi.find("Zeiss CZI file"), std::string::npos) << czi;
+  EXPECT_NE(oib.find("Olympus FluoView file"), std::string::npos) << oib;
+  EXPECT_NE(oib.find("OME-TIFF"), std::string::npos) << oib;
+  std::ofstream(dir / "fake.czi") << "not a zeiss file";
+  const std::string czi = fluxel("info " + test::shellQuote((dir / "fake.czi").string()), &status);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(czi.find("fake.czi"), std::string::npos) << czi;
+  EXPECT_NE(czi.find("does not start as a Zeiss CZI file does"), std::string::npos) << czi;
   fluxel("sample " + test::shellQuote((dir / "x.tif").string()) + " --size 0,1,1", &status);
   EXPECT_NE(status, 0);
 }

@@ -99,7 +99,7 @@ TEST(ProjectFile, EverySettingSurvivesTheRoundTrip) {
   const fs::path data = writeSample(dir, "a.tif");
   Project p;
   p.datasets.push_back({"a",
-                        {{data.string()}, false, glm::dvec3(0.5, 0.25, 2.0), "µm"},
+                        {{data.string()}, false, glm::dvec3(0.5, 0.25, 2.0), "µm", 2, 1},
                         {{10.0, -2.5, 4.0}, {0.0, 30.0, 0.0}},
                         0,
                         {ChannelSettings{}, ChannelSettings{}},
@@ -165,6 +165,8 @@ TEST(ProjectFile, EverySettingSurvivesTheRoundTrip) {
   EXPECT_EQ(q.datasets[0].source.paths, p.datasets[0].source.paths);
   EXPECT_EQ(*q.datasets[0].source.spacing, *p.datasets[0].source.spacing);
   EXPECT_EQ(*q.datasets[0].source.unit, "µm");
+  EXPECT_EQ(q.datasets[0].source.series.value_or(0), 2u);
+  EXPECT_EQ(q.datasets[0].source.level.value_or(0), 1u);
   EXPECT_EQ(q.datasets[0].placement, p.datasets[0].placement);
   ASSERT_EQ(q.meshes.size(), 2u);
   EXPECT_EQ(q.meshes[0].name, "neuropil");
@@ -192,7 +194,7 @@ TEST(ProjectFile, EverySettingSurvivesTheRoundTrip) {
 TEST(ProjectFile, ReopenedProjectRendersTheSamePixels) {
   const fs::path dir = test::scratchDir("project-pixels");
   ProjectScene scene;
-  addDataset(scene, DataSource{{writeSample(dir, "a.tif").string()}, false, {}, {}});
+  addDataset(scene, DataSource{{writeSample(dir, "a.tif").string()}, false, {}, {}, {}, {}});
   scene.project.views.push_back(scene.project.views[0]);
   scene.project.layout = ViewLayout::SideBySide;
   ProjectView& second = scene.project.views[1];
@@ -382,7 +384,7 @@ TEST(ProjectFile, MissingDataStillOpensAndIsReported) {
   fs::create_directories(dir / "data");
   const fs::path data = writeSample(dir / "data", "a.tif");
   ProjectScene scene;
-  addDataset(scene, DataSource{{data.string()}, false, {}, {}});
+  addDataset(scene, DataSource{{data.string()}, false, {}, {}, {}, {}});
   scene.project.datasets[0].channels[0].gamma = 2.5f;
   const fs::path file = dir / "p.fluxel";
   writeProject(scene.project, file);
@@ -419,7 +421,7 @@ TEST(ProjectFile, AFolderMovedWithItsProjectResolvesRelativePaths) {
   fs::create_directories(dir / "study" / "raw");
   const fs::path data = writeSample(dir / "study" / "raw", "a.tif");
   ProjectScene scene;
-  addDataset(scene, DataSource{{data.string()}, false, {}, {}});
+  addDataset(scene, DataSource{{data.string()}, false, {}, {}, {}, {}});
   writeProject(scene.project, dir / "study" / "p.fluxel");
   fs::rename(dir / "study", dir / "moved");
   const OpenedProject opened = readProject(dir / "moved" / "p.fluxel");
@@ -482,10 +484,10 @@ TEST(UserDefaultsTest, NewDataStartFromThem) {
   writeUserDefaults({capture(look, {"gamma", "shading"}), capture(view, {"mode"})}, dir);
   const UserDefaults d = readUserDefaults(dir);
   ProjectScene scene;
-  addDataset(scene, DataSource{{writeSample(dir, "a.tif").string()}, false, {}, {}}, d);
+  addDataset(scene, DataSource{{writeSample(dir, "a.tif").string()}, false, {}, {}, {}, {}}, d);
   const ProjectScene plain = [&] {
     ProjectScene s;
-    addDataset(s, DataSource{{(dir / "a.tif").string()}, false, {}, {}});
+    addDataset(s, DataSource{{(dir / "a.tif").string()}, false, {}, {}, {}, {}});
     return s;
   }();
   for (std::size_t c = 0; c < 2; ++c) {
@@ -504,7 +506,7 @@ TEST(UserDefaultsTest, NewDataStartFromThem) {
 TEST(Layout, ViewsTileTheImage) {
   const fs::path dir = test::scratchDir("layout");
   ProjectScene scene;
-  addDataset(scene, DataSource{{writeSample(dir, "a.tif").string()}, false, {}, {}});
+  addDataset(scene, DataSource{{writeSample(dir, "a.tif").string()}, false, {}, {}, {}, {}});
   scene.project.views.push_back(scene.project.views[0]);
   scene.project.views[1].settings.camera.rotation = {0, 90, 0};
   scene.project.layout = ViewLayout::SideBySide;
@@ -530,8 +532,8 @@ TEST(Layout, ViewsTileTheImage) {
 TEST(ProjectScene, LoadingReportsProgressOverAllDatasetsAndCancels) {
   const fs::path dir = test::scratchDir("scene-progress");
   ProjectScene scene;
-  addDataset(scene, DataSource{{writeSample(dir, "a.tif").string()}, false, {}, {}});
-  addDataset(scene, DataSource{{writeSample(dir, "b.tif", 4).string()}, false, {}, {}});
+  addDataset(scene, DataSource{{writeSample(dir, "a.tif").string()}, false, {}, {}, {}, {}});
+  addDataset(scene, DataSource{{writeSample(dir, "b.tif", 4).string()}, false, {}, {}, {}, {}});
   std::vector<double> heard;
   const ProjectScene loaded = loadScene(scene.project, {}, [&](double f) {
     heard.push_back(f);

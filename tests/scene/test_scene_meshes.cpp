@@ -34,6 +34,8 @@ TEST(SceneMeshes, AnExportedSurfaceLandsOnItsStack) {
       DataSource{{(test::sharedData() / "imagej/nucleus_confocal_widefield_2ch.tif").string()},
                  false,
                  {},
+                 {},
+                 {},
                  {}});
   addPreparedMeshes(
       scene, prepareMeshFile((test::sharedData() / "meshes/nucleus_surface_vtk.obj").string()));
@@ -82,6 +84,8 @@ TEST(SceneMeshes, ShapesAndFilesJoinTheViewsAndFollowTheirSettings) {
       DataSource{{(test::sharedData() / "imagej/nucleus_confocal_widefield_2ch.tif").string()},
                  false,
                  {},
+                 {},
+                 {},
                  {}});
   const std::size_t first = addPreparedMeshes(
       scene, prepareMeshFile((test::sharedData() / "meshes/tetrahedron.surf").string()));
@@ -126,7 +130,7 @@ TEST(SceneMeshes, EverySharedMeshRendersInsideTheSample) {
   CpuRayCaster caster;
   for (const char* name : files) {
     ProjectScene scene;
-    addDataset(scene, DataSource{{(dir / "sample.tif").string()}, false, {}, {}});
+    addDataset(scene, DataSource{{(dir / "sample.tif").string()}, false, {}, {}, {}, {}});
     addPreparedMeshes(scene, prepareMeshFile((test::sharedData() / "meshes" / name).string()));
     ASSERT_EQ(scene.meshes.size(), 1u) << name;
     // Fit into the middle of the sample's box.

@@ -277,7 +277,10 @@ double elementAt(const std::byte* p, Element e) {
 
 // `n` elements of `e` from `in` written as `type` to `out`.
 void convertRow(const std::byte* in, Element e, std::size_t n, VoxelType type, std::byte* out) {
-  if (voxelTypeFor(e) == type) {
+  const bool same = (e == Element::UInt8 && type == VoxelType::UInt8) ||
+                    (e == Element::UInt16 && type == VoxelType::UInt16) ||
+                    (e == Element::Float32 && type == VoxelType::Float32);
+  if (same) {
     std::memcpy(out, in, n * sizeOf(e));
     return;
   }

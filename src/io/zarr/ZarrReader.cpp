@@ -125,7 +125,7 @@ std::vector<double> scaleOf(const json& transforms, std::size_t axes, const fs::
       continue;
     const json& s = t["scale"];
     if (!s.is_array() || s.size() != axes)
-      throw Error(ErrorCode::Corrupt, file,
+      throw Error(ErrorCode::Inconsistent, file,
                   "a scale transformation has " + std::to_string(s.is_array() ? s.size() : 0) +
                       " values for " + std::to_string(axes) + " axes");
     for (std::size_t a = 0; a < axes; ++a) {
