@@ -435,8 +435,8 @@ void MainWindow::buildActions() {
   add(
       file, tr("Open &Volume…"), QKeySequence::Open,
       [this] {
-        const QStringList paths = QFileDialog::getOpenFileNames(
-            this, tr("Open Volume"), {}, tr("Volumes (*.tif *.tiff *.lsm *.nrrd *.nhdr);;All (*)"));
+        const QStringList paths =
+            QFileDialog::getOpenFileNames(this, tr("Open Volume"), {}, volumeFilter());
         if (!paths.isEmpty())
           openPaths(paths);
       },
@@ -444,8 +444,10 @@ void MainWindow::buildActions() {
   add(
       file, tr("Open &Folder…"), QKeySequence(tr("Ctrl+Shift+F")),
       [this] {
-        // A folder of z planes, or of one folder of planes per channel.
-        const QString dir = QFileDialog::getExistingDirectory(this, tr("Open Folder of Planes"));
+        // A folder of z planes, of one folder of planes per channel, or an
+        // OME-Zarr store.
+        const QString dir =
+            QFileDialog::getExistingDirectory(this, tr("Open Folder of Planes or OME-Zarr"));
         if (!dir.isEmpty())
           openPaths({dir});
       },
@@ -655,8 +657,13 @@ bool MainWindow::openPaths(const QStringList& opened) {
     return false;
   // Mesh files are meshes, whatever opened them (Open, drop, Open Recent).
   QStringList paths, meshes;
-  for (const QString& p : opened)
+  for (QString p : opened) {
+    // A Zarr store's metadata file picked in the file dialog: the store.
+    const QString name = QFileInfo(p).fileName();
+    if (name == "zarr.json" || name == ".zattrs" || name == ".zgroup" || name == ".zarray")
+      p = QFileInfo(p).absolutePath();
     (!p.endsWith(".fluxel") && looksLikeMesh(p.toStdString()) ? meshes : paths) << p;
+  }
   if (paths.isEmpty())
     return openMeshes(meshes);
   if (refuseWhileLoading())

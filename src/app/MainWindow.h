@@ -71,6 +71,8 @@ class MainWindow : public QMainWindow {
   // Which image of a file holding several the user opens: nullopt when the
   // dialog is cancelled, an empty choice when the file holds one.
   std::optional<std::optional<std::size_t>> askSeries(const QString& path);
+  // The file dialogs' filter for volumes: every format a reader takes.
+  static QString volumeFilter();
   // Mesh files (OBJ, PLY, STL, glTF, Amira .surf), read in the background
   // and added to the active view as one undo step: Open Mesh… comes here.
   bool openMeshes(const QStringList& paths);

@@ -420,9 +420,8 @@ void MainWindow::locateDataset(std::size_t dataset) {
     if (!dir.isEmpty())
       paths << dir;
   } else {
-    paths =
-        QFileDialog::getOpenFileNames(this, tr("Locate %1").arg(name), QFileInfo(was).path(),
-                                      tr("Volumes (*.tif *.tiff *.lsm *.nrrd *.nhdr);;All (*)"));
+    paths = QFileDialog::getOpenFileNames(this, tr("Locate %1").arg(name), QFileInfo(was).path(),
+                                          volumeFilter());
   }
   if (paths.isEmpty())
     return;
@@ -442,6 +441,12 @@ void MainWindow::locateDataset(std::size_t dataset) {
   } catch (const Error& e) {
     showError(tr("Cannot read"), QString::fromUtf8(e.what()));
   }
+}
+
+QString MainWindow::volumeFilter() {
+  return tr(
+      "Volumes (*.tif *.tiff *.lsm *.nrrd *.nhdr *.czi *.lif *.nd2);;OME-Zarr store "
+      "(zarr.json .zattrs);;All (*)");
 }
 
 std::optional<std::optional<std::size_t>> MainWindow::askSeries(const QString& path) {

@@ -14,6 +14,7 @@
 #include <QDropEvent>
 #include <QElapsedTimer>
 #include <QFile>
+#include <QInputDialog>
 #include <QLabel>
 #include <QListWidget>
 #include <QMessageBox>
@@ -69,6 +70,61 @@ class ViewerTest : public ViewerTestBase {
     QVERIFY2(w->statusBar()->currentMessage().contains("absent.tif"),
              qPrintable(w->statusBar()->currentMessage()));
     QCOMPARE(w->session().scene().project.datasets.size(), std::size_t{1});
+  }
+
+  void aFileOfSeveralImagesAsksWhichToOpen() {
+    MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    const QString store = QString::fromStdString(
+        (test::sharedData() / "formats/ome-zarr/fake-series-2.zarr").string());
+    // Cancelled: nothing opens.
+    whenModal([](QWidget* m) {
+      auto* dialog = qobject_cast<QInputDialog*>(m);
+      QVERIFY(dialog);
+      dialog->reject();
+    });
+    QVERIFY(!w.openPaths({store}));
+    QVERIFY(!w.session().loading());
+    QCOMPARE(w.session().scene().datasets.size(), std::size_t{0});
+    // The second series chosen: it opens, named by the file and the series.
+    QStringList offered;
+    whenModal([&](QWidget* m) {
+      auto* dialog = qobject_cast<QInputDialog*>(m);
+      QVERIFY(dialog);
+      QCOMPARE(dialog->objectName(), QString("seriesDialog"));
+      offered = dialog->comboBoxItems();
+      dialog->setTextValue(offered.value(1));
+      dialog->accept();
+    });
+    QVERIFY(w.openPaths({store}));
+    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading() && !w.session().placing(), 30000);
+    QCOMPARE(offered.size(), 2);
+    QVERIFY2(offered[1].startsWith("series 2  512 × 512 × 1, 1 channel"), qPrintable(offered[1]));
+    QCOMPARE(w.session().scene().datasets.size(), std::size_t{1});
+    const ProjectDataset& ds = w.session().scene().project.datasets[0];
+    QCOMPARE(ds.source.series.value_or(0), std::size_t{1});
+    QCOMPARE(QString::fromStdString(ds.name), QString("fake-series-2.zarr [series 2]"));
+    // A dropped CZI of three scenes asks too.
+    const QString czi = QString::fromStdString(
+        (test::sharedData() / "formats/czi/S3_1Pos_2Mosaic_T2Z3_CH2_sm.czi").string());
+    whenModal([&](QWidget* m) {
+      auto* dialog = qobject_cast<QInputDialog*>(m);
+      QVERIFY(dialog);
+      offered = dialog->comboBoxItems();
+      dialog->setTextValue(offered.value(2));
+      dialog->accept();
+    });
+    QMimeData mime;
+    mime.setUrls({QUrl::fromLocalFile(czi)});
+    QDropEvent drop(QPointF(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(&w, &drop);
+    QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading() && !w.session().placing(), 60000);
+    QCOMPARE(offered.size(), 3);
+    QVERIFY2(offered[2].contains("17 tiles"), qPrintable(offered[2]));
+    QCOMPARE(w.session().scene().datasets.size(), std::size_t{2});
+    QCOMPARE(w.session().scene().project.datasets[1].source.series.value_or(0), std::size_t{2});
+    QCOMPARE(w.session().scene().datasets[1].data->channelCount(), std::size_t{2});
   }
 
   void withNoDataTheChannelButtonsAreOffAndNothingCrashes() {
