@@ -117,10 +117,13 @@ class ViewerTest : public ViewerTestBase {
     });
     QMimeData mime;
     mime.setUrls({QUrl::fromLocalFile(czi)});
+    QDragEnterEvent enter(QPoint(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(&w, &enter);
+    QVERIFY(enter.isAccepted());
     QDropEvent drop(QPointF(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
     QApplication::sendEvent(&w, &drop);
     QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading() && !w.session().placing(), 60000);
-    QCOMPARE(offered.size(), 3);
+    QVERIFY2(offered.size() == 3, qPrintable(w.statusBar()->currentMessage()));
     QVERIFY2(offered[2].contains("17 tiles"), qPrintable(offered[2]));
     QCOMPARE(w.session().scene().datasets.size(), std::size_t{2});
     QCOMPARE(w.session().scene().project.datasets[1].source.series.value_or(0), std::size_t{2});
