@@ -305,5 +305,28 @@ TEST(Regions, VersionTwoFileStillOpens) {
   EXPECT_EQ(viewRequest(scene, 0, 16, 16).channels.size(), 2u);
 }
 
+// A version-3 file (regions, no series) keeps opening: the first series of
+// its data at the finest level, its regions and culling as saved.
+TEST(Regions, VersionThreeFileStillOpens) {
+  const fs::path dir = test::scratchDir("project-v3");
+  SampleOptions o;
+  o.size = {40, 36, 16};
+  o.channels = 2;
+  writeImageJHyperstack(generateSample(o), dir / "sample.tif");
+  fs::copy_file(test::sourceDir() / "tests/fixtures/projects/version3.fluxel", dir / "v3.fluxel",
+                fs::copy_options::overwrite_existing);
+  const OpenedProject opened = readProject(dir / "v3.fluxel");
+  const Project& p = opened.project;
+  EXPECT_FALSE(p.datasets[0].source.series.has_value());
+  EXPECT_FALSE(p.datasets[0].source.level.has_value());
+  ASSERT_EQ(p.datasets[0].regions.size(), 1u);
+  EXPECT_EQ(p.datasets[0].channels[1].cull, CullMode::Inside);
+  const std::string saved = formatProject(p, dir / "v4.fluxel");
+  EXPECT_NE(saved.find("\"version\": " + std::to_string(kProjectFormatVersion)), std::string::npos);
+  EXPECT_EQ(saved.find("\"series\""), std::string::npos);
+  const ProjectScene scene = loadScene(p);
+  EXPECT_EQ(scene.datasets[0].data->extent(), (Extent{40, 36, 16}));
+}
+
 }  // namespace
 }  // namespace fluxel
