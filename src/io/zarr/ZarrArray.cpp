@@ -30,6 +30,17 @@ namespace fluxel::zarr {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+json readJson(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in)
+    throw Error(ErrorCode::Unreadable, file, "cannot open the file for reading");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw Error(ErrorCode::Corrupt, file, std::string("is not valid JSON: ") + e.what());
+  }
+}
+
 VoxelType voxelTypeFor(Element element) {
   switch (element) {
     case Element::UInt8:
@@ -83,17 +94,6 @@ std::size_t sizeOf(Element e) {
       return 4;
     default:
       return 8;
-  }
-}
-
-json readJson(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in)
-    throw Error(ErrorCode::Unreadable, file, "cannot open the file for reading");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw Error(ErrorCode::Corrupt, file, std::string("is not valid JSON: ") + e.what());
   }
 }
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json_fwd.hpp>
+#include <nlohmann/json.hpp>
 
 #include "core/VoxelType.h"
 
@@ -16,6 +16,10 @@ namespace fluxel::zarr {
 
 // The numbers a Zarr array may hold (v2 dtype "<u2", v3 data_type "uint16").
 enum class Element { UInt8, Int8, UInt16, Int16, UInt32, Int32, UInt64, Int64, Float32, Float64 };
+
+// A metadata file (.zarray, .zattrs, zarr.json) parsed; Error naming the
+// file when it cannot be read or is not JSON.
+nlohmann::json readJson(const std::filesystem::path& file);
 
 // The voxel type an element is read as: uint8, uint16 and float32 as they
 // are; every other type as float32 (exact for integers below 2^24).

@@ -44,25 +44,14 @@ bool present(const fs::path& p) {
   return fs::exists(p, ec);
 }
 
-json readJsonFile(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in)
-    throw Error(ErrorCode::Unreadable, file, "cannot open the file for reading");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw Error(ErrorCode::Corrupt, file, std::string("is not valid JSON: ") + e.what());
-  }
-}
-
 // A node's attributes: v2's .zattrs, v3's zarr.json "attributes"; OME's
 // keys unwrapped from v0.5's "ome". Empty when it has none.
 json attributesOf(const fs::path& node) {
   json attrs = json::object();
   if (present(node / ".zattrs")) {
-    attrs = readJsonFile(node / ".zattrs");
+    attrs = zarr::readJson(node / ".zattrs");
   } else if (present(node / "zarr.json")) {
-    const json meta = readJsonFile(node / "zarr.json");
+    const json meta = zarr::readJson(node / "zarr.json");
     attrs = meta.value("attributes", json::object());
   }
   if (!attrs.is_object())
@@ -83,7 +72,7 @@ bool isArray(const fs::path& node) {
     return true;
   if (!present(node / "zarr.json"))
     return false;
-  return readJsonFile(node / "zarr.json").value("node_type", std::string()) == "array";
+  return zarr::readJson(node / "zarr.json").value("node_type", std::string()) == "array";
 }
 
 // A length unit of NGFF (UDUNITS-2 names) as µm per unit; nullopt for
