@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -323,6 +324,209 @@ TEST(Nd2, Jpeg2000KindIsUnsupported) {
   EXPECT_EQ(e.code(), ErrorCode::Unsupported);
   EXPECT_EQ(e.path(), path);
   EXPECT_NE(e.reason().find("JPEG 2000"), std::string::npos) << e.reason();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Small files made here: a chunk map over the given chunks, metadata in the XML encoding.
+
+template <typename T>
+std::string le(T value) {
+  std::string out(sizeof(T), '\0');
+  std::memcpy(out.data(), &value, sizeof(T));
+  return out;
+}
+
+std::string chunk(const std::string& name, const std::string& body) {
+  return le<std::uint32_t>(0x0ABECEDA) +
+         le<std::uint32_t>(static_cast<std::uint32_t>(name.size())) +
+         le<std::uint64_t>(body.size()) + name + body;
+}
+
+fs::path writeNd2(const fs::path& path,
+                  const std::vector<std::pair<std::string, std::string>>& chunks) {
+  const std::string signature = "ND2 CHUNK MAP SIGNATURE 0000001!";
+  std::string out = chunk("ND2 FILE SIGNATURE CHUNK NAME01!", "Ver3.0");
+  std::string map;
+  for (const auto& [name, body] : chunks) {
+    map += name + le<std::uint64_t>(out.size()) + le<std::uint64_t>(body.size());
+    out += chunk(name, body);
+  }
+  map += signature + le<std::uint64_t>(0);
+  const std::uint64_t mapAt = out.size();
+  out += chunk("ND2 FILEMAP SIGNATURE NAME 0001!", map) + signature + le<std::uint64_t>(mapAt);
+  return writeFile(path, std::vector<char>(out.begin(), out.end()));
+}
+
+std::string xmlItem(const std::string& name, const std::string& runtype, const std::string& value) {
+  return "<" + name + " runtype=\"" + runtype + "\" value=\"" + value + "\"/>";
+}
+
+std::string xmlVariant(const std::string& body) {
+  return "<?xml version=\"1.0\" encoding=\"UTF-8\"?><variant version=\"1.0\">" + body +
+         "</variant>";
+}
+
+// Image attributes of `width`×`height` pixels of one 8-bit component, in `frames` frames.
+std::string xmlAttributes(const std::string& comp, const std::string& widthBytes,
+                          const std::string& compression, std::size_t frames = 1) {
+  return xmlVariant(
+      "<SLxImageAttributes runtype=\"SLxImageAttributes\">" + xmlItem("uiWidth", "lx_uint32", "4") +
+      xmlItem("uiWidthBytes", "lx_uint32", widthBytes) + xmlItem("uiHeight", "lx_uint32", "2") +
+      xmlItem("uiComp", "lx_uint32", comp) + xmlItem("uiBpcInMemory", "lx_uint32", "8") +
+      xmlItem("uiSequenceCount", "lx_uint32", std::to_string(frames)) +
+      xmlItem("eCompression", "lx_int32", compression) + "</SLxImageAttributes>");
+}
+
+// Frame chunks of 4×2 pixels of one 8-bit component, voxel (x, y) of frame f = 10 f + x + y.
+void addFrames(std::vector<std::pair<std::string, std::string>>& chunks, std::size_t frames) {
+  for (std::size_t f = 0; f < frames; ++f) {
+    std::string pixels(8, '\0');
+    for (std::size_t i = 0; i < 8; ++i)
+      pixels[i] = static_cast<char>(10 * f + i % 4 + i / 4);
+    chunks.emplace_back("ImageDataSeq|" + std::to_string(f) + "!", std::string(8, '\0') + pixels);
+  }
+}
+
+Error seriesError(const fs::path& path) {
+  try {
+    (void)listSeries(path);
+  } catch (const Error& e) {
+    return e;
+  }
+  ADD_FAILURE() << "listing " << path << " threw nothing";
+  return Error(ErrorCode::InvalidArgument, "no error");
+}
+
+TEST(Nd2, MadeFileReads) {
+  // The helpers above make a file the reader takes, so the damaged ones below fail for their
+  // damage alone.
+  std::vector<std::pair<std::string, std::string>> chunks = {
+      {"ImageAttributes!", xmlAttributes("1", "4", "2", 2)}};
+  addFrames(chunks, 2);
+  const fs::path path = writeNd2(test::scratchDir("nd2_made") / "made.nd2", chunks);
+  const Dataset d = openDataset(path);
+  EXPECT_EQ(d.extent(), (Extent{4, 2, 1}));
+  ASSERT_EQ(d.frameCount(), 2u);
+  EXPECT_EQ(d.volume(0, 1).valueAt(3, 1, 0), 14.0);
+}
+
+TEST(Nd2, LevelItemsStayInsideTheirLevel) {
+  // Repeated 24-byte levels, each holding a byte array that claims every byte left to the end
+  // of the chunk: read over the whole chunk, each would copy the rest of it (memory growing
+  // with the square of the chunk's size); read over its level, the first is refused.
+  const std::size_t records = 20000;
+  std::string body;
+  for (std::size_t k = 0; k < records; ++k) {
+    const std::uint64_t left = (records - k) * 24 - 24;
+    body += std::string("\x0B\x00", 2) + le<std::uint32_t>(0) + le<std::uint64_t>(24) +
+            std::string("\x09\x00", 2) + le<std::uint64_t>(left);
+  }
+  std::vector<std::pair<std::string, std::string>> chunks = {{"ImageAttributesLV!", body}};
+  const fs::path path = writeNd2(test::scratchDir("nd2_levels") / "levels.nd2", chunks);
+  const Error e = seriesError(path);
+  EXPECT_EQ(e.code(), ErrorCode::Corrupt);
+  EXPECT_EQ(e.path(), path);
+  EXPECT_NE(e.reason().find("byte array"), std::string::npos) << e.reason();
+}
+
+TEST(Nd2, OutOfRangeNumbersAreNotConverted) {
+  const fs::path dir = test::scratchDir("nd2_numbers");
+  // A compression that is no number: refused, not read as some code.
+  {
+    std::vector<std::pair<std::string, std::string>> chunks = {
+        {"ImageAttributes!", xmlAttributes("1", "4", "nan")}};
+    addFrames(chunks, 1);
+    const fs::path path = writeNd2(dir / "compression.nd2", chunks);
+    const Error e = seriesError(path);
+    EXPECT_EQ(e.code(), ErrorCode::Corrupt);
+    EXPECT_EQ(e.path(), path);
+    EXPECT_NE(e.reason().find("compression"), std::string::npos) << e.reason();
+  }
+  // A loop of type 1e30 (no kind) and a colour stored as −1.
+  {
+    const std::string experiment = xmlVariant(
+        "<SLxExperiment runtype=\"SLxExperiment\">" + xmlItem("eType", "lx_int32", "1e30") +
+        "<uLoopPars runtype=\"SLxTimeLoopPars\">" + xmlItem("uiCount", "lx_uint32", "3") +
+        "</uLoopPars></SLxExperiment>");
+    const std::string planes = xmlVariant(
+        "<SLxPictureMetadata runtype=\"SLxPictureMetadata\"><sPicturePlanes>"
+        "<sPlaneNew runtype=\"CLxListVariant\"><a0>" +
+        xmlItem("sDescription", "CLxStringW", "GFP") + xmlItem("uiColor", "lx_int32", "-1") +
+        "</a0></sPlaneNew></sPicturePlanes></SLxPictureMetadata>");
+    std::vector<std::pair<std::string, std::string>> chunks = {
+        {"ImageAttributes!", xmlAttributes("1", "4", "2", 3)},
+        {"ImageMetadata!", experiment},
+        {"ImageMetadataSeq|0!", planes}};
+    addFrames(chunks, 3);
+    const fs::path path = writeNd2(dir / "loop.nd2", chunks);
+    const std::vector<SeriesInfo> series = listSeries(path);
+    ASSERT_EQ(series.size(), 1u);
+    EXPECT_EQ(series[0].frames, 3u);
+    bool unknownLoop = false;
+    for (const std::string& note : series[0].notes) {
+      unknownLoop |= note.find("does not know (type 0") != std::string::npos;
+      EXPECT_EQ(note.find("2147483648"), std::string::npos) << note;
+    }
+    EXPECT_TRUE(unknownLoop);
+    ASSERT_EQ(series[0].channels.size(), 1u);
+    ASSERT_TRUE(series[0].channels[0].color);
+    EXPECT_EQ(*series[0].channels[0].color, glm::vec3(1.0f));  // the low 24 bits: white
+    const Dataset d = openDataset(path);
+    EXPECT_EQ(d.volume(0, 2).valueAt(1, 1, 0), 22.0);
+  }
+}
+
+TEST(Nd2, HugeCountsAreRefusedBeforeTheListsAreBuilt) {
+  const fs::path dir = test::scratchDir("nd2_counts");
+  // 999,999,999,999 components per pixel would make as many channels.
+  {
+    const fs::path path = writeNd2(dir / "components.nd2",
+                                   {{"ImageAttributes!", xmlAttributes("999999999999", "0", "2")}});
+    const Error e = seriesError(path);
+    EXPECT_EQ(e.code(), ErrorCode::Unsupported);
+    EXPECT_EQ(e.path(), path);
+    EXPECT_NE(e.reason().find("999999999999 components"), std::string::npos) << e.reason();
+  }
+  // Two nested XY loops of 300 points each: 90,000 positions.
+  {
+    std::string points;
+    for (int i = 0; i < 300; ++i)
+      points += "<p" + std::to_string(i) + " runtype=\"SLxStagePosition\">" +
+                xmlItem("dPosX", "double", std::to_string(i)) + "</p" + std::to_string(i) + ">";
+    auto loop = [&](const std::string& inner) {
+      return "<SLxExperiment runtype=\"SLxExperiment\">" + xmlItem("eType", "lx_int32", "2") +
+             "<uLoopPars runtype=\"SLxXYPosLoopPars\"><Points runtype=\"CLxListVariant\">" +
+             points + "</Points></uLoopPars>" + inner + "</SLxExperiment>";
+    };
+    const std::string experiment =
+        xmlVariant(loop("<ppNextLevelEx runtype=\"CLxListVariant\"><i0000000000>" + loop("") +
+                        "</i0000000000></ppNextLevelEx>"));
+    const fs::path path =
+        writeNd2(dir / "positions.nd2", {{"ImageAttributes!", xmlAttributes("1", "4", "2", 90000)},
+                                         {"ImageMetadata!", experiment}});
+    const Error e = seriesError(path);
+    EXPECT_EQ(e.code(), ErrorCode::Unsupported);
+    EXPECT_EQ(e.path(), path);
+    EXPECT_NE(e.reason().find("90000 stage positions"), std::string::npos) << e.reason();
+  }
+}
+
+TEST(Nd2, PaddedRowsCountAgainstTheMemoryBudget) {
+  // Rows said to take 10^9 bytes (the pixels need 4), one compressed frame of 10^6 bytes,
+  // which the expansion limit lets make 10^9: the frame buffer is checked before it is made.
+  std::vector<std::pair<std::string, std::string>> chunks = {
+      {"ImageAttributes!", xmlAttributes("1", "1000000000", "0")},
+      {"ImageDataSeq|0!", std::string(8 + 1000000, '\x01')}};
+  const fs::path path = writeNd2(test::scratchDir("nd2_rows") / "rows.nd2", chunks);
+  ReadOptions options;
+  options.memoryLimit = 64u << 20;
+  const Error e = readError(path, options);
+  EXPECT_EQ(e.code(), ErrorCode::TooLarge);
+  EXPECT_EQ(e.path(), path);
+  // Rows shorter than their pixels are refused.
+  chunks[0].second = xmlAttributes("1", "3", "2");
+  const fs::path short_ = writeNd2(test::scratchDir("nd2_rows") / "short.nd2", chunks);
+  EXPECT_EQ(seriesError(short_).code(), ErrorCode::Inconsistent);
 }
 
 }  // namespace

@@ -43,9 +43,11 @@
 #include <cstdint>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -79,6 +81,17 @@ std::string lowerExtension(const fs::path& path) {
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
+}
+
+// `value` as an integer of type T, or nullopt unless it is finite and within T's range (a
+// number of the file converted any other way is undefined behaviour).
+template <typename T>
+std::optional<T> integerOf(double value) {
+  if (!std::isfinite(value) ||
+      !(value > static_cast<double>(std::numeric_limits<T>::min()) - 1.0) ||
+      !(value < static_cast<double>(std::numeric_limits<T>::max()) + 1.0))
+    return std::nullopt;
+  return static_cast<T>(value);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -117,13 +130,20 @@ struct Node {
 };
 
 constexpr int kMaxDepth = 64;
+// Channels (components of a pixel) and stage positions a file may have; the lists of them are
+// built before any voxel is read.
+constexpr std::size_t kMaxChannels = 65536;
+constexpr std::size_t kMaxPositions = 65536;
 
-// The binary ("CLx Lite") encoding: items until `end`.
-void parseLite(ByteReader& r, std::size_t end, int depth, std::vector<Node>& out,
-               const fs::path& file, const std::string& what) {
+// The binary ("CLx Lite") encoding: the items of `block`, which starts at byte `base` of the
+// chunk. Each level is parsed from its own span, so no item of a level reaches past the level.
+void parseLite(std::span<const std::byte> block, std::size_t base, int depth,
+               std::vector<Node>& out, const fs::path& file, const std::string& what) {
   if (depth > kMaxDepth)
     throw Error(ErrorCode::Corrupt, file,
                 what + " nests its items deeper than " + std::to_string(kMaxDepth) + " levels");
+  ByteReader r(block, file, what);
+  const std::size_t end = block.size();
   while (r.position() < end) {
     const std::size_t start = r.position();
     const std::uint8_t type = r.u8();
@@ -169,8 +189,8 @@ void parseLite(ByteReader& r, std::size_t end, int depth, std::vector<Node>& out
         if (size > r.remaining())
           throw Error(ErrorCode::Corrupt, file,
                       what + ": the byte array \"" + node.name + "\" at byte " +
-                          std::to_string(start) + " claims " + std::to_string(size) +
-                          " bytes, more than the chunk holds");
+                          std::to_string(base + start) + " claims " + std::to_string(size) +
+                          " bytes, more than is left of the level or chunk holding it");
         const auto bytes = r.bytes(static_cast<std::size_t>(size));
         node.text.assign(reinterpret_cast<const char*>(bytes.data()), bytes.size());
         break;
@@ -181,11 +201,13 @@ void parseLite(ByteReader& r, std::size_t end, int depth, std::vector<Node>& out
         const std::uint64_t length = r.u64();
         if (length < r.position() - start || length > end - start)
           throw Error(ErrorCode::Corrupt, file,
-                      what + ": the level \"" + node.name + "\" at byte " + std::to_string(start) +
-                          " says it takes " + std::to_string(length) +
-                          " bytes, which do not fit in the chunk");
+                      what + ": the level \"" + node.name + "\" at byte " +
+                          std::to_string(base + start) + " says it takes " +
+                          std::to_string(length) + " bytes, which do not fit in the chunk");
         const std::size_t levelEnd = start + static_cast<std::size_t>(length);
-        parseLite(r, levelEnd, depth + 1, node.children, file, what);
+        const std::size_t itemsAt = r.position();
+        parseLite(block.subspan(itemsAt, levelEnd - itemsAt), base + itemsAt, depth + 1,
+                  node.children, file, what);
         r.seek(levelEnd);
         // The table of the items' offsets follows; it is not needed.
         if (static_cast<std::uint64_t>(count) * 8 > end - levelEnd)
@@ -203,7 +225,7 @@ void parseLite(ByteReader& r, std::size_t end, int depth, std::vector<Node>& out
       default:
         throw Error(ErrorCode::Corrupt, file,
                     what + ": unknown item type " + std::to_string(type) + " at byte " +
-                        std::to_string(start));
+                        std::to_string(base + start));
     }
     out.push_back(std::move(node));
   }
@@ -261,8 +283,7 @@ Node parseVariant(std::span<const std::byte> data, const fs::path& file, const s
     fromXml(doc.document_element(), root, 0);
     return root;
   }
-  ByteReader r(data, file, what);
-  parseLite(r, data.size(), 0, root.children, file, what);
+  parseLite(data, 0, 0, root.children, file, what);
   return root;
 }
 
@@ -510,7 +531,7 @@ std::size_t countOf(double value) {
 void readLoops(const Node& experiment, Layout& layout, const fs::path& path, int depth) {
   if (depth > 16)
     return;
-  const int type = static_cast<int>(experiment.num("eType", 0));
+  const int type = integerOf<int>(experiment.num("eType", 0)).value_or(0);
   const Node* pars = experiment.level("uLoopPars");
   if (pars && pars->children.size() == 1 && pars->children[0].name == "i0000000000" &&
       pars->children[0].kind == Node::Kind::Level)
@@ -618,6 +639,11 @@ Layout describe(const ChunkFile& chunks) {
                     std::to_string(layout.height) + " pixels of " +
                     std::to_string(layout.components) + " components in " +
                     std::to_string(layout.sequenceCount) + " frames: there is no image");
+  if (layout.components > kMaxChannels)
+    throw Error(ErrorCode::Unsupported, path,
+                "the image attributes give " + std::to_string(layout.components) +
+                    " components per pixel; this reader reads at most " +
+                    std::to_string(kMaxChannels) + " channels");
   if (bits == 8) {
     layout.type = VoxelType::UInt8;
   } else if (bits == 16) {
@@ -645,7 +671,13 @@ Layout describe(const ChunkFile& chunks) {
                     " bytes, but " + std::to_string(layout.width) + " pixels of " +
                     std::to_string(pixelBytes) + " bytes take " + std::to_string(minRow));
   checkedItemBytes(path, layout.rowBytes, layout.height, "bytes of a frame", SIZE_MAX);
-  const int compression = static_cast<int>(attributes.num("eCompression", 2));
+  const double compressionValue = attributes.num("eCompression", 2);
+  const std::optional<int> compressionCode = integerOf<int>(compressionValue);
+  if (!compressionCode)
+    throw Error(ErrorCode::Corrupt, path,
+                "the image attributes give the compression as " + std::to_string(compressionValue) +
+                    ", which is no compression code");
+  const int compression = *compressionCode;
   if (compression == 1)
     throw Error(ErrorCode::Unsupported, path,
                 "the frames are stored with lossy (JPEG) compression, which this reader does not "
@@ -668,8 +700,12 @@ Layout describe(const ChunkFile& chunks) {
           if (plane.kind != Node::Kind::Level)
             continue;
           ChannelInfo info(plane.str("sDescription"));
-          if (const std::optional<double> color = plane.num("uiColor")) {
-            const auto c = static_cast<std::uint32_t>(*color);
+          const std::optional<double> stored = plane.num("uiColor");
+          // A colour stored as a signed number (−1 for white) keeps its low 24 bits.
+          const std::optional<std::int64_t> color =
+              stored ? integerOf<std::int64_t>(*stored) : std::nullopt;
+          if (color) {
+            const auto c = static_cast<std::uint32_t>(*color & 0xFFFFFF);
             info.color = glm::vec3(static_cast<float>(c & 0xFF) / 255.0f,
                                    static_cast<float>((c >> 8) & 0xFF) / 255.0f,
                                    static_cast<float>((c >> 16) & 0xFF) / 255.0f);
@@ -752,6 +788,10 @@ Layout describe(const ChunkFile& chunks) {
   std::size_t* sizes[3] = {&layout.frames, &layout.positions, &layout.planes};
   for (const Loop& loop : layout.loops)
     *sizes[static_cast<int>(loop.axis)] *= loop.count;
+  if (layout.positions > kMaxPositions)
+    throw Error(ErrorCode::Unsupported, path,
+                "the experiment's loops make " + std::to_string(layout.positions) +
+                    " stage positions; this reader reads at most " + std::to_string(kMaxPositions));
   if (layout.planes > 1 && layout.spacing.z == 1.0 && !layout.unit.empty())
     layout.notes.push_back("the Z loop gives no step; the z spacing is 1 µm");
   if (layout.positionNames.size() != layout.positions)
@@ -910,11 +950,12 @@ class Nd2Reader final : public Reader {
     const std::size_t position = chooseSeries(path, options, layout.positionNames);
     if (layout.frames <= 1)
       return std::nullopt;
-    // Two time points are kept, and one more is read.
+    // Two time points are kept, and one more is read, through a buffer of one frame.
     checkedByteCount(path,
                      {layout.width, layout.height, layout.planes, layout.components, 3,
                       bytesPerVoxel(layout.type)},
                      options);
+    checkedByteCount(path, {layout.rowBytes, layout.height}, options);
     const FrameShape shape{layout.type,
                            {layout.width, layout.height, layout.planes},
                            layout.spacing,
@@ -939,6 +980,7 @@ class Nd2Reader final : public Reader {
                      {layout.width, layout.height, layout.planes, layout.components, layout.frames,
                       bytesPerVoxel(layout.type)},
                      options);
+    checkedByteCount(path, {layout.rowBytes, layout.height}, options);  // the frame buffer
     Dataset dataset(layout.channels, layout.frames);
     const double total = static_cast<double>(layout.frames * layout.planes);
     for (std::size_t t = 0; t < layout.frames; ++t) {
