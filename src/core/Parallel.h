@@ -74,7 +74,7 @@ void parallelFor(std::size_t begin, std::size_t end, unsigned threads, Body&& bo
     // With fewer threads than asked the work still gets done, only slower.
     try {
       pool.emplace_back(worker);
-    } catch (const std::system_error&) {
+    } catch (...) {  // std::system_error, or std::bad_alloc for the thread's state
       break;
     }
   }

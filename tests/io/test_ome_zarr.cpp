@@ -175,13 +175,19 @@ fs::path damagedCopy(const fs::path& store, const std::string& name,
                      const std::function<void(const fs::path&)>& edit) {
   const fs::path copy = test::scratchDir("zarr-" + name) / store.filename();
   fs::copy(store, copy, fs::copy_options::recursive);
+  // The shared data are read-only; the copy is ours to change and remove.
+  fs::permissions(copy, fs::perms::owner_all, fs::perm_options::add);
+  for (const auto& entry : fs::recursive_directory_iterator(copy))
+    fs::permissions(entry.path(), fs::perms::owner_read | fs::perms::owner_write,
+                    fs::perm_options::add);
   edit(copy);
   return copy;
 }
 
-void expectError(const fs::path& store, ErrorCode code, const std::string& words) {
+void expectError(const fs::path& store, ErrorCode code, const std::string& words,
+                 const ReadOptions& options = {}) {
   try {
-    (void)openDataset(store);
+    (void)openDataset(store, options);
     FAIL() << "opened " << store;
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), code) << e.what();
@@ -220,9 +226,58 @@ TEST_F(OmeZarr, DamagedStoresAreNamed) {
                             std::ofstream(s / ".zattrs") << j.dump();
                           }),
               ErrorCode::Inconsistent, "axes");
+  // A member of the wrong kind.
+  expectError(damagedCopy(store, "kind",
+                          [](const fs::path& s) {
+                            std::ifstream in(s / "0" / ".zarray");
+                            nlohmann::json j = nlohmann::json::parse(in);
+                            j["order"] = 1;
+                            std::ofstream(s / "0" / ".zarray") << j.dump();
+                          }),
+              ErrorCode::Corrupt, "wrong kind");
+  // A shape whose voxels overflow a 64-bit count, read at a level named.
+  ReadOptions levelZero;
+  levelZero.level = 0;
+  expectError(damagedCopy(store, "huge",
+                          [](const fs::path& s) {
+                            std::ifstream in(s / "0" / ".zarray");
+                            nlohmann::json j = nlohmann::json::parse(in);
+                            j["shape"] = {1, 1, 4294967296, 4294967296, 4294967296};
+                            std::ofstream(s / "0" / ".zarray") << j.dump();
+                          }),
+              ErrorCode::TooLarge, "blosc_tczyx", levelZero);
   // A folder that is a Zarr group but no image.
   expectError(damagedCopy(store, "group", [](const fs::path& s) { fs::remove(s / ".zattrs"); }),
               ErrorCode::UnknownFormat, "no multiscales");
+}
+
+TEST_F(OmeZarr, FillValuesOutOfRangeAndNestedShardsAreHandled) {
+  // A fill value below uint16's range: the missing chunk reads as 0.
+  const fs::path filled = damagedCopy(dir_ / "blosc_tczyx.ome.zarr", "fill", [](const fs::path& s) {
+    std::ifstream in(s / "0" / ".zarray");
+    nlohmann::json j = nlohmann::json::parse(in);
+    j["fill_value"] = -1;
+    std::ofstream(s / "0" / ".zarray") << j.dump();
+  });
+  const Dataset d = openDataset(filled);
+  // The dropped chunk (t 1, c 0, z 4.., y 16.., x 32..).
+  EXPECT_EQ(d.volume(0, 1).valueAt(40, 20, 5), 0.0);
+  // Shards inside shards are refused by name.
+  expectError(
+      damagedCopy(dir_ / "sharded_v3.zarr", "nested",
+                  [](const fs::path& s) {
+                    std::ifstream in(s / "zarr.json");
+                    nlohmann::json j = nlohmann::json::parse(in);
+                    nlohmann::json& inner = j["codecs"][0]["configuration"]["codecs"];
+                    inner = {{{"name", "sharding_indexed"},
+                              {"configuration", {{"chunk_shape", {0, 0, 0}}, {"codecs", inner}}}}};
+                    std::ofstream(s / "zarr.json") << j.dump();
+                  }),
+      ErrorCode::Unsupported, "nested sharding");
+  // A series of a bioformats2raw store without its multiscales.
+  expectError(damagedCopy(test::sharedData() / "formats/ome-zarr/fake-series-2.zarr", "series",
+                          [](const fs::path& s) { std::ofstream(s / "0" / ".zattrs") << "{}"; }),
+              ErrorCode::Corrupt, "no multiscale image");
 }
 
 TEST(OmeZarrShared, NgffFiveZarrThreeWithZstd) {

@@ -18,6 +18,7 @@
 #include <fstream>
 #include <limits>
 #include <mutex>
+#include <type_traits>
 
 #include <nlohmann/json.hpp>
 
@@ -187,7 +188,7 @@ ChunkCodecs::Compressor compressorNamed(const std::string& id, const fs::path& f
 }
 
 // A v3 codec list: array→bytes (bytes or sharding_indexed), then bytes→bytes.
-ChunkCodecs parseCodecs(const json& list, const fs::path& file) {
+ChunkCodecs parseCodecs(const json& list, const fs::path& file, bool insideShard = false) {
   if (!list.is_array() || list.empty())
     bad(file, "\"codecs\" is not a list of codecs");
   ChunkCodecs c;
@@ -199,10 +200,13 @@ ChunkCodecs parseCodecs(const json& list, const fs::path& file) {
       c.bigEndian = config.value("endian", std::string("little")) == "big";
       arrayToBytes = true;
     } else if (name == "sharding_indexed") {
+      if (insideShard)
+        refuse(file, "the shards hold shards (nested sharding), which this version does not read");
       c.innerChunks = sizes(config, file, "chunk_shape");
-      c.inner = std::make_shared<ChunkCodecs>(parseCodecs(config.value("codecs", json()), file));
-      c.index = std::make_shared<ChunkCodecs>(
-          parseCodecs(config.value("index_codecs", json::array({{{"name", "bytes"}}})), file));
+      c.inner =
+          std::make_shared<ChunkCodecs>(parseCodecs(config.value("codecs", json()), file, true));
+      c.index = std::make_shared<ChunkCodecs>(parseCodecs(
+          config.value("index_codecs", json::array({{{"name", "bytes"}}})), file, true));
       c.indexAtEnd = config.value("index_location", std::string("end")) != "start";
       arrayToBytes = true;
     } else if (name == "crc32c") {
@@ -293,14 +297,60 @@ void convertRow(const std::byte* in, Element e, std::size_t n, VoxelType type, s
   }
 }
 
+// A fill value as a T: integers clamped to T's range (NaN as 0), floats to
+// the finite range unless infinite or NaN.
+template <typename T>
+T fillAs(double fill) {
+  if constexpr (std::is_integral_v<T>) {
+    if (!(fill == fill))
+      return T{0};
+    if (fill <= static_cast<double>(std::numeric_limits<T>::lowest()))
+      return std::numeric_limits<T>::lowest();
+    if (fill >= static_cast<double>(std::numeric_limits<T>::max()))
+      return std::numeric_limits<T>::max();
+    return static_cast<T>(fill);
+  } else {
+    if (std::isfinite(fill))
+      return static_cast<T>(std::clamp(fill, static_cast<double>(std::numeric_limits<T>::lowest()),
+                                       static_cast<double>(std::numeric_limits<T>::max())));
+    return static_cast<T>(fill);  // ±inf and NaN convert exactly
+  }
+}
+
 void fillRow(double fill, std::size_t n, VoxelType type, std::byte* out) {
   visitVoxelType(type, [&](auto zero) {
     using T = decltype(zero);
-    const T v = std::is_integral_v<T> ? static_cast<T>(std::isfinite(fill) ? fill : 0.0)
-                                      : static_cast<T>(fill);
+    const T v = fillAs<T>(fill);
     for (std::size_t i = 0; i < n; ++i)
       std::memcpy(out + i * sizeof(T), &v, sizeof(T));
   });
+}
+
+// One element of the fill value, in the stored type.
+void storeFill(Element e, double fill, std::byte* p) {
+  const auto put = [p](auto v) { std::memcpy(p, &v, sizeof v); };
+  switch (e) {
+    case Element::UInt8:
+      return put(fillAs<std::uint8_t>(fill));
+    case Element::Int8:
+      return put(fillAs<std::int8_t>(fill));
+    case Element::UInt16:
+      return put(fillAs<std::uint16_t>(fill));
+    case Element::Int16:
+      return put(fillAs<std::int16_t>(fill));
+    case Element::UInt32:
+      return put(fillAs<std::uint32_t>(fill));
+    case Element::Int32:
+      return put(fillAs<std::int32_t>(fill));
+    case Element::UInt64:
+      return put(fillAs<std::uint64_t>(fill));
+    case Element::Int64:
+      return put(fillAs<std::int64_t>(fill));
+    case Element::Float32:
+      return put(fillAs<float>(fill));
+    case Element::Float64:
+      return put(fill);
+  }
 }
 
 }  // namespace
@@ -329,6 +379,19 @@ std::string ZarrArray::codecName() const {
 }
 
 ZarrArray ZarrArray::open(const fs::path& folder) {
+  try {
+    return openMetadata(folder);
+  } catch (const json::exception& e) {
+    // A member of the wrong kind ("order": 1, "compressor": "zstd").
+    std::error_code ec;
+    const fs::path file =
+        fs::exists(folder / ".zarray", ec) ? folder / ".zarray" : folder / "zarr.json";
+    throw Error(ErrorCode::Corrupt, file,
+                std::string("holds a member of the wrong kind: ") + e.what());
+  }
+}
+
+ZarrArray ZarrArray::openMetadata(const fs::path& folder) {
   ZarrArray a;
   a.folder_ = folder;
   std::error_code ec;
@@ -455,24 +518,8 @@ std::vector<std::byte> ZarrArray::decodeChunk(const ChunkCodecs& codecs,
       if (offset == std::numeric_limits<std::uint64_t>::max() &&
           size == std::numeric_limits<std::uint64_t>::max()) {
         inner.resize(innerCount * esize);
-        for (std::size_t i = 0; i < innerCount; ++i) {
-          // Fill in the stored element type.
-          std::byte* p = inner.data() + i * esize;
-          switch (element_) {
-            case Element::Float32: {
-              const float f = static_cast<float>(fill_);
-              std::memcpy(p, &f, 4);
-              break;
-            }
-            case Element::Float64:
-              std::memcpy(p, &fill_, 8);
-              break;
-            default: {
-              const std::int64_t v = static_cast<std::int64_t>(std::isfinite(fill_) ? fill_ : 0);
-              std::memcpy(p, &v, esize);  // little-endian: the low bytes
-            }
-          }
-        }
+        for (std::size_t i = 0; i < innerCount; ++i)
+          storeFill(element_, fill_, inner.data() + i * esize);
       } else {
         if (offset > stored.size() || size > stored.size() - offset)
           bad(folder_, what + ": inner chunk " + std::to_string(k) + " lies past the shard's end");

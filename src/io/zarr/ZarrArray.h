@@ -70,6 +70,7 @@ class ZarrArray {
                const std::function<bool(double)>& progress = {}) const;
 
  private:
+  static ZarrArray openMetadata(const std::filesystem::path& folder);
   std::filesystem::path chunkPath(const std::vector<std::uint64_t>& index) const;
   // The elements of one chunk (chunk-shaped, native byte order) or empty
   // when it is not stored.

@@ -166,7 +166,7 @@ Image imageAt(const fs::path& group, std::string name) {
   image.group = group;
   image.name = std::move(name);
   const json attrs = attributesOf(group);
-  const json& multiscales = attrs["multiscales"];
+  const json multiscales = attrs.value("multiscales", json());
   if (!multiscales.is_array() || multiscales.empty() || !multiscales[0].is_object())
     throw Error(ErrorCode::Corrupt, group, "\"multiscales\" holds no multiscale image");
   const json& m = multiscales[0];
@@ -241,7 +241,20 @@ std::vector<std::string> omeImageNames(const fs::path& root) {
   return names;
 }
 
+std::vector<Image> findImages(const fs::path& store);
+
+// The images of a store; a member of the wrong kind in its metadata is an
+// Error naming the store.
 std::vector<Image> imagesOf(const fs::path& store) {
+  try {
+    return findImages(store);
+  } catch (const json::exception& e) {
+    throw Error(ErrorCode::Corrupt, store,
+                std::string("the OME-Zarr metadata hold a member of the wrong kind: ") + e.what());
+  }
+}
+
+std::vector<Image> findImages(const fs::path& store) {
   if (isArray(store))
     return {bareImage(store)};
   const json attrs = attributesOf(store);
@@ -369,6 +382,12 @@ Level openLevel(const Image& image, std::size_t level) {
     l.spacing[a] = s;
   }
   l.unit = unit;
+  // A dataset lists every channel's volume at every time point.
+  constexpr std::size_t kMaxVolumes = std::size_t{1} << 24;
+  if (l.channels > kMaxVolumes || l.frames > kMaxVolumes || l.channels * l.frames > kMaxVolumes)
+    throw Error(ErrorCode::TooLarge, l.array.folder(),
+                std::to_string(l.channels) + " channels × " + std::to_string(l.frames) +
+                    " time points are more volumes than a dataset holds");
   return l;
 }
 
@@ -521,7 +540,7 @@ class ZarrReader final : public Reader {
     const Image& image = images[index];
     const Level level = openLevel(image, levelFor(path, image, options));
     checkedByteCount(path,
-                     {level.extent.voxelCount(), level.channels, level.frames,
+                     {level.extent.x, level.extent.y, level.extent.z, level.channels, level.frames,
                       bytesPerVoxel(zarr::voxelTypeFor(level.array.element()))},
                      options);
     Dataset d(channelsOf(image, level.channels), level.frames);
@@ -545,8 +564,11 @@ class ZarrReader final : public Reader {
     if (level.frames < 2)
       return std::nullopt;
     const VoxelType type = zarr::voxelTypeFor(level.array.element());
-    checkedByteCount(path, {level.extent.voxelCount(), level.channels, 2, bytesPerVoxel(type)},
-                     options);
+    checkedByteCount(
+        path,
+        {level.extent.x, level.extent.y, level.extent.z, level.channels, 2, bytesPerVoxel(type)},
+        options);
+
     FrameShape shape{type, level.extent, level.spacing, level.unit, level.channels};
     std::vector<ChannelInfo> channels = channelsOf(image, level.channels);
     const std::size_t frames = level.frames;
