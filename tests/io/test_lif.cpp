@@ -354,5 +354,93 @@ TEST(Lif, MemoryLimitIsCheckedBeforeReading) {
   expectError(sweep(), options, ErrorCode::TooLarge);
 }
 
+// A LIF (version 1) of the given images and no memory blocks: enough to list its series and
+// to be refused before any voxel is read.
+fs::path writeLif(const fs::path& file, const std::string& images) {
+  const std::string xml =
+      "<LMSDataContainerHeader Version=\"1\"><Element Name=\"made\"><Data><Experiment/></Data>"
+      "<Memory Size=\"0\" MemoryBlockID=\"MemBlock_1\"/><Children>" +
+      images + "</Children></Element></LMSDataContainerHeader>";
+  std::vector<char> bytes;
+  auto put = [&](std::int32_t v) {
+    const char* p = reinterpret_cast<const char*>(&v);
+    bytes.insert(bytes.end(), p, p + 4);
+  };
+  const auto characters = static_cast<std::int32_t>(xml.size());
+  put(0x70);
+  put(5 + 2 * characters);
+  bytes.push_back(0x2A);
+  put(characters);
+  for (char c : xml) {  // ASCII as UTF-16LE
+    bytes.push_back(c);
+    bytes.push_back('\0');
+  }
+  writeBytes(file, bytes);
+  return file;
+}
+
+std::string lifImage(const std::string& name, const std::string& size,
+                     const std::string& dimensions) {
+  return "<Element Name=\"" + name +
+         "\"><Data><Image><ImageDescription><Channels><ChannelDescription DataType=\"0\" "
+         "Resolution=\"8\" LUTName=\"Gray\" BytesInc=\"0\"/></Channels><Dimensions>" +
+         dimensions + "</Dimensions></ImageDescription></Image></Data><Memory Size=\"" + size +
+         "\" MemoryBlockID=\"MemBlock_2\"/><Children/></Element>";
+}
+
+std::string lifDim(int id, const std::string& count, const std::string& inc) {
+  return "<DimensionDescription DimID=\"" + std::to_string(id) + "\" NumberOfElements=\"" + count +
+         "\" Origin=\"0\" Length=\"1e-06\" Unit=\"m\" BytesInc=\"" + inc + "\"/>";
+}
+
+// The error reading series `index` of `file` throws (failing the test when it throws none).
+Error readError(const fs::path& file, std::size_t index) {
+  try {
+    (void)openDataset(file, seriesOption(index));
+  } catch (const Error& e) {
+    return e;
+  }
+  ADD_FAILURE() << "series " << index << " of " << file << " was read";
+  return Error(ErrorCode::InvalidArgument, "no error");
+}
+
+TEST(Lif, HugeChannelAndTileCountsAreRefusedBeforeTheirListsAreBuilt) {
+  const fs::path dir = test::scratchDir("lif_counts");
+  // An emission λ axis of 2^30 steps would make 2^30 channels; a tile scan of 2^30 tiles as
+  // many series.
+  const fs::path file =
+      writeLif(dir / "counts.lif",
+               lifImage("lambda", "4096", lifDim(1, "4", "1") + lifDim(5, "1073741824", "0")) +
+                   lifImage("mosaic", "4096", lifDim(1, "4", "1") + lifDim(10, "1073741824", "0")));
+  const std::vector<SeriesInfo> list = listSeries(file);
+  ASSERT_EQ(list.size(), 2u);
+  EXPECT_TRUE(hasNote(list[0], "cannot be read"));
+  EXPECT_TRUE(hasNote(list[1], "cannot be read"));
+  for (std::size_t k = 0; k < 2; ++k) {
+    const Error e = readError(file, k);
+    EXPECT_EQ(e.code(), ErrorCode::Unsupported);
+    EXPECT_EQ(e.path(), file);
+    EXPECT_NE(e.reason().find("1073741824"), std::string::npos) << e.reason();
+  }
+}
+
+TEST(Lif, TileOffsetsThatWrapAreRefused) {
+  // Tiles 2^60 + 1 bytes apart in a block said to hold 2^62: tile 17 starts at 16 × (2^60 + 1)
+  // = 2^64 + 16, which wraps to 16 in 64 bits and would pass the bounds check.
+  const fs::path file =
+      writeLif(test::scratchDir("lif_wrap") / "wrap.lif",
+               lifImage("mosaic", "4611686018427387904",
+                        lifDim(1, "4", "1") + lifDim(10, "17", "1152921504606846977")));
+  const std::vector<SeriesInfo> list = listSeries(file);
+  ASSERT_EQ(list.size(), 17u);
+  EXPECT_FALSE(hasNote(list[0], "cannot be read"));
+  EXPECT_TRUE(hasNote(list[16], "cannot be read"));
+  const Error e = readError(file, 16);
+  EXPECT_EQ(e.code(), ErrorCode::Inconsistent);
+  EXPECT_EQ(e.path(), file);
+  EXPECT_NE(e.reason().find("tile 17"), std::string::npos) << e.reason();
+  EXPECT_NE(e.reason().find("reaches past"), std::string::npos) << e.reason();
+}
+
 }  // namespace
 }  // namespace fluxel

@@ -161,6 +161,19 @@ struct Header {
   std::vector<Layout> images;
 };
 
+// a × b + c without overflow, or nullopt.
+std::optional<std::uint64_t> mulAdd(std::uint64_t a, std::uint64_t b, std::uint64_t c) {
+  std::uint64_t product = 0, sum = 0;
+  if (__builtin_mul_overflow(a, b, &product) || __builtin_add_overflow(product, c, &sum))
+    return std::nullopt;
+  return sum;
+}
+
+// Channels (described channels × λ steps) and tiles an image may have; their lists are built
+// before any voxel is read.
+constexpr std::size_t kMaxChannels = 65536;
+constexpr std::size_t kMaxTiles = 65536;
+
 Layout describe(const fs::path& path, const std::string& name, const pugi::xml_node& element,
                 const pugi::xml_node& imageDescription) {
   Layout layout;
@@ -307,6 +320,13 @@ Layout describe(const fs::path& path, const std::string& name, const pugi::xml_n
   for (const Dimension* l : lambdas) {
     if (l->count < 2)
       continue;
+    if (names.size() > kMaxChannels / l->count) {
+      if (layout.refusal.empty())
+        layout.refusal = "its λ axis of " + std::to_string(l->count) + " steps makes " +
+                         std::to_string(names.size() * l->count) +
+                         " channels; this reader reads at most " + std::to_string(kMaxChannels);
+      break;
+    }
     const bool emission = l->id == 5;
     const double nm = toMicron(path, name, l->unit) * 1e3;
     const double first = l->origin * nm;
@@ -321,7 +341,12 @@ Layout describe(const fs::path& path, const std::string& name, const pugi::xml_n
         nextNames.push_back(names.size() == 1 && channels.size() == 1 ? wave
                                                                       : names[i] + " " + wave);
         nextColors.push_back(colors[i]);
-        nextOffsets.push_back(layout.channelOffset[i] + k * l->inc);
+        const std::optional<std::uint64_t> offset = mulAdd(k, l->inc, layout.channelOffset[i]);
+        if (!offset && layout.refusal.empty()) {
+          layout.refusalCode = ErrorCode::Inconsistent;
+          layout.refusal = "its λ axis reaches past any memory block";
+        }
+        nextOffsets.push_back(offset.value_or(0));
       }
     }
     names = std::move(nextNames);
@@ -339,14 +364,6 @@ Layout describe(const fs::path& path, const std::string& name, const pugi::xml_n
   return layout;
 }
 
-// a × b + c without overflow, or nullopt.
-std::optional<std::uint64_t> mulAdd(std::uint64_t a, std::uint64_t b, std::uint64_t c) {
-  std::uint64_t product = 0, sum = 0;
-  if (__builtin_mul_overflow(a, b, &product) || __builtin_add_overflow(product, c, &sum))
-    return std::nullopt;
-  return sum;
-}
-
 // Checks that every voxel of the series lies inside its memory block (as the XML sizes it).
 void checkBounds(Layout& layout) {
   if (!layout.refusal.empty())
@@ -354,7 +371,7 @@ void checkBounds(Layout& layout) {
   std::uint64_t furthest = 0;
   for (std::uint64_t offset : layout.channelOffset)
     furthest = std::max(furthest, offset);
-  std::optional<std::uint64_t> end = furthest + layout.base;
+  std::optional<std::uint64_t> end = mulAdd(1, furthest, layout.base);
   const std::pair<std::size_t, std::uint64_t> axes[] = {{layout.extent.x, layout.xInc},
                                                         {layout.extent.y, layout.yInc},
                                                         {layout.extent.z, layout.zInc},
@@ -384,7 +401,15 @@ void collect(const fs::path& path, const pugi::xml_node& element, const std::str
     const pugi::xml_node description = image.child("ImageDescription");
     if (image && description && child.child("Memory").attribute("Size").as_ullong(0) > 0) {
       Layout layout = describe(path, name, child, description);
-      if (layout.tileCount <= 1) {
+      if (layout.tileCount > kMaxTiles ||
+          layout.tileCount * layout.channels.size() > kMaxTiles * 16) {
+        if (layout.refusal.empty())
+          layout.refusal = "its tile scan has " + std::to_string(layout.tileCount) + " tiles of " +
+                           std::to_string(layout.channels.size()) +
+                           " channels; this reader reads at most " + std::to_string(kMaxTiles) +
+                           " tiles, and " + std::to_string(kMaxTiles * 16) + " tile channels";
+        out.push_back(std::move(layout));
+      } else if (layout.tileCount <= 1) {
         checkBounds(layout);
         out.push_back(std::move(layout));
       } else {
@@ -398,7 +423,12 @@ void collect(const fs::path& path, const pugi::xml_node& element, const std::str
         for (std::size_t k = 0; k < layout.tileCount; ++k) {
           Layout tile = layout;
           tile.name = name + " tile " + std::to_string(k + 1);
-          tile.base = k * layout.tileInc;
+          const std::optional<std::uint64_t> base = mulAdd(k, layout.tileInc, 0);
+          tile.base = base.value_or(0);
+          if (!base && tile.refusal.empty()) {
+            tile.refusalCode = ErrorCode::Inconsistent;
+            tile.refusal = "its tile reaches past any memory block";
+          }
           std::string note = "tile " + std::to_string(k + 1) + " of " +
                              std::to_string(layout.tileCount) + " of the tile scan";
           if (fields.size() == layout.tileCount) {
