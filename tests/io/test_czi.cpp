@@ -477,5 +477,15 @@ TEST(CziSynthetic, UnsupportedPixelTypeAndCompressionAreNamed) {
   EXPECT_NE(std::string(e.what()).find("subblock 0"), std::string::npos) << e.what();
 }
 
+TEST(CziSynthetic, BitCountPastAnyIntegerIsIgnored) {
+  const fs::path file = synthetic("huge_bits.czi");
+  const std::vector<SeriesInfo> series = listSeries(file);
+  ASSERT_EQ(series.size(), 1u);
+  EXPECT_EQ(series[0].type, VoxelType::UInt16);
+  EXPECT_FALSE(hasNote(series[0], "-bit data")) << "ComponentBitCount 1e10";
+  const Dataset d = openDataset(file);
+  EXPECT_EQ(d.volume(0).valueAt(3, 3, 0), 257.0);
+}
+
 }  // namespace
 }  // namespace fluxel

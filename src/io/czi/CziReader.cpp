@@ -468,7 +468,10 @@ Metadata parseMetadata(const fs::path& path, const std::string& xml) {
     meta.spacing = glm::dvec3(distance[0], y, meta.missingZ ? distance[0] : distance[2]);
   }
   const pugi::xml_node image = root.child("Information").child("Image");
-  if (const std::optional<double> bits = parseNumber(image.child_value("ComponentBitCount")))
+  // A bit count outside 1..64 is no bit count (and converting one past int's range would be
+  // undefined): it is left out.
+  if (const std::optional<double> bits = parseNumber(image.child_value("ComponentBitCount"));
+      bits && *bits >= 1 && *bits <= 64)
     meta.bits = static_cast<int>(*bits);
   const pugi::xml_node dims = image.child("Dimensions");
   for (pugi::xml_node ch : dims.child("Channels").children("Channel")) {
