@@ -185,6 +185,7 @@ void addBenchCommand(CLI::App& app) {
   cmd->add_option("--runs", load->runs, "Number of timed loads")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  addMemoryLimitOption(*cmd);
   cmd->callback([load] { runLoad(*load); });
 
   auto med = std::make_shared<MedianBenchOptions>();

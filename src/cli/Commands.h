@@ -31,6 +31,11 @@ void addMaskCommand(CLI::App& app);
 // Adds `mask` under the `bench` sub-command.
 void addBenchMaskCommand(CLI::App& bench);
 
+// --memory-limit SIZE ("4G", "512M"): the most memory the command's file
+// reads may take (io/MemoryBudget.h, setDefaultMemoryLimit), in place of
+// the memory available; set as the option is parsed.
+void addMemoryLimitOption(CLI::App& cmd);
+
 // Parses "X,Y,Z" into three numbers; throws CLI::ValidationError otherwise.
 std::array<double, 3> parseTriple(const std::string& text, const std::string& what);
 

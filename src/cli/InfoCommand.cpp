@@ -285,6 +285,7 @@ void addInfoCommand(CLI::App& app) {
   cmd->add_option("--series,--scene", options->series,
                   "Describe only this image of a file holding several (CZI scenes, LIF "
                   "images, ND2 positions, OME-Zarr series), counted from 0");
+  addMemoryLimitOption(*cmd);
   cmd->callback([options] { run(*options); });
 }
 

@@ -3,8 +3,25 @@
 #include <string>
 
 #include "cli/Commands.h"
+#include "io/MemoryBudget.h"
 
 namespace fluxel::cli {
+
+void addMemoryLimitOption(CLI::App& cmd) {
+  cmd.add_option_function<std::string>(
+         "--memory-limit",
+         [](const std::string& text) {
+           const auto bytes = parseByteSize(text);
+           if (!bytes || *bytes == 0) {
+             throw CLI::ValidationError("--memory-limit",
+                                        "give a size such as 4G or 512M, not '" + text + "'");
+           }
+           setDefaultMemoryLimit(*bytes);
+         },
+         "The most memory reading the data may take, e.g. 4G (default: what the computer, "
+         "ulimit and the control group leave free); a file claiming more is refused")
+      ->type_name("SIZE");
+}
 
 std::array<double, 3> parseTriple(const std::string& text, const std::string& what) {
   std::array<double, 3> values{};

@@ -1,6 +1,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <new>
 
 #include "cli/Commands.h"
 #include "core/Error.h"
@@ -32,6 +33,11 @@ int main(int argc, char** argv) {
   } catch (const fluxel::Error& e) {
     std::fprintf(stderr, "fluxel: %s\n", e.what());
     return e.code() == fluxel::ErrorCode::Cancelled ? 130 : 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr,
+                 "fluxel: memory ran out: this needs more memory than the computer (or a limit "
+                 "set on this process) gives it\n");
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fluxel: %s\n", e.what());
     return 2;

@@ -1,29 +1,164 @@
 #include "io/MemoryBudget.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <string>
 #include <system_error>
 #include <utility>
+
+#include <sys/resource.h>
 
 #include "core/Error.h"
 
 namespace fluxel {
 
-std::size_t availableMemory() {
-  std::ifstream meminfo("/proc/meminfo");
+namespace {
+
+constexpr std::size_t kUnknown = std::numeric_limits<std::size_t>::max() / 4;
+
+// A "Key:  123 kB" line of /proc/meminfo or /proc/self/status, in bytes.
+std::optional<std::size_t> procField(const char* file, std::string_view field) {
+  std::ifstream in(file);
   std::string key;
   std::size_t kib = 0;
   std::string unit;
-  while (meminfo >> key >> kib >> unit) {
-    if (key == "MemAvailable:")
-      return kib * 1024;
+  while (in >> key) {
+    if (key == field) {
+      if (in >> kib)
+        return kib * 1024;
+      return std::nullopt;
+    }
+    std::getline(in, unit);
   }
-  return std::numeric_limits<std::size_t>::max() / 4;
+  return std::nullopt;
+}
+
+// The first number of a file (cgroup limits); nullopt when absent or "max".
+std::optional<std::size_t> fileNumber(const char* file) {
+  std::ifstream in(file);
+  unsigned long long value = 0;
+  if (!(in >> value))
+    return std::nullopt;
+  return static_cast<std::size_t>(value);
+}
+
+// A "key value" line of a cgroup's memory.stat.
+std::size_t statField(const char* file, std::string_view field) {
+  std::ifstream in(file);
+  std::string key;
+  unsigned long long value = 0;
+  while (in >> key >> value) {
+    if (key == field)
+      return static_cast<std::size_t>(value);
+  }
+  return 0;
+}
+
+// What a limit leaves once `used` is taken off it.
+std::size_t leftOf(std::size_t limit, std::size_t used) {
+  return limit > used ? limit - used : 0;
+}
+
+void takeSmaller(MemoryAvailable& best, std::size_t bytes, const char* limitedBy) {
+  if (bytes < best.bytes) {
+    best.bytes = bytes;
+    best.limitedBy = limitedBy;
+  }
+}
+
+// A cgroup's limit less what its processes use, the page cache it may drop
+// not counted (v2 at the root of the process's view, else v1).
+std::optional<std::size_t> cgroupLeft() {
+  if (const auto max = fileNumber("/sys/fs/cgroup/memory.max")) {
+    const std::size_t used = fileNumber("/sys/fs/cgroup/memory.current").value_or(0);
+    const std::size_t cache = statField("/sys/fs/cgroup/memory.stat", "inactive_file");
+    return leftOf(*max, used > cache ? used - cache : 0);
+  }
+  if (const auto max = fileNumber("/sys/fs/cgroup/memory/memory.limit_in_bytes");
+      max && *max < (std::size_t{1} << 60)) {
+    const std::size_t used = fileNumber("/sys/fs/cgroup/memory/memory.usage_in_bytes").value_or(0);
+    const std::size_t cache = statField("/sys/fs/cgroup/memory/memory.stat", "total_inactive_file");
+    return leftOf(*max, used > cache ? used - cache : 0);
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+MemoryAvailable memoryAvailable() {
+  MemoryAvailable best{kUnknown, "of free memory"};
+  if (const auto free = procField("/proc/meminfo", "MemAvailable:"))
+    best.bytes = *free;
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_AS, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) {
+    const std::size_t used = procField("/proc/self/status", "VmSize:").value_or(0);
+    takeSmaller(best, leftOf(limit.rlim_cur, used),
+                "left under the process's address-space limit, ulimit -v");
+  }
+  if (::getrlimit(RLIMIT_DATA, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) {
+    const std::size_t used = procField("/proc/self/status", "VmData:").value_or(0);
+    takeSmaller(best, leftOf(limit.rlim_cur, used),
+                "left under the process's data-size limit, ulimit -d");
+  }
+  if (const auto left = cgroupLeft())
+    takeSmaller(best, *left, "left under its control group's memory limit");
+  return best;
+}
+
+std::size_t availableMemory() {
+  return memoryAvailable().bytes;
+}
+
+namespace {
+std::atomic<std::size_t> memoryLimitSet{0};
+thread_local std::size_t lastClaim = 0;
+
+// The budget of a check: the limit given, else the one set, else the memory
+// available; in words for messages.
+MemoryAvailable budgetOf(std::size_t memoryLimit) {
+  if (!memoryLimit)
+    memoryLimit = memoryLimitSet.load();
+  if (memoryLimit)
+    return {memoryLimit, "allowed by the memory limit"};
+  return memoryAvailable();
+}
+
+std::string describe(const MemoryAvailable& budget) {
+  return humanBytes(static_cast<double>(budget.bytes)) + " " + budget.limitedBy;
+}
+
+}  // namespace
+
+std::size_t defaultMemoryLimit() {
+  return memoryLimitSet.load();
+}
+
+void setDefaultMemoryLimit(std::size_t bytes) {
+  memoryLimitSet = bytes;
+}
+
+void forgetCheckedClaim() {
+  lastClaim = 0;
+}
+
+Error outOfMemoryError(const std::filesystem::path& file, const ReadOptions& options) {
+  const MemoryAvailable budget = budgetOf(options.memoryLimit);
+  std::string reason = "memory ran out while reading it";
+  if (lastClaim)
+    reason += ": its " + humanBytes(static_cast<double>(lastClaim)) + " did not fit";
+  reason += " (" + describe(budget);
+  if (budget.limitedBy == "allowed by the memory limit")
+    reason += ", but " + describe(memoryAvailable());  // a limit set above what there is
+  reason +=
+      "); close other programs, read a smaller series or level, or use a computer with more "
+      "memory";
+  return Error(ErrorCode::TooLarge, file, reason);
 }
 
 namespace {
@@ -37,6 +172,8 @@ std::size_t defaultFrameBudget() {
     if (const auto bytes = parseByteSize(env); bytes && *bytes > 0)
       return *bytes;
   }
+  if (const std::size_t limit = memoryLimitSet.load())
+    return std::min(limit, availableMemory()) / 4;
   return availableMemory() / 4;
 }
 
@@ -95,13 +232,13 @@ std::size_t checkedItemBytes(const std::filesystem::path& file, std::uint64_t co
         std::string(what) + ": " + humanBytes(approx) + " of memory needed, which no computer has");
   }
   const std::size_t total = static_cast<std::size_t>(count) * bytesEach;
-  const std::size_t budget = memoryLimit ? memoryLimit : availableMemory();
-  if (total > budget) {
+  const MemoryAvailable budget = budgetOf(memoryLimit);
+  if (total > budget.bytes) {
     throw Error(ErrorCode::TooLarge, file,
                 std::string(what) + ": " + humanBytes(approx) +
-                    " of memory needed, more than the " + humanBytes(static_cast<double>(budget)) +
-                    " available");
+                    " of memory needed, more than the memory available (" + describe(budget) + ")");
   }
+  lastClaim = total;
   return total;
 }
 
@@ -121,12 +258,13 @@ std::size_t checkedByteCount(const std::filesystem::path& file,
     throw Error(ErrorCode::TooLarge, file,
                 "declared image size (" + humanBytes(approx) + ") is absurd");
   }
-  const std::size_t budget = options.memoryLimit ? options.memoryLimit : availableMemory();
-  if (total > budget) {
+  const MemoryAvailable budget = budgetOf(options.memoryLimit);
+  if (total > budget.bytes) {
     throw Error(ErrorCode::TooLarge, file,
                 "declared image size " + humanBytes(approx) + " exceeds the memory available (" +
-                    humanBytes(static_cast<double>(budget)) + ")");
+                    describe(budget) + ")");
   }
+  lastClaim = total;
   return total;
 }
 

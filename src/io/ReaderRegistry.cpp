@@ -303,31 +303,41 @@ std::vector<SeriesInfo> listSeries(const std::filesystem::path& path, const Read
   return ReaderRegistry::instance().readerFor(path).listSeries(path, options);
 }
 
-Dataset openDataset(const std::filesystem::path& path, const ReadOptions& options) {
+Dataset openDataset(const std::filesystem::path& path, const ReadOptions& given) {
+  // The limit set for the process (--memory-limit) where none is given, so
+  // that the readers' choices (a pyramid's level) follow it too.
+  ReadOptions options = given;
+  if (!options.memoryLimit)
+    options.memoryLimit = defaultMemoryLimit();
   std::optional<Dataset> opened;
   const Reader* reader = nullptr;
-  if (!std::filesystem::exists(path)) {
-    if (const auto files = timePointFiles(path)) {
-      if (options.streamFrames && files->size() > 1)
-        opened = streamTimePoints(path, *files, options, frameBudgetOf(options));
-      else
-        opened = openTimePoints(path, *files, options);
+  forgetCheckedClaim();
+  try {
+    if (!std::filesystem::exists(path)) {
+      if (const auto files = timePointFiles(path)) {
+        if (options.streamFrames && files->size() > 1)
+          opened = streamTimePoints(path, *files, options, frameBudgetOf(options));
+        else
+          opened = openTimePoints(path, *files, options);
+      }
     }
-  }
-  if (!opened) {
-    reader = &ReaderRegistry::instance().readerFor(path);
-    if ((options.series.value_or(0) > 0 || options.level.value_or(0) > 0) &&
-        reader->listSeries(path, options).empty()) {
-      throw Error(
-          ErrorCode::InvalidArgument, path,
-          options.series.value_or(0) > 0
-              ? "holds one image: there is no series " + std::to_string(*options.series)
-              : "holds one resolution: there is no level " + std::to_string(*options.level));
+    if (!opened) {
+      reader = &ReaderRegistry::instance().readerFor(path);
+      if ((options.series.value_or(0) > 0 || options.level.value_or(0) > 0) &&
+          reader->listSeries(path, options).empty()) {
+        throw Error(
+            ErrorCode::InvalidArgument, path,
+            options.series.value_or(0) > 0
+                ? "holds one image: there is no series " + std::to_string(*options.series)
+                : "holds one resolution: there is no level " + std::to_string(*options.level));
+      }
+      if (options.streamFrames)
+        opened = reader->openStreamed(path, options, frameBudgetOf(options));
+      if (!opened)
+        opened = reader->read(path, options);
     }
-    if (options.streamFrames)
-      opened = reader->openStreamed(path, options, frameBudgetOf(options));
-    if (!opened)
-      opened = reader->read(path, options);
+  } catch (const std::bad_alloc&) {
+    throw outOfMemoryError(path, options);
   }
   Dataset dataset = std::move(*opened);
   if (dataset.source().empty())

@@ -113,6 +113,7 @@ void readPages(TiffFile& file, const TiffLayout& layout, Dataset& dataset, std::
                     std::to_string(e.x) + "×" + std::to_string(e.y) + " " +
                     std::string(toString(layout.type)));
     }
+    checkCompressedClaim(file, page);
     destinations.assign(page.samplesPerPixel, nullptr);
     for (; i < end && layout.planes[i].page == pageIndex; ++i) {
       const PlaneRef& p = layout.planes[i];
@@ -141,6 +142,13 @@ std::vector<ChannelInfo> channelNames(const TiffLayout& layout) {
 
 void checkLayout(const TiffFile& file, const TiffLayout& layout) {
   checkCoverage(file, layout);
+}
+
+void checkFirstPageClaim(TiffFile& file, const TiffLayout& layout) {
+  if (layout.planes.empty() || layout.contiguousOffset)
+    return;  // raw planes are not compressed
+  file.setDirectory(layout.planes.front().page);
+  checkCompressedClaim(file, readPageInfo(file));
 }
 
 std::optional<TiffLayout> frameLayout(const TiffLayout& layout, std::size_t frame) {
@@ -172,6 +180,7 @@ std::optional<TiffLayout> frameLayout(const TiffLayout& layout, std::size_t fram
 
 Dataset readLayout(TiffFile& file, const TiffLayout& layout, const ReadOptions& options) {
   checkCoverage(file, layout);
+  checkFirstPageClaim(file, layout);
   const Extent e = layout.extent;
   checkedByteCount(file.path(),
                    {e.x, e.y, e.z, layout.channels, layout.frames, bytesPerVoxel(layout.type)},

@@ -50,6 +50,11 @@ std::vector<ChannelInfo> channelNames(const TiffLayout& layout);
 // (readLayout does this first).
 void checkLayout(const TiffFile& file, const TiffLayout& layout);
 
+// Checks that the layout's first page, whose size is the dataset's, claims
+// no more pixels than its compressed data can hold (checkCompressedClaim);
+// readLayout does this before it allocates.
+void checkFirstPageClaim(TiffFile& file, const TiffLayout& layout);
+
 // Time point `frame` of the layout as a layout of one time point, to read
 // it alone; nullopt when its planes cannot be read alone (raw planes after
 // one page whose time point is not one run of them).

@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "io/MemoryBudget.h"
 
 namespace fluxel::tiff {
 
@@ -52,6 +55,60 @@ VoxelType pageVoxelType(const TiffFile& file, const PageInfo& page) {
   file.fail(ErrorCode::Unsupported,
             std::to_string(page.bitsPerSample) + "-bit " + kind +
                 " samples are not supported (8/16-bit unsigned integer and 32-bit float are)");
+}
+
+namespace {
+
+struct Codec {
+  const char* name;
+  std::uint64_t maxRatio;
+};
+
+// The largest expansion of the codecs whose limit is known. Deflate: a
+// 258-byte match coded in about two bits, 1032:1 (the zlib FAQ). LZW: a code
+// of at least 9 bits stands for at most 4096 bytes, 3641:1. PackBits: two
+// bytes repeat one byte up to 128 times, 64:1.
+std::optional<Codec> codecLimit(std::uint16_t compression) {
+  switch (compression) {
+    case COMPRESSION_ADOBE_DEFLATE:
+    case COMPRESSION_DEFLATE:
+      return Codec{"deflate", 1032};
+    case COMPRESSION_LZW:
+      return Codec{"LZW", 3641};
+    case COMPRESSION_PACKBITS:
+      return Codec{"PackBits", 64};
+    default:
+      return std::nullopt;
+  }
+}
+
+}  // namespace
+
+void checkCompressedClaim(const TiffFile& file, const PageInfo& page) {
+  const std::optional<Codec> codec = codecLimit(page.compression);
+  if (!codec)
+    return;
+  TIFF* tif = file.get();
+  const std::uint32_t blocks = page.tiled ? TIFFNumberOfTiles(tif) : TIFFNumberOfStrips(tif);
+  std::uint64_t stored = 0;
+  for (std::uint32_t i = 0; i < blocks; ++i)
+    stored += TIFFGetStrileByteCount(tif, i);
+  const std::uint64_t bytesPerSample = (page.bitsPerSample + 7u) / 8u;
+  // In double: a doctored width × height may overflow 64 bits.
+  const double claimed = static_cast<double>(page.width) * static_cast<double>(page.height) *
+                         static_cast<double>(page.samplesPerPixel) *
+                         static_cast<double>(bytesPerSample);
+  const double room = static_cast<double>(stored) * static_cast<double>(codec->maxRatio);
+  if (claimed > room) {
+    // Not file.fail: libtiff's last message is about something else.
+    throw Error(ErrorCode::Corrupt, file.path(),
+                "page " + std::to_string(file.currentDirectory() + 1) + " claims " +
+                    humanBytes(claimed) + " (" + std::to_string(page.width) + " × " +
+                    std::to_string(page.height) + " pixels) from " +
+                    humanBytes(static_cast<double>(stored)) + " of " + codec->name +
+                    " data, more than " + codec->name + " can hold (at most " +
+                    std::to_string(codec->maxRatio) + " to 1); the file's header is damaged");
+  }
 }
 
 namespace {

@@ -36,6 +36,12 @@ PageInfo readPageInfo(TiffFile& file);
 // The voxel type of the page, or throws Unsupported naming the variant.
 VoxelType pageVoxelType(const TiffFile& file, const PageInfo& page);
 
+// Throws Error(Corrupt) naming the page when its pixels need more bytes than
+// its compressed strips or tiles can hold at the codec's largest ratio
+// (deflate 1032:1, LZW 3641:1, PackBits 64:1): a size changed in the header,
+// refused before anything is allocated for it. Other codecs pass.
+void checkCompressedClaim(const TiffFile& file, const PageInfo& page);
+
 // Decodes the current directory into one plane per sample: destinations[s]
 // receives sample s as width × height voxels, x fastest; a null destination
 // skips that sample. Works for strips and tiles, interleaved and planar

@@ -112,6 +112,7 @@ class TiffReader final : public Reader {
     if (layout.frames <= 1)
       return std::nullopt;
     tiff::checkLayout(file, layout);
+    tiff::checkFirstPageClaim(file, layout);
     for (std::size_t t = 0; t < layout.frames; ++t) {
       if (!tiff::frameLayout(layout, t))
         return std::nullopt;

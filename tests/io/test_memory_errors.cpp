@@ -1,0 +1,223 @@
+// Memory that a file claims but cannot have: refused before it is allocated,
+// as an Error naming the file, the size asked and the budget; memory that
+// runs out all the same is said in words, never as std::bad_alloc.
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+
+#include <cstdint>
+#include <fstream>
+#include <string>
+
+#include "core/Error.h"
+#include "io/MemoryBudget.h"
+#include "io/ReaderRegistry.h"
+#include "support/TestSupport.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define FLUXEL_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define FLUXEL_ASAN 1
+#endif
+#endif
+
+namespace fluxel {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool underAddressSanitizer() {
+#ifdef FLUXEL_ASAN
+  return true;
+#else
+  return false;
+#endif
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+// The bytes of address space the process uses now (VmSize).
+std::size_t addressSpaceUsed() {
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmSize:") {
+      std::size_t kib = 0;
+      status >> kib;
+      return kib * 1024;
+    }
+    std::getline(status, key);
+  }
+  return 0;
+}
+
+// Lowers RLIMIT_AS to what the process uses plus `headroom` while alive.
+class AddressSpaceLimit {
+ public:
+  explicit AddressSpaceLimit(std::size_t headroom) {
+    getrlimit(RLIMIT_AS, &saved_);
+    rlimit lowered = saved_;
+    lowered.rlim_cur = addressSpaceUsed() + headroom;
+    setrlimit(RLIMIT_AS, &lowered);
+  }
+  ~AddressSpaceLimit() { setrlimit(RLIMIT_AS, &saved_); }
+  AddressSpaceLimit(const AddressSpaceLimit&) = delete;
+  AddressSpaceLimit& operator=(const AddressSpaceLimit&) = delete;
+
+ private:
+  rlimit saved_{};
+};
+
+class MemoryErrors : public ::testing::Test {
+ public:
+  static void SetUpTestSuite() {
+    dir_ = test::pythonFixture("memory-errors", "tests/fixtures/make_memory_fixtures.py");
+  }
+  void TearDown() override { setDefaultMemoryLimit(0); }
+  static fs::path dir_;
+};
+fs::path MemoryErrors::dir_;
+
+TEST_F(MemoryErrors, DeflateDataClaimingMoreThanTheyCanHoldAreRefusedBeforeAllocating) {
+  if (underAddressSanitizer())
+    GTEST_SKIP() << "AddressSanitizer needs a huge address space";
+  const fs::path file = dir_ / "deflate_tall.tif";
+  // 16 GiB claimed; with 1 GiB of address space to spare, an allocation
+  // would fail and the memory check would say TooLarge: Corrupt says the
+  // claim was refused first.
+  const AddressSpaceLimit limit(std::size_t{1} << 30);
+  try {
+    openDataset(file);
+    FAIL() << "a page claiming 16 GiB from a few KiB opened";
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(e.code(), ErrorCode::Corrupt) << message;
+    EXPECT_TRUE(contains(message, "deflate_tall.tif")) << message;
+    EXPECT_TRUE(contains(message, "page 1 claims 1.0 GiB")) << message;
+    EXPECT_TRUE(contains(message, "64 × 8388648 pixels")) << message;
+    EXPECT_TRUE(contains(message, "of deflate data, more than deflate can hold")) << message;
+  }
+}
+
+TEST_F(MemoryErrors, TheUndoctoredDeflateFileStillOpens) {
+  const Dataset d = openDataset(dir_ / "deflate.tif");
+  EXPECT_EQ(d.extent().x, 64u);
+  EXPECT_EQ(d.extent().y, 64u);
+  EXPECT_EQ(d.extent().z, 16u);
+}
+
+TEST_F(MemoryErrors, AClaimAboveTheMemoryLimitNamesTheSizeAndTheBudget) {
+  const fs::path file = dir_ / "small.tif";  // 7680 bytes of voxels
+  ReadOptions options;
+  options.memoryLimit = 4096;
+  try {
+    openDataset(file, options);
+    FAIL() << "read past the memory limit";
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(e.code(), ErrorCode::TooLarge) << message;
+    EXPECT_TRUE(contains(message, "small.tif")) << message;
+    EXPECT_TRUE(contains(message, "7.5 KiB")) << message;
+    EXPECT_TRUE(contains(message, "4.0 KiB allowed by the memory limit")) << message;
+  }
+  // The process-wide limit (--memory-limit) where the options give none.
+  setDefaultMemoryLimit(4096);
+  EXPECT_THROW(openDataset(file), Error);
+  setDefaultMemoryLimit(8192);
+  EXPECT_EQ(openDataset(file).byteSize(), 7680u);
+}
+
+TEST_F(MemoryErrors, TheAvailableMemoryFollowsTheAddressSpaceLimit) {
+  if (underAddressSanitizer())
+    GTEST_SKIP() << "AddressSanitizer needs a huge address space";
+  std::size_t available = 0;
+  MemoryAvailable detail;
+  {
+    const AddressSpaceLimit limit(std::size_t{256} << 20);
+    available = availableMemory();
+    detail = memoryAvailable();
+  }
+  EXPECT_LE(available, std::size_t{256} << 20);
+  EXPECT_GT(available, std::size_t{128} << 20);  // little is mapped in between
+  EXPECT_TRUE(contains(detail.limitedBy, "ulimit -v")) << detail.limitedBy;
+  EXPECT_GT(availableMemory(), std::size_t{256} << 20);
+}
+
+TEST_F(MemoryErrors, AnAllocationThatFailsIsTooLargeNamingTheFile) {
+  if (underAddressSanitizer())
+    GTEST_SKIP() << "AddressSanitizer aborts on an allocation it cannot make";
+  const fs::path file = dir_ / "huge_claim.tif";  // 298 GiB claimed
+  // Let the check pass; the allocation then fails (a limit of 8 GiB of
+  // address space makes sure, whatever the computer's memory).
+  ReadOptions options;
+  options.memoryLimit = std::size_t{1} << 40;
+  const AddressSpaceLimit limit(std::size_t{8} << 30);
+  try {
+    openDataset(file, options);
+    FAIL() << "allocated 298 GiB";
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(e.code(), ErrorCode::TooLarge) << message;
+    EXPECT_TRUE(contains(message, "huge_claim.tif")) << message;
+    EXPECT_TRUE(contains(message, "memory ran out")) << message;
+    EXPECT_TRUE(contains(message, "298.0 GiB")) << message;
+    EXPECT_TRUE(contains(message, "1.0 TiB allowed by the memory limit")) << message;
+  }
+}
+
+// `fluxel ARGS` under `ulimit -v 3000000` (about 2.9 GiB of address space).
+int runLimited(const std::string& args, std::string* output) {
+  return test::runCommand(
+      "sh -c " + test::shellQuote("ulimit -v 3000000; exec " +
+                                  test::shellQuote(test::fluxelBinary()) + " " + args),
+      output);
+}
+
+TEST_F(MemoryErrors, BenchLoadUnderAnAddressSpaceLimitSaysMemoryAndNamesTheFile) {
+  if (underAddressSanitizer())
+    GTEST_SKIP() << "AddressSanitizer needs a huge address space";
+  ASSERT_TRUE(fs::exists(test::fluxelBinary()));
+  std::string out;
+  // About 3 GB claimed: more than the limit leaves.
+  const std::string large = (dir_ / "large_claim.tif").string();
+  EXPECT_NE(runLimited("bench load --runs 1 " + test::shellQuote(large), &out), 0);
+  EXPECT_TRUE(contains(out, "large_claim.tif")) << out;
+  EXPECT_TRUE(contains(out, "exceeds the memory available")) << out;
+  EXPECT_TRUE(contains(out, "ulimit -v")) << out;
+  EXPECT_FALSE(contains(out, "bad_alloc")) << out;
+
+  // The doctored deflate file: its page, not the memory.
+  const std::string tall = (dir_ / "deflate_tall.tif").string();
+  EXPECT_NE(runLimited("bench load --runs 1 " + test::shellQuote(tall), &out), 0);
+  EXPECT_TRUE(contains(out, "deflate_tall.tif: page 1 claims")) << out;
+  EXPECT_FALSE(contains(out, "bad_alloc")) << out;
+
+  // A limit set above what the process may have: the allocation fails, and
+  // is said in words.
+  const std::string huge = (dir_ / "huge_claim.tif").string();
+  EXPECT_NE(runLimited("bench load --runs 1 --memory-limit 1T " + test::shellQuote(huge), &out), 0);
+  EXPECT_TRUE(contains(out, "huge_claim.tif")) << out;
+  EXPECT_TRUE(contains(out, "memory ran out")) << out;
+  EXPECT_FALSE(contains(out, "bad_alloc")) << out;
+}
+
+TEST_F(MemoryErrors, MemoryLimitOptionRefusesAClaimAboveIt) {
+  ASSERT_TRUE(fs::exists(test::fluxelBinary()));
+  const std::string small = test::shellQuote((dir_ / "small.tif").string());
+  std::string out;
+  EXPECT_NE(test::runFluxel("info --memory-limit 4K " + small, test::emptyConfigDir(), &out), 0);
+  EXPECT_TRUE(contains(out, "small.tif")) << out;
+  EXPECT_TRUE(contains(out, "allowed by the memory limit")) << out;
+  EXPECT_EQ(test::runFluxel("info --memory-limit 1M " + small, test::emptyConfigDir(), &out), 0)
+      << out;
+  EXPECT_NE(test::runFluxel("bench load --memory-limit 4K " + small, test::emptyConfigDir(), &out),
+            0);
+  EXPECT_TRUE(contains(out, "allowed by the memory limit")) << out;
+  EXPECT_NE(test::runFluxel("info --memory-limit lots " + small, test::emptyConfigDir(), &out), 0);
+  EXPECT_TRUE(contains(out, "--memory-limit")) << out;
+}
+
+}  // namespace
+}  // namespace fluxel
