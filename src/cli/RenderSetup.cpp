@@ -264,7 +264,7 @@ ProjectScene buildScene(const SceneOptions& o) {
         std::fprintf(stderr, " %s", t.c_str());
       std::fprintf(stderr, ")\n");
     }
-    scene = loadScene(std::move(opened.project), defaults);
+    scene = loadProjectScene(std::move(opened.project), o.inputs[0], defaults);
   } else {
     if (o.inputs.size() > 1 && !o.filesAreChannels) {
       throw Error(ErrorCode::InvalidArgument,

@@ -5,6 +5,8 @@
 #include <fstream>
 #include <functional>
 #include <sstream>
+#include <type_traits>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -95,6 +97,13 @@ bool pathExists(const fs::path& p) {
   return true;
 }
 
+// A number as a user wrote it: 1.5, 690, 1e+30.
+std::string number(double value) {
+  std::ostringstream text;
+  text << value;
+  return text.str();
+}
+
 class ProjectReader {
  public:
   explicit ProjectReader(const fs::path& file) : file_(file) {}
@@ -111,11 +120,20 @@ class ProjectReader {
 
   template <typename T>
   T get(const json& value, const std::string& where, const char* expected) const {
-    try {
-      return value.get<T>();
-    } catch (const json::exception&) {
-      fail(where, "is " + value.dump() + ", expected " + expected);
+    // A count or an index: json converts -1 and 1.5 to one without a word.
+    const auto countable = [](const json& v) { return v.is_number_unsigned(); };
+    bool fits = true;
+    if constexpr (std::is_unsigned_v<T> && !std::is_same_v<T, bool>) {
+      fits = countable(value);
+    } else if constexpr (std::is_same_v<T, std::vector<std::size_t>>) {
+      fits = !value.is_array() || std::all_of(value.begin(), value.end(), countable);
     }
+    try {
+      if (fits)
+        return value.get<T>();
+    } catch (const json::exception&) {
+    }
+    fail(where, "is " + value.dump() + ", expected " + expected);
   }
 
   // The places a stored path may be, in order: relative to the project,
@@ -244,6 +262,13 @@ class ProjectReader {
         if (e.code() == ErrorCode::Inconsistent)
           throw;
         throw Error(ErrorCode::Inconsistent, file_, e.what());
+      }
+      if (!settings.levelsPerTimePoint && !(settings.rangeMax > settings.rangeMin)) {
+        const std::string relation =
+            settings.rangeMax == settings.rangeMin ? " equals range_min" : " is below range_min ";
+        fail(at, "range_max " + number(settings.rangeMax) + relation +
+                     (settings.rangeMax == settings.rangeMin ? "" : number(settings.rangeMin)) +
+                     "; set range_max above range_min");
       }
       if (settings.cull != CullMode::None && settings.cullRegion >= ds.regions.size()) {
         fail(at + ".cull_region", "region " + std::to_string(settings.cullRegion) +
@@ -398,6 +423,10 @@ class ProjectReader {
         if (d >= datasets)
           fail(where + ".datasets", "dataset " + std::to_string(d) + " does not exist");
       }
+    }
+    if (!v.contains("datasets") && view.meshes.empty()) {
+      fail(where + " (View " + std::to_string(index + 1) + ")",
+           "shows no dataset: list the datasets it shows in \"datasets\"");
     }
     if (v.contains("synchronized"))
       view.synchronized = get<bool>(v["synchronized"], where + ".synchronized", "true or false");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -420,10 +421,55 @@ std::vector<PlacementJob> missingPlacements(const ProjectScene& scene, std::size
   return jobs;
 }
 
+namespace {
+
+// `e` again, naming the scene's project file first when it has one.
+[[noreturn]] void rethrowInProject(const std::filesystem::path& file, const Error& e) {
+  if (file.empty() || e.path() == file)
+    throw e;
+  throw Error(e.code(), file, e.what());
+}
+
+// A number as the project file writes it: 1.5, 690.
+std::string numberText(double value) {
+  std::ostringstream text;
+  text << value;
+  return text.str();
+}
+
+FrameRequest requestOfView(const ProjectScene& scene, std::size_t viewIndex, std::size_t width,
+                           std::size_t height, WhenMissing missing);
+
+}  // namespace
+
+ProjectScene loadProjectScene(Project project, const std::filesystem::path& file,
+                              const UserDefaults& defaults,
+                              const std::function<bool(double)>& progress) {
+  try {
+    ProjectScene scene = loadScene(std::move(project), defaults, progress);
+    scene.file = file;
+    return scene;
+  } catch (const Error& e) {
+    rethrowInProject(file, e);
+  }
+}
+
 FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::size_t width,
                          std::size_t height, WhenMissing missing) {
+  try {
+    return requestOfView(scene, viewIndex, width, height, missing);
+  } catch (const Error& e) {
+    rethrowInProject(scene.file, e);
+  }
+}
+
+namespace {
+
+FrameRequest requestOfView(const ProjectScene& scene, std::size_t viewIndex, std::size_t width,
+                           std::size_t height, WhenMissing missing) {
   const Project& p = scene.project;
   const std::string viewName = "View " + std::to_string(viewIndex + 1);
+  const std::string viewPlace = "views[" + std::to_string(viewIndex) + "] (" + viewName + ")";
   if (viewIndex >= p.views.size()) {
     throw Error(ErrorCode::InvalidArgument, "the project has " + std::to_string(p.views.size()) +
                                                 " views; there is no " + viewName);
@@ -490,13 +536,24 @@ FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::
       r.channels[i].settings.rangeMin = low;
       r.channels[i].settings.rangeMax = high;
     }
+    for (std::size_t i = firstOfDataset; i < r.channels.size(); ++i) {
+      const ChannelSettings& s = r.channels[i].settings;
+      if (!(s.rangeMax > s.rangeMin)) {
+        throw Error(ErrorCode::InvalidArgument,
+                    "datasets[" + std::to_string(d) + "].channels[" +
+                        std::to_string(channelOf[i - firstOfDataset]) + "]: range_max " +
+                        numberText(s.rangeMax) + " is not above range_min " +
+                        numberText(s.rangeMin) + "; set range_max above range_min");
+      }
+    }
   }
   scene.placed->endRequest();  // also when no view resamples any more
   scene.regions->endRequest();
   if (layers == 0) {
-    throw Error(ErrorCode::InvalidArgument, view.datasets.empty()
-                                                ? viewName + " shows nothing"
-                                                : viewName + " shows no dataset that has data");
+    throw Error(ErrorCode::InvalidArgument,
+                view.datasets.empty()
+                    ? viewPlace + " shows no dataset: list the datasets it shows in \"datasets\""
+                    : viewPlace + " shows no dataset that has data");
   }
   std::vector<std::size_t> order;
   for (std::size_t layer : r.view.layerOrder) {
@@ -530,6 +587,8 @@ FrameRequest viewRequest(const ProjectScene& scene, std::size_t viewIndex, std::
   }
   return r;
 }
+
+}  // namespace
 
 glm::vec3 viewDataCentre(const ProjectScene& scene, std::size_t view) {
   const ProjectView& v = scene.project.views.at(view);
@@ -598,12 +657,14 @@ Image renderLayout(Renderer& renderer, const ProjectScene& scene, std::size_t wi
   const std::size_t cols = layoutColumns(p.layout), rows = layoutRows(p.layout);
   const std::size_t count = std::min(layoutViewCount(p.layout), p.views.size());
   if (count == 0)
-    throw Error(ErrorCode::InvalidArgument, "the project has no views");
+    rethrowInProject(scene.file, Error(ErrorCode::InvalidArgument,
+                                       "the project has no views: list them in \"views\""));
   if (count == 1)
     return renderView(renderer, scene, 0, width, height, missing);
   const std::size_t cellW = width / cols, cellH = height / rows;
   if (cellW == 0 || cellH == 0)
-    throw Error(ErrorCode::InvalidArgument, "the image is too small for the layout");
+    rethrowInProject(scene.file,
+                     Error(ErrorCode::InvalidArgument, "the image is too small for the layout"));
   Image image(width, height);
   fill(image, p.views.front().settings.background);
   for (std::size_t v = 0; v < count; ++v) {

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
@@ -90,6 +91,9 @@ struct ProjectScene {
   std::shared_ptr<PlacedVolumes> placed = std::make_shared<PlacedVolumes>();
   std::shared_ptr<RegionCache> regions = std::make_shared<RegionCache>();
   std::shared_ptr<TimePointLevels> levels = std::make_shared<TimePointLevels>();
+  // The project file the scene was read from (loadProjectScene), named by
+  // the errors of its views; empty when none.
+  std::filesystem::path file;
 };
 
 // True when a view's datasets must be resampled onto one world grid to be
@@ -149,6 +153,13 @@ std::vector<ChannelSettings> startingChannelSettings(const Dataset& data,
 // with Error(Cancelled), the one error thrown.
 ProjectScene loadScene(Project project, const UserDefaults& defaults = {},
                        const std::function<bool(double)>& progress = {});
+
+// loadScene of a project read from `file`: the scene keeps the file's name,
+// and an error loading the project or drawing one of its views names the
+// file before the problem (Error::path() is the project file).
+ProjectScene loadProjectScene(Project project, const std::filesystem::path& file,
+                              const UserDefaults& defaults = {},
+                              const std::function<bool(double)>& progress = {});
 
 // (Re)loads dataset `index` of the scene's project, as loadScene does.
 void loadDataset(ProjectScene& scene, std::size_t index, const UserDefaults& defaults = {},
@@ -211,8 +222,10 @@ enum class WhenMissing : std::uint8_t { Fail, Skip };
 // every dataset is resampled onto the view's world grid (viewGrid, cached
 // in scene.placed), so that all renderers draw them together, in depth
 // order, placed by their spacing and placement. Throws Error naming a
-// missing file; views are numbered from 1 in messages, as the viewer
-// shows them.
+// missing file, a view that shows nothing or a channel's empty display
+// range by its place in the project ("views[0] (View 1)", numbered from 1
+// as the viewer shows them, "datasets[0].channels[1]"), after the project
+// file when the scene has one.
 FrameRequest viewRequest(const ProjectScene& scene, std::size_t view, std::size_t width,
                          std::size_t height, WhenMissing missing = WhenMissing::Fail);
 
