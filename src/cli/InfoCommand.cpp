@@ -23,6 +23,7 @@ struct InfoOptions {
   std::string spacing;
   std::string unit;
   std::optional<std::size_t> series;
+  bool salvage = false;
 };
 
 nlohmann::json channelJson(const ChannelInfo& c) {
@@ -106,7 +107,8 @@ nlohmann::json describe(const Dataset& d) {
           {"spacing", {s.x, s.y, s.z}},
           {"unit", d.unit()},
           {"bytes", d.byteSize()},
-          {"streamed", d.isStreamed()}};
+          {"streamed", d.isStreamed()},
+          {"notes", d.notes()}};
 }
 
 void printText(const Dataset& d) {
@@ -123,6 +125,8 @@ void printText(const Dataset& d) {
   std::printf("  spacing   %g × %g × %g %s\n", s.x, s.y, s.z, d.unit().c_str());
   std::printf("  memory    %.1f MiB%s\n", static_cast<double>(d.byteSize()) / (1024.0 * 1024.0),
               d.isStreamed() ? " (a time point at a time when shown)" : "");
+  for (const std::string& note : d.notes())
+    std::printf("  note      %s\n", note.c_str());
 }
 
 // A mesh file: per part, its vertices, triangles, bounds and whether it is
@@ -193,6 +197,7 @@ void run(const InfoOptions& o) {
     read.unit = o.unit;
 
   read.series = o.series;
+  read.salvage = o.salvage;
   // Files of several images are described from their metadata: every
   // series, or the one --series names.
   if (!o.filesAreChannels) {
@@ -286,6 +291,10 @@ void addInfoCommand(CLI::App& app) {
                   "Describe only this image of a file holding several (CZI scenes, LIF "
                   "images, ND2 positions, OME-Zarr series), counted from 0");
   addMemoryLimitOption(*cmd);
+  cmd->add_flag("--salvage", options->salvage,
+                "Open what is readable of a truncated file (TIFF, OME-TIFF, ImageJ, raw NRRD): the "
+                "complete time points, or the complete z planes of the first; notes say what "
+                "was left out");
   cmd->callback([options] { run(*options); });
 }
 

@@ -30,6 +30,10 @@ void addSceneOptions(CLI::App& cmd, SceneOptions& o) {
   cmd.add_option("--level", o.level,
                  "Which resolution level of a pyramid (OME-Zarr), 0 the finest (default: the "
                  "finest that fits in memory)");
+  cmd.add_flag("--salvage", o.salvage,
+               "Open what is readable of a truncated file (TIFF, OME-TIFF, ImageJ, raw NRRD): the "
+               "complete time points, or the complete z planes of the first; notes on stderr say "
+               "what was left out");
   cmd.add_option("--width", o.width, "Image width in pixels")
       ->check(CLI::Range(1, 16384))
       ->capture_default_str();
@@ -255,6 +259,8 @@ ProjectScene buildScene(const SceneOptions& o) {
                   "project");
     }
     OpenedProject opened = readProject(o.inputs[0]);
+    for (ProjectDataset& ds : opened.project.datasets)
+      ds.source.salvage = o.salvage;
     for (const std::string& note : opened.notes)
       std::fprintf(stderr, "%s: %s\n", o.inputs[0].c_str(), note.c_str());
     for (const MissingData& m : opened.missing) {
@@ -279,11 +285,19 @@ ProjectScene buildScene(const SceneOptions& o) {
     source.filesAreChannels = o.filesAreChannels;
     source.series = o.series;
     source.level = o.level;
+    source.salvage = o.salvage;
     if (!o.spacing.empty()) {
       const auto s = parseTriple(o.spacing, "--spacing");
       source.spacing = glm::dvec3(s[0], s[1], s[2]);
     }
     addDataset(scene, source, defaults);
+  }
+  // What a reader left out (a salvaged file) is said, as the notes of a project are.
+  for (const SceneDataset& loaded : scene.datasets) {
+    if (loaded.data) {
+      for (const std::string& note : loaded.data->notes())
+        std::fprintf(stderr, "%s: %s\n", loaded.data->source().c_str(), note.c_str());
+    }
   }
   if (!o.mode.empty())
     applySet(scene, "mode=" + o.mode);

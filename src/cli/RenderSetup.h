@@ -32,6 +32,7 @@ struct SceneOptions {
   bool noUserDefaults = false;
   std::string frameMemory;                   // "512M": what a streamed time series may keep
   std::optional<std::size_t> series, level;  // of a file holding several images, a pyramid
+  bool salvage = false;                      // open what is readable of truncated files
   std::size_t width = 1024, height = 1024;
 };
 

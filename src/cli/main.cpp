@@ -2,9 +2,32 @@
 #include <cstdio>
 #include <exception>
 #include <new>
+#include <string_view>
 
 #include "cli/Commands.h"
 #include "core/Error.h"
+#include "io/ReaderRegistry.h"
+
+namespace {
+
+// A truncated file that its reader can salvage: the option that opens it.
+const char* salvageHint(const fluxel::Error& e, int argc, char** argv) {
+  if (e.code() != fluxel::ErrorCode::Truncated || e.path().empty())
+    return "";
+  for (int i = 1; i < argc; ++i) {
+    if (std::string_view(argv[i]) == "--salvage")
+      return "";
+  }
+  try {
+    if (!fluxel::ReaderRegistry::instance().readerFor(e.path()).canSalvage())
+      return "";
+  } catch (const fluxel::Error&) {
+    return "";
+  }
+  return " (--salvage opens what is readable)";
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"fluxel: interactive visualization of multi-channel 3D confocal microscopy data"};
@@ -31,7 +54,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const fluxel::Error& e) {
-    std::fprintf(stderr, "fluxel: %s\n", e.what());
+    std::fprintf(stderr, "fluxel: %s%s\n", e.what(), salvageHint(e, argc, argv));
     return e.code() == fluxel::ErrorCode::Cancelled ? 130 : 1;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr,

@@ -247,6 +247,9 @@ void Dataset::appendChannels(Dataset&& other) {
     Dataset both = streamed(std::move(infos), frames_, stream_->shape, joined, budget);
     both.source_ = std::move(source_);
     both.reader_ = std::move(reader_);
+    both.notes_ = std::move(notes_);
+    for (std::string& note : other.notes_)
+      both.notes_.push_back(std::move(note));
     *this = std::move(both);
     return;
   }
@@ -269,6 +272,8 @@ void Dataset::appendChannels(Dataset&& other) {
   volumes_ = std::move(merged);
   for (ChannelInfo& info : other.channels_)
     channels_.push_back(std::move(info));
+  for (std::string& note : other.notes_)
+    notes_.push_back(std::move(note));
 }
 
 }  // namespace fluxel

@@ -97,6 +97,11 @@ class Dataset {
   // Reader::listSeries names it; empty for files of one image.
   const std::string& series() const { return series_; }
   void setSeries(std::string series) { series_ = std::move(series); }
+  // What the reader made of the source that a user should know, e.g. what a
+  // salvaged read of a truncated file left out (ReadOptions::salvage):
+  // "salvaged: 8 of 24 planes (time point 1 of 3); …". Empty for a file read whole.
+  const std::vector<std::string>& notes() const { return notes_; }
+  void addNote(std::string note) { notes_.push_back(std::move(note)); }
 
   // Appends the channels of `other` (same extent, type and frames). Two
   // streamed series stream together; a streamed one joined to one in memory
@@ -114,6 +119,7 @@ class Dataset {
   std::string source_;
   std::string reader_;
   std::string series_;
+  std::vector<std::string> notes_;
   std::unique_ptr<Stream> stream_;
 };
 

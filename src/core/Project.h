@@ -38,6 +38,9 @@ struct DataSource {
   // that fits in memory.
   std::optional<std::size_t> series;
   std::optional<std::size_t> level;
+  // Open what is readable of a truncated file (ReadOptions::salvage). Not
+  // saved with the project: a salvaged file is opened so on purpose, each time.
+  bool salvage = false;
 };
 
 // Where a dataset sits in the scene's world frame (µm, or the data's unit),

@@ -22,6 +22,7 @@ add_library(fluxel_io
   zarr/ZarrReader.cpp
   Libraries.cpp
   tiff/TiffFile.cpp
+  tiff/TiffStructure.cpp
   tiff/TiffPage.cpp
   tiff/ImageJMetadata.cpp
   tiff/OmeMetadata.cpp

@@ -29,6 +29,13 @@ struct ReadOptions {
   // Which resolution level of a pyramid, 0 the finest; unset: the finest
   // whose voxels fit `memoryLimit` (the memory available).
   std::optional<std::size_t> level;
+  // A file that ends before the data it declares (a cut copy, an interrupted
+  // transfer) is an Error(Truncated) by default. With `salvage`, readers that
+  // can salvage (TIFF dialects, raw NRRD) open what is readable instead: the
+  // leading complete time points, or with less than one, the leading complete
+  // z planes of the first; the dataset's notes() say what was dropped. Other
+  // readers still refuse.
+  bool salvage = false;
   // Threads decoding pages; 0 = one per core.
   unsigned threads = 0;
   // Called with the fraction of planes read so far, from one thread at a

@@ -50,6 +50,9 @@ class Reader {
   // The series of `options.series` (the first when unset) and, for a
   // pyramid, the level of `options.level`.
   virtual Dataset read(const std::filesystem::path& path, const ReadOptions& options) const = 0;
+  // True when read() opens the readable part of a truncated file with
+  // ReadOptions::salvage; others refuse such files even then.
+  virtual bool canSalvage() const { return false; }
   // The series the file holds, read from its metadata alone. Empty for
   // formats of one image per file (TIFF, NRRD), whose read() says the rest.
   virtual std::vector<SeriesInfo> listSeries(const std::filesystem::path& path,

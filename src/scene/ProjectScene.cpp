@@ -22,6 +22,7 @@ Dataset openSource(const DataSource& source, ReadOptions read, std::size_t frame
   read.unit = source.unit;
   read.series = source.series;
   read.level = source.level;
+  read.salvage = source.salvage;
   read.streamFrames = true;
   if (!source.filesAreChannels && source.paths.size() > 1) {
     throw Error(ErrorCode::InvalidArgument, source.paths[1],

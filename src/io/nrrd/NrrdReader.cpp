@@ -377,6 +377,16 @@ void checkDataFile(const fs::path& path, const Header& h, std::size_t needed) {
     throwGzipError(path, scan, wanted, "");
 }
 
+// The bytes of raw data the data file holds after the data offset; nullopt for other
+// encodings and for data split over several files.
+std::optional<std::size_t> rawBytesPresent(const Header& h) {
+  FILE* f = h.dataFile.get();
+  if (h.encoding != "raw" || !f || std::fseek(f, 0, SEEK_END) != 0)
+    return std::nullopt;
+  const long end = std::ftell(f);
+  return end > h.dataOffset ? static_cast<std::size_t>(end - h.dataOffset) : 0;
+}
+
 NrrdPtr readData(const fs::path& path, const Header& h, std::size_t needed) {
   NrrdPtr n(nrrdNew());
   IoStatePtr nio(nrrdIoStateNew());
@@ -474,9 +484,93 @@ class NrrdFrames final : public FrameSource {
   std::size_t frameBytes_ = 0;
 };
 
+// "time point 1" or "time points 1–3".
+std::string countedRange(const char* one, const char* many, std::size_t last) {
+  return last == 1 ? std::string(one) + " 1" : std::string(many) + " 1–" + std::to_string(last);
+}
+
+// What is readable of raw data that end early (ReadOptions::salvage): the leading complete
+// time points when time is the slowest axis, else (or with less than one) the leading
+// complete z planes of the first, when z is the slowest axis after time. Nullopt when the
+// data are whole or not raw in one file (then the usual checks refuse them).
+std::optional<Dataset> salvageRaw(const fs::path& path, const Header& h, const Layout& layout,
+                                  std::size_t needed) {
+  const std::optional<std::size_t> have = rawBytesPresent(h);
+  if (!have || *have >= needed)
+    return std::nullopt;
+  const Nrrd& n = *h.nrrd;
+  const std::string why = "the file holds " + std::to_string(*have) +
+                          " bytes of data but the header declares " + std::to_string(needed);
+  const std::size_t frameBytes = needed / layout.frames;
+  int slowest = static_cast<int>(n.dim) - 1;
+  Layout kept = layout;
+  std::string what;
+  if (slowest == layout.timeAxis && *have >= frameBytes) {
+    kept.frames = *have / frameBytes;
+    what = countedRange("time point", "time points", kept.frames) + " of " +
+           std::to_string(layout.frames);
+  } else {
+    if (slowest == layout.timeAxis)
+      --slowest;
+    const bool timeFaster = layout.timeAxis >= 0 && layout.timeAxis != static_cast<int>(n.dim) - 1;
+    if (slowest != static_cast<int>(layout.spatial[2]) || (timeFaster && layout.frames > 1)) {
+      throw Error(ErrorCode::Truncated, path,
+                  why +
+                      "; its z axis is not the slowest, so no complete plane comes first and "
+                      "nothing can be salvaged");
+    }
+    kept.frames = 1;
+    kept.extent.z = *have / (frameBytes / layout.extent.z);
+    if (kept.extent.z == 0) {
+      throw Error(ErrorCode::Truncated, path,
+                  why +
+                      "; not one z plane of every channel is readable, so nothing can be "
+                      "salvaged");
+    }
+    what = countedRange("z plane", "z planes", kept.extent.z) + " of " +
+           std::to_string(layout.extent.z);
+    if (layout.frames > 1)
+      what += " of time point 1 of " + std::to_string(layout.frames);
+  }
+  const std::size_t voxel = bytesPerVoxel(layout.type);
+  const std::size_t keepBytes = kept.frames * (kept.extent.z == layout.extent.z
+                                                   ? frameBytes
+                                                   : frameBytes / layout.extent.z * kept.extent.z);
+  Volume raw = Volume::allocate(layout.type, {keepBytes / voxel, 1, 1});
+  FILE* file = h.dataFile.get();
+  if (std::fseek(file, h.dataOffset, SEEK_SET) != 0 ||
+      std::fread(raw.bytes().data(), 1, keepBytes, file) != keepBytes)
+    throw Error(ErrorCode::Truncated, path, why + " (and the file changed while being read)");
+  if (h.endian != airEndianUnknown && h.endian != airMyEndian())
+    swapBytes(raw.bytes(), voxel);
+
+  const glm::dvec3 spacing{spacingOf(n, layout.spatial[0]), spacingOf(n, layout.spatial[1]),
+                           spacingOf(n, layout.spatial[2])};
+  const std::string unit = unitOf(n, layout);
+  Dataset dataset(channelInfos(n, layout), kept.frames);
+  for (std::size_t f = 0; f < kept.frames; ++f) {
+    for (std::size_t c = 0; c < kept.channels; ++c) {
+      Volume v = visitVoxelType(layout.type, [&](auto tag) {
+        return extractChannel<decltype(tag)>(n, kept, c, f, raw.bytes().data());
+      });
+      v.setSpacing(spacing);
+      v.setUnit(unit);
+      dataset.setVolume(c, f, std::move(v));
+    }
+  }
+  const std::size_t planes = kept.channels * kept.extent.z * kept.frames;
+  const std::size_t declared = layout.channels * layout.extent.z * layout.frames;
+  dataset.addNote("salvaged: " + std::to_string(planes) + " of " + std::to_string(declared) +
+                  " planes (" + what + "); " + why);
+  dataset.setSource(path.string());
+  dataset.setReader("nrrd");
+  return dataset;
+}
+
 class NrrdReader final : public Reader {
  public:
   std::string_view name() const override { return "nrrd"; }
+  bool canSalvage() const override { return true; }
 
   bool probe(const ProbeInput& input) const override {
     static constexpr std::string_view magic = "NRRD000";
@@ -504,6 +598,8 @@ class NrrdReader final : public Reader {
                      {layout.extent.x, layout.extent.y, layout.extent.z, layout.channels, 3,
                       bytesPerVoxel(layout.type)},
                      options);
+    if (options.salvage && rawBytesPresent(header).value_or(bytes) < bytes)
+      return std::nullopt;  // read() reads what is there
     checkDataFile(path, header, bytes);
     FrameShape shape{layout.type,
                      layout.extent,
@@ -531,6 +627,10 @@ class NrrdReader final : public Reader {
     // twice the data.
     if (layout.channels > 1 || layout.frames > 1)
       checkedByteCount(path, {bytes, 2}, options);
+    if (options.salvage) {
+      if (std::optional<Dataset> salvaged = salvageRaw(path, header, layout, bytes))
+        return std::move(*salvaged);
+    }
     checkDataFile(path, header, bytes);
 
     NrrdPtr n = readData(path, header, bytes);

@@ -1,10 +1,12 @@
 // ImageJ hyperstacks: "key=value" lines in the first page's description give
 // the channel/slice/frame counts and the z spacing and unit; XResolution gives
 // the xy spacing; the private IJMetadata tag holds the channel LUTs.
+#include <algorithm>
 #include <charconv>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <string>
 
@@ -158,15 +160,30 @@ TiffLayout imageJLayout(TiffFile& file, const PageInfo& first) {
     layout.contiguousOffset = offsets[0];
     checkedByteCount(file.path(), {first.width, first.height, images, bytesPerVoxel(layout.type)},
                      ReadOptions{});
-    requireFileSize(file.path(), offsets[0] + first.planeBytes(layout.type) * images);
-    for (std::size_t i = 0; i < images; ++i) {
+    // The planes that lie wholly in the file; those after them are missing.
+    const std::uint64_t size = std::filesystem::file_size(file.path());
+    const std::size_t planeBytes = first.planeBytes(layout.type);
+    const std::size_t present =
+        offsets[0] >= size ? 0 : std::min<std::size_t>(images, (size - offsets[0]) / planeBytes);
+    for (std::size_t i = 0; i < present; ++i) {
       layout.planes.push_back(
           {0, 0, i % layout.channels, (i / layout.channels) % z, i / (layout.channels * z)});
     }
+    if (present < images) {
+      layout.missing = "ImageJ metadata declares " + std::to_string(images) +
+                       " images stored one after another from offset " +
+                       std::to_string(offsets[0]) + ", but the file (" + std::to_string(size) +
+                       " bytes) ends after " + std::to_string(present) +
+                       " of them: " + std::to_string(images - present) + " images are missing";
+    }
   } else {
-    file.fail(ErrorCode::Truncated, "ImageJ metadata declares " + std::to_string(images) +
-                                        " images but the file has " + std::to_string(pages) +
-                                        " pages");
+    for (std::size_t i = 0; i < pages; ++i) {
+      layout.planes.push_back({static_cast<tdir_t>(i), 0, i % layout.channels,
+                               (i / layout.channels) % z, i / (layout.channels * z)});
+    }
+    layout.missing = "ImageJ metadata declares " + std::to_string(images) +
+                     " images but the file has " + std::to_string(pages) +
+                     " pages: " + std::to_string(images - pages) + " images are missing";
   }
   return layout;
 }

@@ -154,14 +154,11 @@ TiffLayout omeLayout(TiffFile& file, const PageInfo& first) {
     return c;
   }();
   const std::size_t planeCount = counts[0] * counts[1] * counts[2];
-  // Each page holds at most one plane position: a count beyond the pages is a
-  // lie, refused before anything is sized by it.
+  // Each page holds at most one plane position: planes beyond the pages are
+  // missing (a cut file, or a lie). Only the planes of pages present are
+  // listed, so nothing is sized by such a count.
   const tdir_t pages = file.directoryCount();
-  if (planeCount > pages) {
-    file.fail(ErrorCode::Truncated, "OME-XML declares " + std::to_string(planeCount) +
-                                        " planes but the file has " + std::to_string(pages) +
-                                        " pages");
-  }
+  std::size_t missingPlanes = 0;
   auto addPlane = [&](std::size_t linear, tdir_t page) {
     std::size_t zct[3] = {0, 0, 0};  // z, c, t
     std::size_t rest = linear;
@@ -208,19 +205,23 @@ TiffLayout omeLayout(TiffFile& file, const PageInfo& first) {
       file.fail(ErrorCode::Inconsistent,
                 "OME-XML TiffData maps more planes than SizeZ×SizeC×SizeT");
     }
-    for (std::size_t k = 0; k < n; ++k)
+    const std::size_t present = ifd < pages ? std::min<std::size_t>(n, pages - ifd) : 0;
+    for (std::size_t k = 0; k < present; ++k)
       addPlane(start + k, static_cast<tdir_t>(ifd + k));
+    missingPlanes += n - present;
   }
   if (!anyTiffData) {
-    for (std::size_t k = 0; k < planeCount; ++k)
+    const std::size_t present = std::min<std::size_t>(planeCount, pages);
+    for (std::size_t k = 0; k < present; ++k)
       addPlane(k, static_cast<tdir_t>(k));
+    missingPlanes += planeCount - present;
   }
   std::stable_sort(layout.planes.begin(), layout.planes.end(),
                    [](const PlaneRef& a, const PlaneRef& b) { return a.page < b.page; });
-  if (!layout.planes.empty() && layout.planes.back().page >= pages) {
-    file.fail(ErrorCode::Truncated, "OME-XML refers to page " +
-                                        std::to_string(layout.planes.back().page + 1) +
-                                        " but the file has " + std::to_string(pages) + " pages");
+  if (missingPlanes > 0) {
+    layout.missing = "OME-XML declares " + std::to_string(planeCount) +
+                     " planes but the file has " + std::to_string(pages) +
+                     " pages: " + std::to_string(missingPlanes) + " planes are missing";
   }
   return layout;
 }

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -219,6 +221,98 @@ Dataset readLayout(TiffFile& file, const TiffLayout& layout, const ReadOptions& 
     }
   });
   return dataset;
+}
+
+namespace {
+
+// "time point 1" or "time points 1–3".
+std::string countedRange(const char* one, const char* many, std::size_t last) {
+  return last == 1 ? std::string(one) + " 1" : std::string(many) + " 1–" + std::to_string(last);
+}
+
+std::size_t saturatingProduct(std::initializer_list<std::size_t> factors) {
+  std::size_t product = 1;
+  for (std::size_t f : factors) {
+    if (__builtin_mul_overflow(product, f, &product))
+      return SIZE_MAX;
+  }
+  return product;
+}
+
+}  // namespace
+
+std::string salvageLayout(const TiffFile& file, TiffLayout& layout, std::size_t completePages,
+                          std::uint64_t fileSize, const std::string& why) {
+  const std::size_t channels = layout.channels, depth = layout.extent.z, frames = layout.frames;
+  const std::size_t planeBytes = layout.extent.x * layout.extent.y * bytesPerVoxel(layout.type);
+  std::vector<PlaneRef> readable;
+  std::vector<std::size_t> linear;
+  for (std::size_t i = 0; i < layout.planes.size(); ++i) {
+    const PlaneRef& p = layout.planes[i];
+    bool inFile = p.page < completePages;
+    if (layout.contiguousOffset) {
+      const std::uint64_t start = *layout.contiguousOffset;
+      inFile = planeBytes > 0 && start <= fileSize && i + 1 <= (fileSize - start) / planeBytes;
+    }
+    if (!inFile || p.channel >= channels || p.z >= depth || p.frame >= frames)
+      continue;
+    std::size_t index = 0;
+    if (__builtin_mul_overflow(p.frame, depth, &index) ||
+        __builtin_add_overflow(index, p.z, &index) ||
+        __builtin_mul_overflow(index, channels, &index) ||
+        __builtin_add_overflow(index, p.channel, &index))
+      continue;
+    readable.push_back(p);
+    linear.push_back(index);
+  }
+  // The planes from the first on without a gap, in the order time point,
+  // z, channel (channel fastest).
+  std::sort(linear.begin(), linear.end());
+  linear.erase(std::unique(linear.begin(), linear.end()), linear.end());
+  std::size_t leading = 0;
+  while (leading < linear.size() && linear[leading] == leading)
+    ++leading;
+
+  const std::size_t perFrame = saturatingProduct({channels, depth});
+  const std::size_t declared = saturatingProduct({channels, depth, frames});
+  std::string kept;
+  std::vector<PlaneRef> planes;
+  if (leading >= perFrame) {
+    const std::size_t keptFrames = leading / perFrame;
+    for (const PlaneRef& p : readable) {
+      if (p.frame < keptFrames)
+        planes.push_back(p);
+    }
+    layout.frames = keptFrames;
+    kept = countedRange("time point", "time points", keptFrames) + " of " + std::to_string(frames);
+  } else {
+    const std::size_t keptZ = leading / channels;
+    if (keptZ == 0) {
+      throw Error(ErrorCode::Truncated, file.path(),
+                  why +
+                      "; not one z plane of every channel is readable, so nothing can be "
+                      "salvaged");
+    }
+    for (const PlaneRef& p : readable) {
+      if (p.frame == 0 && p.z < keptZ)
+        planes.push_back(p);
+    }
+    layout.extent.z = keptZ;
+    layout.frames = 1;
+    kept = countedRange("z plane", "z planes", keptZ) + " of " + std::to_string(depth);
+    if (frames > 1)
+      kept += " of time point 1 of " + std::to_string(frames);
+  }
+  layout.planes = std::move(planes);
+  layout.missing.clear();
+  const std::string count = std::to_string(layout.planes.size());
+  if (layout.flavour == "tiff") {
+    // A plain stack: its size is only what the pages say, which is all there is.
+    return "salvaged: " + count + (layout.planes.size() == 1 ? " plane" : " planes") +
+           ", read as a plain stack; " + why;
+  }
+  const std::string of = declared == SIZE_MAX ? "" : " of " + std::to_string(declared);
+  return "salvaged: " + count + of + " planes (" + kept + "); " + why;
 }
 
 std::optional<ResolutionSpacing> spacingFromResolution(float xRes, float yRes,

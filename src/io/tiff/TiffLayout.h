@@ -36,7 +36,21 @@ struct TiffLayout {
   // ImageJ writes stacks over 4 GiB as one page followed by raw planes; then
   // planes are read from this byte offset instead of from pages.
   std::optional<std::uint64_t> contiguousOffset;
+  // What the metadata declare that the file lacks ("OME-XML declares 24
+  // planes but the file has 8 pages: 16 planes are missing"); `planes` then
+  // holds only the planes present. Empty for a whole file.
+  std::string missing;
 };
+
+// Cuts a layout of a truncated file down to what is readable
+// (ReadOptions::salvage): the planes on the first `completePages` pages (raw
+// planes: those wholly inside `fileSize` bytes), then of those the leading
+// complete time points, or, with less than one, the leading complete z
+// planes of the first time point. Returns the note that says what was kept
+// and, after "; ", `why` it was cut. Error(Truncated) when not one z plane of
+// every channel is readable.
+std::string salvageLayout(const TiffFile& file, TiffLayout& layout, std::size_t completePages,
+                          std::uint64_t fileSize, const std::string& why);
 
 // Reads every plane of the layout into a new dataset, after checking that the
 // planes cover each (channel, z, frame) exactly once, that every page agrees

@@ -6,6 +6,7 @@
 #include "io/MemoryBudget.h"
 #include "io/Readers.h"
 #include "io/tiff/Dialects.h"
+#include "io/tiff/TiffStructure.h"
 
 namespace fluxel {
 
@@ -63,6 +64,25 @@ tiff::TiffLayout layoutOf(tiff::TiffFile& file) {
   return tiff::plainLayout(file, first);
 }
 
+// The layout of `file`. A truncated file (a directory, tag data or pixel data
+// past the end, which libtiff passes over in silence, or metadata declaring
+// planes the file lacks) is an Error(Truncated), unless `options.salvage`:
+// then the layout is cut down to what is readable and `note` says what was
+// kept.
+tiff::TiffLayout readableLayout(tiff::TiffFile& file, const tiff::TiffStructure& structure,
+                                const ReadOptions& options, std::string& note) {
+  if (structure.problem && !options.salvage)
+    throw Error(ErrorCode::Truncated, file.path(), *structure.problem);
+  tiff::TiffLayout layout = layoutOf(file);
+  if (!structure.problem && layout.missing.empty())
+    return layout;
+  const std::string why = structure.problem ? *structure.problem : layout.missing;
+  if (!options.salvage)
+    throw Error(ErrorCode::Truncated, file.path(), why);
+  note = tiff::salvageLayout(file, layout, structure.completePages, structure.fileSize, why);
+  return layout;
+}
+
 // The time points of a TIFF series, each read alone from the pages the
 // layout gives it. The file stays open between reads: finding a page far
 // into a file of many pages costs a walk from the first one.
@@ -99,16 +119,27 @@ class TiffReader final : public Reader {
   bool probe(const ProbeInput& input) const override {
     return !input.isDirectory && hasTiffMagic(input.head);
   }
+  bool canSalvage() const override { return true; }
   Dataset read(const std::filesystem::path& path, const ReadOptions& options) const override {
+    const tiff::TiffStructure structure = tiff::scanStructure(path);
     // "m": no memory map. libtiff then reads uncompressed strips straight
     // into our planes, without faulting in a mapping first.
     tiff::TiffFile file(path, "rm");
-    return tiff::readLayout(file, layoutOf(file), options);
+    std::string note;
+    const tiff::TiffLayout layout = readableLayout(file, structure, options, note);
+    Dataset dataset = tiff::readLayout(file, layout, options);
+    if (!note.empty())
+      dataset.addNote(note);
+    return dataset;
   }
   std::optional<Dataset> openStreamed(const std::filesystem::path& path, const ReadOptions& options,
                                       std::size_t budget) const override {
+    const tiff::TiffStructure structure = tiff::scanStructure(path);
     tiff::TiffFile file(path, "rm");
-    tiff::TiffLayout layout = layoutOf(file);
+    std::string note;
+    tiff::TiffLayout layout = readableLayout(file, structure, options, note);
+    if (!note.empty())
+      return std::nullopt;  // salvaged: read() reads what is left, with its note
     if (layout.frames <= 1)
       return std::nullopt;
     tiff::checkLayout(file, layout);
