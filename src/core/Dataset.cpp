@@ -37,8 +37,24 @@ class JoinedSource final : public FrameSource {
 
 }  // namespace
 
+namespace {
+
+// Channels × frames volumes: a count a file states, checked before it sizes anything.
+std::size_t volumeCount(std::size_t channels, std::size_t frames) {
+  constexpr std::size_t kMax = std::size_t{1} << 24;
+  if (channels > kMax || frames > kMax || channels * frames > kMax)
+    throw Error(ErrorCode::TooLarge, std::to_string(channels) + " channels × " +
+                                         std::to_string(frames) +
+                                         " time points are more volumes than a dataset holds");
+  return channels * frames;
+}
+
+}  // namespace
+
 Dataset::Dataset(std::vector<ChannelInfo> channels, std::size_t frames)
-    : channels_(std::move(channels)), frames_(frames), volumes_(channels_.size() * frames) {}
+    : channels_(std::move(channels)),
+      frames_(frames),
+      volumes_(volumeCount(channels_.size(), frames)) {}
 
 Dataset Dataset::streamed(std::vector<ChannelInfo> channels, std::size_t frames,
                           const FrameShape& shape, std::shared_ptr<const FrameSource> source,

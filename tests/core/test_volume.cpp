@@ -70,5 +70,18 @@ TEST(Dataset, OutOfRangeChannelThrows) {
   EXPECT_THROW(a.volume(1, 0), Error);
 }
 
+// Channels × frames come from files: a count past what a dataset can list,
+// or whose product wraps, is refused before anything is sized by it.
+TEST(Dataset, RefusesMoreVolumesThanItCanList) {
+  try {
+    Dataset d(std::vector<ChannelInfo>(3), std::size_t{6148914691236517206});
+    FAIL() << "a wrapped count was taken";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::TooLarge);
+  }
+  EXPECT_THROW(Dataset(std::vector<ChannelInfo>(4097), 4097), Error);
+  EXPECT_EQ(Dataset(std::vector<ChannelInfo>(2), 1000).frameCount(), 1000u);
+}
+
 }  // namespace
 }  // namespace fluxel
