@@ -551,10 +551,15 @@ FrameRequest requestOfView(const ProjectScene& scene, std::size_t viewIndex, std
   scene.placed->endRequest();  // also when no view resamples any more
   scene.regions->endRequest();
   if (layers == 0) {
+    // In the file's words where there is a file to mend.
+    const bool inFile = !scene.file.empty();
+    if (!view.datasets.empty()) {
+      throw Error(ErrorCode::InvalidArgument,
+                  (inFile ? viewPlace : viewName) + " shows no dataset that has data");
+    }
     throw Error(ErrorCode::InvalidArgument,
-                view.datasets.empty()
-                    ? viewPlace + " shows no dataset: list the datasets it shows in \"datasets\""
-                    : viewPlace + " shows no dataset that has data");
+                inFile ? viewPlace + " shows no dataset: list the datasets it shows in \"datasets\""
+                       : viewName + " shows nothing");
   }
   std::vector<std::size_t> order;
   for (std::size_t layer : r.view.layerOrder) {
