@@ -3,6 +3,8 @@
 // never another exception, never a crash.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -43,7 +45,9 @@ bool contains(const std::string& text, const std::string& part) {
 class ProjectErrors : public ::testing::Test {
  public:
   static void SetUpTestSuite() {
-    dir_ = test::scratchDir("project-errors");
+    // CTest runs each test of the suite in its own process, side by side:
+    // each process writes its own files.
+    dir_ = test::scratchDir("project-errors-" + std::to_string(::getpid()));
     SampleOptions o;
     o.size = {24, 20, 8};
     o.channels = 2;
