@@ -28,16 +28,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string readText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void writeText(const fs::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
-}
+using test::readText;
+using test::writeText;
 
 // A small two-channel sample written as an ImageJ file in `dir`.
 fs::path writeSample(const fs::path& dir, const std::string& name, std::uint64_t seed = 3,

@@ -66,9 +66,17 @@ std::filesystem::path emptyConfigDir() {
   return dir;
 }
 
-std::string sourceText(const std::string& relativePath) {
-  std::ifstream in(sourceDir() / relativePath, std::ios::binary);
+std::string readText(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), {}};
+}
+
+void writeText(const std::filesystem::path& file, const std::string& text) {
+  std::ofstream(file, std::ios::binary) << text;
+}
+
+std::string sourceText(const std::string& relativePath) {
+  return readText(sourceDir() / relativePath);
 }
 
 std::filesystem::path sharedFixture(

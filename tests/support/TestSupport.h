@@ -39,6 +39,10 @@ std::filesystem::path sharedFixture(
 // A shared fixture made by a Python script of the source tree, run with
 // Debian's python3 as `script OUTDIR`; remade when the script changes.
 std::filesystem::path pythonFixture(const std::string& name, const std::string& script);
+// A file's whole content (empty when it cannot be read), and a file
+// written with exactly `text`.
+std::string readText(const std::filesystem::path& file);
+void writeText(const std::filesystem::path& file, const std::string& text);
 // The text of a file of the source tree (for fixture keys).
 std::string sourceText(const std::string& relativePath);
 
