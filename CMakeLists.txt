@@ -10,7 +10,12 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(FLUXEL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FLUXEL_SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
 option(FLUXEL_BUILD_TESTS "Build the test suite" ON)
+option(FLUXEL_FUZZ "Build the libFuzzer targets (tests/fuzz); needs clang" OFF)
+if(FLUXEL_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "FLUXEL_FUZZ needs clang (libFuzzer): configure with CMAKE_CXX_COMPILER=clang++")
+endif()
 set(FLUXEL_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder with the real microscopy files that tests read")
 

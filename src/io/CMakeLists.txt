@@ -43,3 +43,4 @@ target_link_libraries(fluxel_io PUBLIC fluxel_core nlohmann_json::nlohmann_json
                                         assimp::assimp PkgConfig::FFMPEG PkgConfig::ZSTD PkgConfig::BLOSC
                                         PkgConfig::JXR Threads::Threads)
 fluxel_target_options(fluxel_io)
+fluxel_fuzz_instrument(fluxel_io)

@@ -201,9 +201,15 @@ bool simdSupported(MedianSimd simd) {
       return true;
 #ifdef FLUXEL_MEDIAN_X86
     case MedianSimd::Avx2:
-      return __builtin_cpu_supports("x86-64-v3");
+      // The x86-64-v3 and -v4 levels the kernels are compiled for, by their
+      // features (compilers differ in which level names they know here).
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
+             __builtin_cpu_supports("bmi2");
     case MedianSimd::Avx512:
-      return __builtin_cpu_supports("x86-64-v4");
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+             __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
+             __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx2") &&
+             __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi2");
 #else
     case MedianSimd::Avx2:
     case MedianSimd::Avx512:

@@ -38,8 +38,10 @@ BlockRanges blockRanges(const Volume& volume) {
   };
   parallelFor(0, r.grid[2] * r.grid[1], 0, [&](std::size_t row) {
     const std::size_t bz = row / r.grid[1], by = row % r.grid[1];
-    const auto [z0, z1] = span(bz, e.z);
-    const auto [y0, y1] = span(by, e.y);
+    // Plain names rather than structured bindings, which clang 14 does not
+    // let the lambda below capture.
+    const std::pair<std::size_t, std::size_t> zs = span(bz, e.z), ys = span(by, e.y);
+    const std::size_t z0 = zs.first, z1 = zs.second, y0 = ys.first, y1 = ys.second;
     visitVoxelType(volume.type(), [&](auto tag) {
       using T = decltype(tag);
       const T* data = reinterpret_cast<const T*>(volume.bytes().data());
