@@ -37,7 +37,8 @@ struct ApplyOptions {
   std::size_t width = 512, height = 512;
   std::string renderer = "auto";
   bool noUserDefaults = false;
-  std::string movie;  // a movie spec made for every sample, and side by side
+  std::string movie;     // a movie spec made for every sample, and side by side
+  bool salvage = false;  // open what is readable of truncated samples
 };
 
 // The project's settings on other data: the same views, channel looks,
@@ -55,7 +56,11 @@ ProjectScene sceneFor(const Project& project, const SceneDataset& original, std:
   // The same image of each sample's file: its acquisitions share a layout.
   source.series = ds.source.series;
   source.level = ds.source.level;
+  source.salvage = o.salvage;
   Dataset data = openSource(source);
+  // What a reader left out of a salvaged sample is said.
+  for (const std::string& note : data.notes())
+    std::fprintf(stderr, "%s: %s\n", path.c_str(), note.c_str());
   const std::vector<ChannelSettings> fresh = startingChannelSettings(data, defaults);
   const VoxelType from = original.data ? original.data->type() : data.type();
   const PresetRange range = o.levels == "auto"    ? PresetRange::KeepTarget
@@ -156,7 +161,7 @@ void makeMovies(Renderer& renderer, MovieSpec spec, const std::vector<ProjectSce
   }
 }
 
-void run(const ApplyOptions& o) {
+void runApply(const ApplyOptions& o) {
   if (!isProjectFile(o.project))
     throw Error(ErrorCode::InvalidArgument, o.project, "expected a project file (.fluxel)");
   SceneOptions sceneOptions;
@@ -260,10 +265,13 @@ void addApplyCommand(CLI::App& app) {
   addRendererOption(*cmd, o->renderer);
   cmd->add_flag("--no-user-defaults", o->noUserDefaults,
                 "Ignore the settings saved with `fluxel defaults`");
+  cmd->add_flag("--salvage", o->salvage,
+                "Open what is readable of a truncated sample, saying what was dropped, "
+                "rather than stopping");
   cmd->add_option("--movie", o->movie,
                   "A movie spec (docs/movies.md): also make it of every sample (NAME.mp4) and of "
                   "all of them side by side (sheet.mp4), at --width × --height each");
-  cmd->callback([o] { run(*o); });
+  cmd->callback([o] { runApply(*o); });
 }
 
 }  // namespace fluxel::cli

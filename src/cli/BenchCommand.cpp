@@ -26,12 +26,6 @@ struct LoadBenchOptions {
   int runs = 5;
 };
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 // Loads the whole file `runs` times (every voxel is decoded into memory) and
 // reports the median wall time.
 void runLoad(const LoadBenchOptions& o) {
@@ -46,7 +40,7 @@ void runLoad(const LoadBenchOptions& o) {
     bytes = d.byteSize();
     reader = d.reader();
   }
-  const double med = median(ms);
+  const double med = medianOf(ms);
   const nlohmann::json out{
       {"benchmark", "load"},
       {"file", o.file},
@@ -105,7 +99,7 @@ void runMedian(const MedianBenchOptions& o) {
     const auto stop = std::chrono::steady_clock::now();
     ms.push_back(std::chrono::duration<double, std::milli>(stop - start).count());
   }
-  const double med = median(ms);
+  const double med = medianOf(ms);
   const Extent e = v.extent();
   const std::size_t rz = o.zRadius.value_or(options.radius);
   const nlohmann::json out{
@@ -164,7 +158,7 @@ void runSurface(const SurfaceBenchOptions& o) {
                            {"type", std::string(toString(v.type()))},
                            {"threads", resolveThreads(o.threads, e.z + 1)},
                            {"runs", o.runs},
-                           {"median_ms", median(ms)},
+                           {"median_ms", medianOf(ms)},
                            {"min_ms", *std::min_element(ms.begin(), ms.end())},
                            {"triangles", mesh.triangles.size()},
                            {"vertices", mesh.positions.size()},

@@ -26,7 +26,7 @@ struct RenderBenchOptions {
 // Orbits the camera once around the volume, one frame per step, and reports
 // the median frame time. The first frame (shader compilation, texture upload)
 // is timed separately.
-void run(const RenderBenchOptions& o) {
+void runBenchRender(const RenderBenchOptions& o) {
   ProjectScene scene = buildScene(o.scene);
   RenderEngine engine = makeRenderEngine(parseEngineChoice(o.renderer), o.threads);
   Renderer& renderer = *engine.renderer;
@@ -96,7 +96,7 @@ void addBenchRenderCommand(CLI::App& bench) {
   addRendererOption(*cmd, options->renderer);
   cmd->add_option("--threads", options->threads, "CPU renderers' threads (0: all)")
       ->capture_default_str();
-  cmd->callback([options] { run(*options); });
+  cmd->callback([options] { runBenchRender(*options); });
 }
 
 }  // namespace fluxel::cli

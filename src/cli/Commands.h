@@ -2,6 +2,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -35,6 +36,9 @@ void addBenchMaskCommand(CLI::App& bench);
 // reads may take (io/MemoryBudget.h, setDefaultMemoryLimit), in place of
 // the memory available; set as the option is parsed.
 void addMemoryLimitOption(CLI::App& cmd);
+
+// The median of the values (0 for none): the benchmarks' summary.
+double medianOf(std::vector<double> values);
 
 // Parses "X,Y,Z" into three numbers; throws CLI::ValidationError otherwise.
 std::array<double, 3> parseTriple(const std::string& text, const std::string& what);

@@ -62,7 +62,7 @@ nlohmann::json toJson(const Dataset& d, const ChannelResult& r) {
           {"joint", joint}};
 }
 
-void printText(const Dataset& d, const ChannelResult& r) {
+void printHistogramText(const Dataset& d, const ChannelResult& r) {
   const Histogram2D& h = r.joint;
   std::printf("channel %zu [%s]  %s, values %g..%g\n", r.channel,
               d.channels()[r.channel].name.c_str(), std::string(toString(d.type())).c_str(),
@@ -105,7 +105,7 @@ Image tile(const std::vector<Image>& images) {
   return out;
 }
 
-void run(const HistogramCliOptions& o) {
+void runHistogram(const HistogramCliOptions& o) {
   const Dataset d = openDataset(o.input);
   if (o.channel && *o.channel >= d.channelCount()) {
     throw Error(ErrorCode::InvalidArgument, o.input,
@@ -137,7 +137,7 @@ void run(const HistogramCliOptions& o) {
     std::cout << out.dump() << "\n";
   } else if (o.png.empty()) {
     for (const ChannelResult& r : results)
-      printText(d, r);
+      printHistogramText(d, r);
   } else {
     std::printf("wrote %s\n", o.png.c_str());
   }
@@ -156,7 +156,7 @@ void addHistogramCommand(CLI::App& app) {
   cmd->add_option("-o,--output", options->png,
                   "Write the 2D histograms as a PNG (log scale, one panel a channel)");
   cmd->add_option("--threads", options->threads, "Threads (0 = all cores)")->capture_default_str();
-  cmd->callback([options] { run(*options); });
+  cmd->callback([options] { runHistogram(*options); });
 }
 
 }  // namespace fluxel::cli

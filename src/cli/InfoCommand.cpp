@@ -111,7 +111,7 @@ nlohmann::json describe(const Dataset& d) {
           {"notes", d.notes()}};
 }
 
-void printText(const Dataset& d) {
+void printDatasetText(const Dataset& d) {
   const Extent e = d.extent();
   const glm::dvec3 s = d.spacing();
   std::printf("%s\n", d.source().c_str());
@@ -164,7 +164,7 @@ void printMesh(const std::string& path, const MeshFile& file) {
     std::printf("  note      %s\n", note.c_str());
 }
 
-void run(const InfoOptions& o) {
+void runInfo(const InfoOptions& o) {
   // Meshes are described on their own.
   if (!o.filesAreChannels) {
     bool allMeshes = !o.files.empty();
@@ -244,7 +244,7 @@ void run(const InfoOptions& o) {
         if (o.json)
           out[i] = describe(d);
         else
-          printText(d);
+          printDatasetText(d);
       }
       if (o.json)
         std::cout << (out.size() == 1 ? out[0] : out).dump(2) << "\n";
@@ -266,7 +266,7 @@ void run(const InfoOptions& o) {
     std::cout << (out.size() == 1 ? out[0] : out).dump(2) << "\n";
   } else {
     for (const Dataset& d : datasets)
-      printText(d);
+      printDatasetText(d);
   }
 }
 
@@ -295,7 +295,7 @@ void addInfoCommand(CLI::App& app) {
                 "Open what is readable of a truncated file (TIFF, OME-TIFF, ImageJ, raw NRRD): the "
                 "complete time points, or the complete z planes of the first; notes say what "
                 "was left out");
-  cmd->callback([options] { run(*options); });
+  cmd->callback([options] { runInfo(*options); });
 }
 
 }  // namespace fluxel::cli

@@ -189,12 +189,6 @@ void runMask(const MaskOptions& o) {
   std::printf(", in %.2f s\n", seconds);
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 double msSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
       .count();
@@ -232,7 +226,7 @@ void runBenchMask(const MaskOptions& o) {
     triangles = test.triangleCount();
   }
   const Extent e = s.grid.extent;
-  const double topologyMs = median(topology), firstMs = median(first);
+  const double topologyMs = medianOf(topology), firstMs = medianOf(first);
   const nlohmann::json out{
       {"benchmark", "mask"},
       {"mesh", o.mesh.empty() ? o.shapes.at(0) : o.mesh},
@@ -248,7 +242,7 @@ void runBenchMask(const MaskOptions& o) {
       {"topology_ms", topologyMs},
       {"first_mask_ms", firstMs},
       {"first_total_ms", topologyMs + firstMs},
-      {"moved_mask_ms", median(again)},
+      {"moved_mask_ms", medianOf(again)},
       {"min_first_total_ms", *std::min_element(topology.begin(), topology.end()) +
                                  *std::min_element(first.begin(), first.end())}};
   std::cout << out.dump(2) << "\n";

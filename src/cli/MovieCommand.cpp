@@ -137,7 +137,7 @@ MovieSpec movieSpec(const MovieCliOptions& o, const ProjectScene& scene) {
   return spec;
 }
 
-void run(const MovieCliOptions& o) {
+void runMovie(const MovieCliOptions& o) {
   ProjectScene scene = buildScene(o.scene);
   const MovieSpec spec = movieSpec(o, scene);
   const std::size_t frames = movieFrameCount(spec);
@@ -315,7 +315,7 @@ void addMovieCommand(CLI::App& app) {
                   "FILE` draws)");
   cmd->callback([options, cmd] {
     sizesGiven(*cmd, *options);
-    run(*options);
+    runMovie(*options);
   });
 }
 

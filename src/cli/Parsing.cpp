@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdlib>
 #include <sstream>
 #include <string>
@@ -21,6 +22,14 @@ void addMemoryLimitOption(CLI::App& cmd) {
          "The most memory reading the data may take, e.g. 4G (default: what the computer, "
          "ulimit and the control group leave free); a file claiming more is refused")
       ->type_name("SIZE");
+}
+
+double medianOf(std::vector<double> values) {
+  if (values.empty())
+    return 0.0;
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
 std::array<double, 3> parseTriple(const std::string& text, const std::string& what) {

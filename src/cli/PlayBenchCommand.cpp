@@ -28,14 +28,6 @@ struct PlayBenchOptions {
   std::string renderer = "cpu";
 };
 
-double median(std::vector<double> v) {
-  if (v.empty())
-    return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 // The most resident memory this process has had (VmHWM), in MiB.
 double peakMiB() {
   std::ifstream status("/proc/self/status");
@@ -80,15 +72,15 @@ Pass play(ProjectScene& scene, Renderer& renderer, std::size_t start, std::size_
 }
 
 nlohmann::json report(const Pass& p) {
-  const double step = median(p.stepMs);
-  return {{"median_wait_ms", median(p.waitMs)},
+  const double step = medianOf(p.stepMs);
+  return {{"median_wait_ms", medianOf(p.waitMs)},
           {"max_wait_ms", *std::max_element(p.waitMs.begin(), p.waitMs.end())},
-          {"median_draw_ms", median(p.drawMs)},
+          {"median_draw_ms", medianOf(p.drawMs)},
           {"median_step_ms", step},
           {"steps_per_s", step > 0 ? 1000.0 / step : 0.0}};
 }
 
-void run(const PlayBenchOptions& o) {
+void runPlayBench(const PlayBenchOptions& o) {
   ProjectScene scene = buildScene(o.scene);
   if (scene.datasets.empty() || !scene.datasets[0].data)
     throw Error(ErrorCode::InvalidArgument, "bench play needs a time series");
@@ -142,7 +134,7 @@ void addBenchPlayCommand(CLI::App& bench) {
       ->check(CLI::Range(0.01, 1.0))
       ->capture_default_str();
   addRendererOption(*cmd, o->renderer);
-  cmd->callback([o] { run(*o); });
+  cmd->callback([o] { runPlayBench(*o); });
 }
 
 }  // namespace fluxel::cli

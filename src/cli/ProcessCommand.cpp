@@ -24,7 +24,7 @@ struct ProcessCliOptions {
   unsigned threads = 0;
 };
 
-void run(const ProcessCliOptions& o) {
+void runProcess(const ProcessCliOptions& o) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::equivalent(o.input, o.output, ec)) {
@@ -68,7 +68,7 @@ void addProcessCommand(CLI::App& app) {
   cmd->add_option("--channel", options->channel,
                   "Filter only this channel (from 0); the others are copied");
   cmd->add_option("--threads", options->threads, "Threads (0 = all cores)")->capture_default_str();
-  cmd->callback([options] { run(*options); });
+  cmd->callback([options] { runProcess(*options); });
 }
 
 }  // namespace fluxel::cli

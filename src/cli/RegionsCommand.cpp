@@ -43,7 +43,7 @@ void writeVolume(Volume volume, const std::string& name, const std::string& path
   writeImageJHyperstack(out, path);
 }
 
-void run(const RegionsCliOptions& o) {
+void runRegions(const RegionsCliOptions& o) {
   const ProjectScene scene = buildScene(o.scene);
   const Project& p = scene.project;
   if (o.dataset >= p.datasets.size()) {
@@ -103,7 +103,7 @@ void addRegionsCommand(CLI::App& app) {
                   "channel.N.cull_region=R)");
   cmd->add_option("--culled-out", options->culledOut,
                   "Where --culled writes (ImageJ TIFF or NRRD by the extension)");
-  cmd->callback([options] { run(*options); });
+  cmd->callback([options] { runRegions(*options); });
 }
 
 }  // namespace fluxel::cli

@@ -35,7 +35,7 @@ Image draw(Renderer& renderer, const ProjectScene& scene, const RenderCliOptions
   return renderLayout(renderer, scene, o.scene.width, o.scene.height);
 }
 
-void run(const RenderCliOptions& o) {
+void runRender(const RenderCliOptions& o) {
   const ProjectScene scene = buildScene(o.scene);
   if (!o.saveProject.empty()) {
     writeProject(scene.project, o.saveProject);
@@ -62,7 +62,7 @@ void addRenderCommand(CLI::App& app) {
       "it, the whole layout");
   cmd->add_option("--save-project", options->saveProject,
                   "Also save the project behind the picture (.fluxel)");
-  cmd->callback([options] { run(*options); });
+  cmd->callback([options] { runRender(*options); });
 }
 
 }  // namespace fluxel::cli

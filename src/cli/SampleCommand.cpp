@@ -40,7 +40,7 @@ Dataset widened(const Dataset& sample) {
   return wide;
 }
 
-void run(const SampleCliOptions& o) {
+void runSample(const SampleCliOptions& o) {
   const auto size = parseTriple(o.size, "--size");
   SampleOptions options;
   for (double v : size) {
@@ -96,7 +96,7 @@ void addSampleCommand(CLI::App& app) {
   cmd->add_option("--bits", options->bits, "8, or 16 (the 8-bit values × 257)")
       ->check(CLI::IsMember({8, 16}))
       ->capture_default_str();
-  cmd->callback([options] { run(*options); });
+  cmd->callback([options] { runSample(*options); });
 }
 
 }  // namespace fluxel::cli

@@ -44,7 +44,7 @@ std::string number(double v) {
   return text;
 }
 
-void run(const SurfaceCliOptions& o) {
+void runSurface(const SurfaceCliOptions& o) {
   if (!o.threshold && !o.label)
     throw Error(ErrorCode::InvalidArgument, "give --threshold T or --label V");
   if (meshFormatFor(o.output).empty()) {
@@ -141,7 +141,7 @@ void addSurfaceCommand(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--spacing", options->spacing, "Override the voxel size: X,Y,Z");
   cmd->add_option("--threads", options->threads, "Threads (0 = all cores)")->capture_default_str();
-  cmd->callback([options] { run(*options); });
+  cmd->callback([options] { runSurface(*options); });
 }
 
 }  // namespace fluxel::cli
