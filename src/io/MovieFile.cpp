@@ -6,6 +6,7 @@
 
 #include "core/Error.h"
 #include "io/AtomicFile.h"
+#include "io/JsonText.h"
 #include "io/SettingsJson.h"
 
 namespace fluxel {
@@ -33,7 +34,8 @@ class SpecReader {
                  std::initializer_list<const char*> known) const {
     if (!object.is_object())
       fail(place, "expected an object, not " + object.dump());
-    for (const auto& [key, value] : object.items()) {
+    for (const auto& item : object.items()) {
+      const std::string& key = item.key();
       if (std::find_if(known.begin(), known.end(), [&](const char* k) { return key == k; }) ==
           known.end()) {
         std::string names;
@@ -242,13 +244,7 @@ MovieSpec movieFromJson(const json& doc, const std::string& where) {
 
 MovieSpec readMovieFile(const std::filesystem::path& file) {
   const std::string text = readTextFile(file, kMaxMovieFileBytes, "movie file");
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw Error(ErrorCode::InvalidArgument, file, std::string("is not JSON: ") + e.what());
-  }
-  return movieFromJson(doc, file.string());
+  return movieFromJson(parseJsonText<json>(text, file), file.string());
 }
 
 void writeMovieFile(const MovieSpec& spec, const std::filesystem::path& file) {

@@ -12,6 +12,7 @@
 
 #include "core/Error.h"
 #include "io/AtomicFile.h"
+#include "io/JsonText.h"
 #include "io/MovieFile.h"
 #include "io/ReaderRegistry.h"
 #include "io/SettingsJson.h"
@@ -448,12 +449,7 @@ class ProjectReader {
 }  // namespace
 
 OpenedProject parseProject(const std::string& text, const fs::path& file) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw Error(ErrorCode::Corrupt, file, std::string("not valid JSON: ") + e.what());
-  }
+  json doc = parseJsonText<json>(text, file);
   ProjectReader r(file);
   if (!doc.is_object() || !doc.contains("format") || doc["format"] != kFormatName)
     throw Error(ErrorCode::UnknownFormat, file,

@@ -10,6 +10,7 @@
 
 #include "core/Error.h"
 #include "io/AtomicFile.h"
+#include "io/JsonText.h"
 #include "io/SettingsJson.h"
 
 namespace fluxel {
@@ -22,12 +23,7 @@ namespace {
 constexpr std::size_t kMaxConfigBytes = std::size_t{4} << 20;
 
 json readJsonFile(const fs::path& file) {
-  const std::string text = readTextFile(file, kMaxConfigBytes, "settings file");
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw Error(ErrorCode::Corrupt, file, std::string("not valid JSON: ") + e.what());
-  }
+  return parseJsonText<json>(readTextFile(file, kMaxConfigBytes, "settings file"), file);
 }
 
 void writeJsonFile(const json& doc, const fs::path& file) {
@@ -119,6 +115,10 @@ ChannelPreset readChannelPresetFile(const fs::path& file) {
     p.settings = settingsjson::patchFromJson(channelSettingsSchema(), doc["settings"], "settings");
   } catch (const Error& e) {
     throw Error(ErrorCode::Inconsistent, file, e.what());
+  } catch (const json::exception& e) {
+    // A member of the wrong kind ("name": 3).
+    throw Error(ErrorCode::Inconsistent, file,
+                std::string("holds a member of the wrong kind: ") + e.what());
   }
   return p;
 }

@@ -11,15 +11,8 @@
 #include "core/Error.h"
 #include "io/MemoryBudget.h"
 #include "io/ReaderRegistry.h"
+#include "support/Sanitizers.h"
 #include "support/TestSupport.h"
-
-#if defined(__SANITIZE_ADDRESS__)
-#define FLUXEL_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define FLUXEL_ASAN 1
-#endif
-#endif
 
 namespace fluxel {
 namespace {

@@ -18,16 +18,10 @@
 #include "core/Error.h"
 #include "io/ReaderRegistry.h"
 #include "io/Readers.h"
+#include "support/Sanitizers.h"
 #include "support/TestSupport.h"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define FLUXEL_LSAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define FLUXEL_LSAN 1
-#endif
-#endif
-#ifdef FLUXEL_LSAN
+#ifdef FLUXEL_ASAN
 #include <sanitizer/lsan_interface.h>
 #endif
 
@@ -170,7 +164,7 @@ void expectError(const fs::path& file, ErrorCode code, const ReadOptions& option
 // airMop when the final _nrrdCheck fails, and the gzip reader keeps its zlib stream when the
 // data is damaged. Leak checking is off only around those reads.
 void expectErrorTeemLeaks(const fs::path& file, ErrorCode code) {
-#ifdef FLUXEL_LSAN
+#ifdef FLUXEL_ASAN
   __lsan::ScopedDisabler teemLeaks;
 #endif
   expectError(file, code);

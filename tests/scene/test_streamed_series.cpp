@@ -11,6 +11,7 @@
 #include "process/AutoLevels.h"
 #include "render/CpuRenderer.h"
 #include "scene/ProjectScene.h"
+#include "support/Sanitizers.h"
 #include "support/TestSupport.h"
 
 namespace fluxel {
@@ -62,11 +63,8 @@ std::size_t residentMemory() {
   return 0;
 }
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;  // freed memory waits in ASan's quarantine
-#else
-constexpr bool kSanitized = false;
-#endif
+// Freed memory waits in ASan's quarantine.
+constexpr bool kSanitized = test::kAddressSanitizer;
 
 TEST(StreamedSeries, PlaysASeriesLargerThanItsBudgetInBoundedMemory) {
   const fs::path dir = test::scratchDir("streamed-series");

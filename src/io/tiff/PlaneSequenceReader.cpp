@@ -13,6 +13,7 @@
 #include "io/Readers.h"
 #include "io/tiff/TiffLayout.h"
 #include "io/tiff/TiffPage.h"
+#include "io/tiff/TiffStructure.h"
 
 namespace fluxel {
 
@@ -169,8 +170,15 @@ class PlaneSequenceReader final : public Reader {
       v.setSpacing(spacing);
       v.setUnit(unit);
       for (std::size_t z = 0; z < depth; ++z) {
-        tiff::TiffFile file(seq.channels[c][z], "rm");
+        const fs::path& plane = seq.channels[c][z];
+        // A plane cut short is an error, as in a stack of pages; libtiff
+        // alone would take what is left, or allocate what a damaged strip
+        // size claims.
+        if (const tiff::TiffStructure structure = tiff::scanStructure(plane); structure.problem)
+          throw Error(ErrorCode::Truncated, plane, *structure.problem);
+        tiff::TiffFile file(plane, "rm");
         const tiff::PageInfo page = tiff::readPageInfo(file);
+        tiff::checkCompressedClaim(file, page);
         if (page.width != first.width || page.height != first.height ||
             tiff::pageVoxelType(file, page) != type) {
           file.fail(ErrorCode::Inconsistent,

@@ -24,7 +24,9 @@
 
 #include "core/Error.h"
 #include "core/Parallel.h"
+#include "io/AtomicFile.h"
 #include "io/Codecs.h"
+#include "io/JsonText.h"
 
 namespace fluxel::zarr {
 
@@ -32,14 +34,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 json readJson(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in)
-    throw Error(ErrorCode::Unreadable, file, "cannot open the file for reading");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw Error(ErrorCode::Corrupt, file, std::string("is not valid JSON: ") + e.what());
-  }
+  // Metadata of a plate of thousands of wells stays well under this.
+  constexpr std::size_t kMaxMetadataBytes = std::size_t{256} << 20;
+  return parseJsonText<json>(readTextFile(file, kMaxMetadataBytes, "Zarr metadata file"), file);
 }
 
 VoxelType voxelTypeFor(Element element) {

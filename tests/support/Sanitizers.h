@@ -1,0 +1,23 @@
+#pragma once
+
+// Whether the tests run under AddressSanitizer: GCC says so with
+// __SANITIZE_ADDRESS__, clang through __has_feature. Under it, freed memory
+// waits in quarantine (resident sizes say nothing of ours) and huge address
+// space reservations fail.
+#if defined(__SANITIZE_ADDRESS__)
+#define FLUXEL_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define FLUXEL_ASAN 1
+#endif
+#endif
+
+namespace fluxel::test {
+
+#ifdef FLUXEL_ASAN
+inline constexpr bool kAddressSanitizer = true;
+#else
+inline constexpr bool kAddressSanitizer = false;
+#endif
+
+}  // namespace fluxel::test
