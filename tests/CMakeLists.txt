@@ -37,7 +37,8 @@ add_test(NAME layering.core_includes_nothing_above
 # The viewer through its real widgets (Qt Test), under a virtual X server.
 find_package(Qt6 REQUIRED COMPONENTS Test)
 add_executable(fluxel_app_tests app/test_viewer.cpp app/test_viewer_meshes.cpp
-               app/test_viewer_regions.cpp app/test_viewer_movie.cpp render/ImageCompare.cpp)
+               app/test_viewer_regions.cpp app/test_viewer_movie.cpp app/test_viewer_robust.cpp
+               render/ImageCompare.cpp)
 set_target_properties(fluxel_app_tests PROPERTIES AUTOMOC ON)
 target_link_libraries(fluxel_app_tests PRIVATE fluxel_app fluxel_test_support Qt6::Test)
 fluxel_target_options(fluxel_app_tests)
@@ -50,7 +51,14 @@ target_compile_definitions(fluxel_app_tests PRIVATE
 # which run without them.
 # Each looks for a free display from its own number up, so that two starting
 # together do not take the same one.
-foreach(suite viewer meshes regions movies)
+# The robustness suite's soak runs 1,000 interactions here (300 sanitized,
+# which is slower); the long run is ./dev soak (10,000).
+if(FLUXEL_SANITIZE)
+  set(soak_interactions 300)
+else()
+  set(soak_interactions 1000)
+endif()
+foreach(suite viewer meshes regions movies robust)
   set(class ViewerTest)
   set(display 90)
   if(suite STREQUAL "meshes")
@@ -62,10 +70,21 @@ foreach(suite viewer meshes regions movies)
   elseif(suite STREQUAL "movies")
     set(class MovieViewerTest)
     set(display 150)
+  elseif(suite STREQUAL "robust")
+    set(class RobustViewerTest)
+    set(display 170)
+  endif()
+  set(extra "")
+  if(suite STREQUAL "robust")
+    set(extra ";FLUXEL_SOAK_INTERACTIONS=${soak_interactions}")
   endif()
   add_test(NAME app.${suite}
            COMMAND xvfb-run -a -n ${display} -s "-screen 0 1600x1000x24" $<TARGET_FILE:fluxel_app_tests>
                    --suite=${class})
   set_tests_properties(app.${suite} PROPERTIES LABELS app TIMEOUT 1500 ENVIRONMENT
-    "QT_QPA_PLATFORM=xcb;XDG_CONFIG_HOME=${CMAKE_BINARY_DIR}/test-output/app-config-${suite};ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+    "QT_QPA_PLATFORM=xcb;XDG_CONFIG_HOME=${CMAKE_BINARY_DIR}/test-output/app-config-${suite};ASAN_OPTIONS=detect_leaks=0:abort_on_error=1${extra}")
 endforeach()
+
+if(FLUXEL_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -317,10 +317,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     meshesLoading_.clear();
     if (!error.isEmpty()) {
       pendingMeshes_.clear();
-      showError(tr("Cannot open"), error);
+      if (!session_.salvageable() || !offerSalvage(error))
+        showError(tr("Cannot open"), error);
       return;
     }
     addRecent(pendingRecent_);
+    showDataNotes();
     // Mesh files opened with volumes: now that the volumes are in.
     if (!pendingMeshes_.isEmpty()) {
       QMetaObject::invokeMethod(
@@ -516,6 +518,8 @@ void MainWindow::buildActions() {
           }
           const Extent e = sd.data->extent();
           const glm::dvec3 s = sd.data->spacing();
+          for (const std::string& note : sd.data->notes())
+            text += "  " + QString::fromStdString(note) + "\n";
           text +=
               QString("  %1 × %2 × %3 voxels, %4 channels, %5 frames\n  spacing %6 × %7 × %8 %9\n")
                   .arg(e.x)
@@ -546,6 +550,7 @@ void MainWindow::buildActions() {
         QMessageBox::information(this, tr("Info"), text.isEmpty() ? tr("Nothing is open.") : text);
       },
       true);
+  addMemoryLimitAction(file);
   file->addSeparator();
   add(
       file, tr("&Quit"), QKeySequence::Quit, [this] { close(); }, false);

@@ -123,6 +123,15 @@ class MainWindow : public QMainWindow {
   void refreshDataPanel();
   void rebuildForms();
   void showError(const QString& what, const QString& message);
+  // A truncated file whose reader can salvage it: asks whether to open
+  // what is readable, and does; false when the user declined.
+  bool offerSalvage(const QString& error);
+  // What the reader of the dataset just opened noted (pages left out of a
+  // salvaged file, a z order reversed), in the status bar.
+  void showDataNotes();
+  // File ▸ Memory Limit for Opening…: the most one load may take (kept in
+  // the settings, applied at start).
+  void addMemoryLimitAction(QMenu* file);
   bool save();
   void captureDialog();
   void dataPanelMenu(const QPoint& at);

@@ -20,6 +20,8 @@
 #include <QMenu>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QPushButton>
+#include <QSettings>
 #include <QSignalBlocker>
 #include <QSpinBox>
 #include <QStatusBar>
@@ -32,6 +34,7 @@
 #include "app/RenderView.h"
 #include "core/Error.h"
 #include "io/Libraries.h"
+#include "io/MemoryBudget.h"
 #include "io/ReaderRegistry.h"
 
 namespace fluxel::app {
@@ -48,7 +51,7 @@ void MainWindow::buildHelpMenu() {
     box.setText(keyboardShortcutsHtml());
     box.exec();
   });
-  connect(help->addAction(tr("&User Guide")), &QAction::triggered, this, [this] {
+  connect(help->addAction(tr("&User Guide")), &QAction::triggered, this, [] {
     // The guide is built into the viewer, pictures and all.
     auto* browser = new QTextBrowser;
     browser->setAttribute(Qt::WA_DeleteOnClose);
@@ -481,6 +484,86 @@ std::optional<std::optional<std::size_t>> MainWindow::askSeries(const QString& p
     return std::nullopt;
   return std::optional<std::size_t>(
       static_cast<std::size_t>(std::max(0, static_cast<int>(items.indexOf(dialog.textValue())))));
+}
+
+bool MainWindow::offerSalvage(const QString& error) {
+  const std::optional<DataSource> source = session_.salvageable();
+  if (!source)
+    return false;
+  QMessageBox box(QMessageBox::Warning, tr("Cannot open"), error, QMessageBox::Cancel, this);
+  box.setObjectName("salvageQuestion");
+  box.setInformativeText(
+      tr("The file ends before the data it declares. Fluxel can open the part that is there "
+         "and tell you what was left out."));
+  QPushButton* open = box.addButton(tr("Open What Is Readable"), QMessageBox::AcceptRole);
+  open->setObjectName("salvageOpen");
+  box.setDefaultButton(open);
+  box.exec();
+  if (box.clickedButton() != open)
+    return false;
+  DataSource salvaged = *source;
+  salvaged.salvage = true;
+  showLoading(QString::fromStdString(salvaged.paths.front()));
+  session_.openSourceInBackground(salvaged);
+  return true;
+}
+
+void MainWindow::showDataNotes() {
+  const auto& datasets = session_.scene().datasets;
+  if (datasets.empty() || !datasets.back().data || datasets.back().data->notes().empty())
+    return;
+  const Dataset& data = *datasets.back().data;
+  QStringList notes;
+  for (const std::string& n : data.notes())
+    notes << QString::fromStdString(n);
+  const QString name = QString::fromStdString(session_.scene().project.datasets.back().name);
+  // Long enough to read; File ▸ Info keeps them.
+  statusBar()->showMessage(name + ": " + notes.join("; "), 30000);
+}
+
+namespace {
+
+constexpr const char* kMemoryLimitKey = "loading/memoryLimit";
+
+// The setting as a byte count: 0 for none (the memory available).
+std::size_t memoryLimitSetting() {
+  const QString text = QSettings().value(kMemoryLimitKey).toString().trimmed();
+  const std::optional<std::size_t> bytes = parseByteSize(text.toStdString());
+  return text.isEmpty() || !bytes ? 0 : *bytes;
+}
+
+}  // namespace
+
+void MainWindow::addMemoryLimitAction(QMenu* file) {
+  setDefaultMemoryLimit(memoryLimitSetting());
+  QAction* action = file->addAction(tr("Memory Limit for Opening…"));
+  action->setObjectName("memoryLimitAction");
+  connect(action, &QAction::triggered, this, [this] {
+    QInputDialog dialog(this);
+    dialog.setObjectName("memoryLimitDialog");
+    dialog.setWindowTitle(tr("Memory Limit for Opening"));
+    dialog.setLabelText(
+        tr("The most memory opening one dataset may take, such as 8G or 512M.\n"
+           "Empty: what the computer leaves free (now %1). A file claiming more is refused "
+           "with a message rather than filling the memory.")
+            .arg(QString::fromStdString(humanBytes(static_cast<double>(availableMemory())))));
+    dialog.setTextValue(QSettings().value(kMemoryLimitKey).toString());
+    if (dialog.exec() != QDialog::Accepted)
+      return;
+    const QString text = dialog.textValue().trimmed();
+    const std::optional<std::size_t> bytes = parseByteSize(text.toStdString());
+    if (!text.isEmpty() && (!bytes || *bytes == 0)) {
+      showError(tr("Memory limit"), tr("Give a size such as 8G or 512M, not '%1'.").arg(text));
+      return;
+    }
+    QSettings().setValue(kMemoryLimitKey, text);
+    setDefaultMemoryLimit(text.isEmpty() ? 0 : *bytes);
+    statusBar()->showMessage(
+        text.isEmpty() ? tr("Opening may take the memory available.")
+                       : tr("Opening one dataset may take at most %1.")
+                             .arg(QString::fromStdString(humanBytes(static_cast<double>(*bytes)))),
+        5000);
+  });
 }
 
 }  // namespace fluxel::app

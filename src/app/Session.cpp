@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <memory>
 #include <new>
 #include <optional>
+#include <variant>
 
 #include <QThread>
 
@@ -209,6 +211,9 @@ ChannelSettings Session::startingSettings(std::size_t dataset, std::size_t chann
 }
 
 Session::Session(QObject* parent) : QObject(parent) {
+  // Hours of editing must not grow memory without bound: the oldest steps
+  // go (a removed dataset's step holds its voxels).
+  undo_.setUndoLimit(kUndoLimit);
   // Every change may bring datasets of other grids into a view: their
   // resampled volumes are made in the background. A change after a
   // cancelled placing tries again.
@@ -472,6 +477,26 @@ void Session::setMeshSetting(std::size_t mesh, const std::string& key, const Set
 
 void Session::setChannelSetting(std::size_t dataset, std::size_t channel, const std::string& key,
                                 const SettingValue& value) {
+  // The display range never empties: a bound moved onto or past the other
+  // pushes it along (one step), as the two ends of Fiji's B&C do, so that
+  // the views keep drawing and the saved project opens.
+  if ((key == "range_min" || key == "range_max") && std::holds_alternative<double>(value)) {
+    ChannelSettings s = scene_.project.datasets.at(dataset).channels.at(channel);
+    const auto v = static_cast<float>(std::get<double>(value));
+    const auto& data = scene_.datasets.at(dataset).data;
+    const float gap =
+        data && data->type() == VoxelType::Float32 ? std::max(1e-6f, 1e-6f * std::abs(v)) : 1.0f;
+    const bool pushes = key == "range_min" ? v >= s.rangeMax : v <= s.rangeMin;
+    if (pushes) {
+      (key == "range_min" ? s.rangeMin : s.rangeMax) = v;
+      if (key == "range_min")
+        s.rangeMax = v + gap;
+      else
+        s.rangeMin = v - gap;
+      setChannel(dataset, channel, s);
+      return;
+    }
+  }
   if (const auto change =
           settingChange(channelSettingsSchema(),
                         scene_.project.datasets.at(dataset).channels.at(channel), key, value))

@@ -40,6 +40,8 @@ class Session : public QObject {
   const ProjectScene& scene() const { return scene_; }
   const std::filesystem::path& projectPath() const { return projectPath_; }
   QUndoStack& undoStack() { return undo_; }
+  // Undo steps kept; older ones are dropped.
+  static constexpr int kUndoLimit = 1000;
   // Changes not yet saved: undo steps since the save, or data relocated.
   bool modified() const { return !undo_.isClean() || relocated_; }
 
@@ -54,6 +56,12 @@ class Session : public QObject {
   // `series`: the image of a file holding several (Reader::listSeries).
   void openDataInBackground(const std::vector<std::string>& paths, bool filesAreChannels = false,
                             std::optional<std::size_t> series = std::nullopt);
+  void openSourceInBackground(const DataSource& source);
+  // The data of the last load, when it failed on a truncated file that its
+  // reader can salvage: opened again with DataSource::salvage, what is
+  // readable comes in and its notes say what was dropped. Cleared by the
+  // next load.
+  const std::optional<DataSource>& salvageable() const { return salvageable_; }
   void openProjectInBackground(const std::filesystem::path& path);
   bool loading() const { return loader_ != nullptr; }
   // Datasets of other grids being resampled onto a view's world grid (in
@@ -334,6 +342,7 @@ class Session : public QObject {
 
   class Loader;
   Loader* loader_ = nullptr;
+  std::optional<DataSource> loadingSource_, salvageable_;
   std::uint64_t loadJob_ = 0;
 };
 

@@ -15,6 +15,7 @@
 #include "app/ViewerDefaults.h"
 #include "core/Error.h"
 #include "io/ProjectFile.h"
+#include "io/ReaderRegistry.h"
 #include "process/Resample.h"
 #include "scene/Movie.h"
 
@@ -35,9 +36,19 @@ class Session::Loader : public QThread {
       });
     } catch (const Error& e) {
       error = QString::fromUtf8(e.what());
+      code = e.code();
+      errorPath = e.path();
+    } catch (const std::bad_alloc&) {
+      // Readers check their sizes against the memory budget first; this is
+      // what slipped past (a library's own buffer), not a crash.
+      error = tr("There is not enough memory to open this.");
+    } catch (const std::exception& e) {
+      error = tr("Cannot open: %1").arg(QString::fromUtf8(e.what()));
     }
   }
   QString error;
+  std::optional<ErrorCode> code;
+  std::filesystem::path errorPath;
   std::atomic<bool> cancelled{false};
   std::function<void(double)> onProgress;
 
@@ -46,6 +57,9 @@ class Session::Loader : public QThread {
 };
 
 Session::~Session() {
+  // The voxels go with the session: work reading them (the histogram's
+  // worker, owned by a widget that outlives the session) stops first.
+  emit dataAboutToChange();
   if (loader_) {
     loader_->cancelled = true;
     loader_->wait();
@@ -71,6 +85,19 @@ bool Session::startLoading(std::function<void(const std::function<bool(double)>&
     const bool placed = placing_;
     placing_ = false;
     QString error = done->error;
+    // A truncated file its reader can salvage: the same data, salvaged,
+    // may be asked for.
+    salvageable_.reset();
+    if (!done->cancelled && done->code == ErrorCode::Truncated && loadingSource_ &&
+        !loadingSource_->salvage && !done->errorPath.empty()) {
+      try {
+        if (ReaderRegistry::instance().readerFor(done->errorPath).canSalvage())
+          salvageable_ = loadingSource_;
+      } catch (const Error&) {
+        // Not readable at all now: nothing to salvage.
+      }
+    }
+    loadingSource_.reset();
     if (done->cancelled) {
       error = placed ? tr("Placing the datasets in one world frame was cancelled; the view is "
                           "drawn again once what it shows changes.")
@@ -108,13 +135,18 @@ void Session::openDataInBackground(const std::vector<std::string>& paths, bool f
   source.paths = paths;
   source.filesAreChannels = filesAreChannels;
   source.series = series;
+  openSourceInBackground(source);
+}
+
+void Session::openSourceInBackground(const DataSource& source) {
   auto result = std::make_shared<std::optional<PreparedDataset>>();
-  startLoading(
-      [source, defaults = readViewerDefaults(),
-       result](const std::function<bool(double)>& progress) {
-        *result = prepareDataset(source, defaults, progress);
-      },
-      [this, result] { adopt(std::move(**result)); });
+  if (startLoading(
+          [source, defaults = readViewerDefaults(),
+           result](const std::function<bool(double)>& progress) {
+            *result = prepareDataset(source, defaults, progress);
+          },
+          [this, result] { adopt(std::move(**result)); }))
+    loadingSource_ = source;
 }
 
 void Session::openProjectInBackground(const std::filesystem::path& path) {

@@ -140,10 +140,11 @@ class ViewerTestBase : public QObject {
   }
 };
 
-// The mesh, region and movie tests (test_viewer_meshes.cpp,
-// test_viewer_regions.cpp, test_viewer_movie.cpp).
+// The mesh, region, movie and robustness tests (test_viewer_meshes.cpp,
+// test_viewer_regions.cpp, test_viewer_movie.cpp, test_viewer_robust.cpp).
 std::unique_ptr<QObject> makeMeshViewerTest();
 std::unique_ptr<QObject> makeRegionViewerTest();
 std::unique_ptr<QObject> makeMovieViewerTest();
+std::unique_ptr<QObject> makeRobustViewerTest();
 
 }  // namespace fluxel::app
