@@ -512,9 +512,9 @@ void MainWindow::showDataNotes() {
   const auto& datasets = session_.scene().datasets;
   if (datasets.empty() || !datasets.back().data || datasets.back().data->notes().empty())
     return;
-  const Dataset& data = *datasets.back().data;
+  const Dataset& opened = *datasets.back().data;
   QStringList notes;
-  for (const std::string& n : data.notes())
+  for (const std::string& n : opened.notes())
     notes << QString::fromStdString(n);
   const QString name = QString::fromStdString(session_.scene().project.datasets.back().name);
   // Long enough to read; File ▸ Info keeps them.

@@ -133,8 +133,8 @@ class RobustViewerTest : public ViewerTestBase {
         QString text;
         if (auto* d = qobject_cast<QDoubleSpinBox*>(spin)) {
           const double f = std::uniform_real_distribution<double>(0.0, 1.0)(random_);
-          text = QString::number(d->minimum() + f * (d->maximum() - d->minimum()), 'f',
-                                 d->decimals());
+          text =
+              QString::number(d->minimum() + f * (d->maximum() - d->minimum()), 'f', d->decimals());
         } else if (auto* i = qobject_cast<QSpinBox*>(spin)) {
           text = QString::number(between(i->minimum(), std::min(i->maximum(), i->minimum() + 50)));
         }
@@ -384,7 +384,8 @@ class RobustViewerTest : public ViewerTestBase {
     // Interactions by weight: the editing a user does most, most often.
     const std::vector<int> weights = {20, 12, 6, 8, 14, 6, 3, 6, 8, 1, 1, 1};
     std::discrete_distribution<std::size_t> kinds(weights.begin(), weights.end());
-    const std::size_t warm = std::max<std::size_t>(count / 10, 50);
+    // Warm: every kind of view, mode and dataset has been drawn and cached.
+    const std::size_t warm = std::max<std::size_t>(count / 4, 50);
     std::size_t before = 0, done = 0;
     for (std::size_t i = 0; i < count; ++i) {
       const std::size_t kind = kinds(random_);
@@ -414,22 +415,23 @@ class RobustViewerTest : public ViewerTestBase {
                               .arg(w->views().size())
                               .arg(project.views.size())
                               .arg(history())));
-      QVERIFY2(w->view().problem().isEmpty(),
-               qPrintable(QString("seed %1, interaction %2: %3%4")
-                              .arg(seed)
-                              .arg(i)
-                              .arg(w->view().problem())
-                              .arg(history())));
+      QVERIFY2(w->view().problem().isEmpty(), qPrintable(QString("seed %1, interaction %2: %3%4")
+                                                             .arg(seed)
+                                                             .arg(i)
+                                                             .arg(w->view().problem())
+                                                             .arg(history())));
       if (i + 1 == warm)
         before = residentBytes();
     }
     settle(*w);
     const std::size_t after = residentBytes();
-    const double ratio = static_cast<double>(after) / static_cast<double>(std::max<std::size_t>(before, 1));
-    std::printf("soak: seed %u, %zu interactions (%zu acted on), resident %.1f MiB after %zu, "
-                "%.1f MiB at the end: ratio %.3f\n",
-                seed, count, done, static_cast<double>(before) / 1048576.0, warm,
-                static_cast<double>(after) / 1048576.0, ratio);
+    const double ratio =
+        static_cast<double>(after) / static_cast<double>(std::max<std::size_t>(before, 1));
+    std::printf(
+        "soak: seed %u, %zu interactions (%zu acted on), resident %.1f MiB after %zu, "
+        "%.1f MiB at the end: ratio %.3f\n",
+        seed, count, done, static_cast<double>(before) / 1048576.0, warm,
+        static_cast<double>(after) / 1048576.0, ratio);
     QVERIFY2(done > count / 2, "most interactions found nothing to act on");
     // The address sanitizer keeps freed memory in quarantine, so its
     // resident size says nothing about ours.

@@ -30,9 +30,10 @@ esac
 dict=()
 [ -f "$here/dict/$words.dict" ] && dict=(-dict="$here/dict/$words.dict")
 export FLUXEL_FUZZ_SCRATCH=$root/scratch
-# Full allocation stacks (through libraries built without frame pointers),
-# so that the leak suppressions can match them.
-export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:fast_unwind_on_malloc=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# Fast allocation stacks (full ones cut the executions per second tenfold):
+# they end in the libraries built without frame pointers, which is where
+# the suppressions match.
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS=suppressions=$here/lsan.supp
 "$root/../tests/fuzz/fuzz_$name" "${limits[@]}" -rss_limit_mb=2048 \
   -malloc_limit_mb=1024 -timeout=30 -print_final_stats=1 \
