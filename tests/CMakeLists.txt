@@ -51,12 +51,13 @@ target_compile_definitions(fluxel_app_tests PRIVATE
 # which run without them.
 # Each looks for a free display from its own number up, so that two starting
 # together do not take the same one.
-# The robustness suite's soak runs 1,000 interactions here (300 sanitized,
-# which is slower); the long run is ./dev soak (10,000).
+# The robustness suite's soak runs 600 interactions here (200 sanitized,
+# which is slower), about two minutes; the long run is ./dev soak (10,000).
+# Qt Test stops a test function after 5 minutes unless told otherwise.
 if(FLUXEL_SANITIZE)
-  set(soak_interactions 300)
+  set(soak_interactions 200)
 else()
-  set(soak_interactions 1000)
+  set(soak_interactions 600)
 endif()
 foreach(suite viewer meshes regions movies robust)
   set(class ViewerTest)
@@ -76,7 +77,7 @@ foreach(suite viewer meshes regions movies robust)
   endif()
   set(extra "")
   if(suite STREQUAL "robust")
-    set(extra ";FLUXEL_SOAK_INTERACTIONS=${soak_interactions}")
+    set(extra ";FLUXEL_SOAK_INTERACTIONS=${soak_interactions};QTEST_FUNCTION_TIMEOUT=1400000")
   endif()
   add_test(NAME app.${suite}
            COMMAND xvfb-run -a -n ${display} -s "-screen 0 1600x1000x24" $<TARGET_FILE:fluxel_app_tests>

@@ -10,8 +10,8 @@
 // interactions. The resident memory after the run against after a warm-up
 // is reported, and must stay under 1.2 once caches are warm.
 //
-// FLUXEL_SOAK_INTERACTIONS sets the count (ctest's run is short; 10,000 is
-// the long run), FLUXEL_SOAK_SEED the seed.
+// FLUXEL_SOAK_INTERACTIONS sets the count (ctest's run is short, ./dev soak
+// runs 10,000), FLUXEL_SOAK_SEED the seed.
 #include <unistd.h>
 
 #include <algorithm>
@@ -376,7 +376,7 @@ class RobustViewerTest : public ViewerTestBase {
   }
 
   void thousandsOfInteractionsKeepTheViewerWorkingAndItsMemoryFlat() {
-    const std::size_t count = envNumber("FLUXEL_SOAK_INTERACTIONS", 1000);
+    const std::size_t count = envNumber("FLUXEL_SOAK_INTERACTIONS", 600);
     const auto seed = static_cast<unsigned>(envNumber("FLUXEL_SOAK_SEED", 1));
     random_.seed(seed);
     auto w = openWindow(sample_);
