@@ -8,8 +8,10 @@
 #include <fstream>
 #include <system_error>
 
+#include "core/Dataset.h"
 #include "core/Error.h"
 #include "io/MemoryBudget.h"
+#include "io/ReaderRegistry.h"
 
 namespace fluxel::fuzz {
 
@@ -92,6 +94,21 @@ std::filesystem::path writeParts(const std::uint8_t* data, std::size_t size,
     out.write(content.data(), static_cast<std::streamsize>(content.size()));
   }
   return folder;
+}
+
+void readEveryFrame(const std::filesystem::path& path, ReadOptions options) {
+  options.streamFrames = true;
+  options.frameBudget = std::size_t{8} << 20;
+  Dataset data = openDataset(path, options);
+  for (std::size_t f = 0; f < data.frameCount(); ++f)
+    data.showFrame(f);
+}
+
+void require(bool ok, const char* what) {
+  if (!ok) {
+    std::fprintf(stderr, "fuzz: %s\n", what);
+    std::abort();
+  }
 }
 
 void expectOnlyErrors(const std::function<void()>& body, const std::filesystem::path& file) {

@@ -10,6 +10,8 @@
 #include <string>
 #include <string_view>
 
+#include "io/ReadOptions.h"
+
 namespace fluxel::fuzz {
 
 // The memory one read may take in a fuzz run (MemoryBudget); libFuzzer's
@@ -34,6 +36,14 @@ std::filesystem::path writeInput(const std::uint8_t* data, std::size_t size,
 inline constexpr std::string_view kPartSeparator = "\n=====\n";
 std::filesystem::path writeParts(const std::uint8_t* data, std::size_t size,
                                  const std::string& root);
+
+// Opens `path` as a user would see all of it: streamed, every time point
+// shown in turn, within a small frame budget. `options` chooses the series,
+// level and salvage.
+void readEveryFrame(const std::filesystem::path& path, ReadOptions options);
+
+// Aborts with `what` unless `ok`: a property of what was read that failed.
+void require(bool ok, const char* what);
 
 // Runs `body`: a fluxel::Error is the expected outcome of hostile input,
 // and it must name `file` (Error::path() or the message) when one is given.

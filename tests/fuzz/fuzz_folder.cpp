@@ -32,11 +32,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         fluxel::ReadOptions options;
         options.series = s;
         options.level = level;
-        options.streamFrames = true;
-        options.frameBudget = std::size_t{8} << 20;
-        fluxel::Dataset dataset = fluxel::openDataset(path, options);
-        for (std::size_t f = 0; f < dataset.frameCount(); ++f)
-          dataset.showFrame(f);
+        fluxel::fuzz::readEveryFrame(path, options);
       });
     }
   }

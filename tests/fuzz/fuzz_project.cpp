@@ -5,8 +5,6 @@
 // must format and read back to the same text.
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <fstream>
 
 #include "core/Dataset.h"
@@ -29,13 +27,6 @@ fs::path& dataFile() {
 fs::path& meshFile() {
   static fs::path path;
   return path;
-}
-
-void check(bool ok, const char* what) {
-  if (!ok) {
-    std::fprintf(stderr, "fuzz: %s\n", what);
-    std::abort();
-  }
 }
 
 }  // namespace
@@ -65,8 +56,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         // What it saves must read back as itself.
         const std::string text = fluxel::formatProject(project, file);
         const fluxel::Project again = fluxel::parseProject(text, file).project;
-        check(fluxel::formatProject(again, file) == text,
-              "a project read, formatted and read again formats differently");
+        fluxel::fuzz::require(fluxel::formatProject(again, file) == text,
+                              "a project read, formatted and read again formats differently");
         for (fluxel::ProjectDataset& d : project.datasets) {
           for (std::string& p : d.source.paths)
             p = dataFile().string();

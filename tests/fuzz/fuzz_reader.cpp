@@ -21,12 +21,7 @@ void readAll(const std::filesystem::path& path, bool salvage, std::size_t series
   fluxel::ReadOptions options;
   options.salvage = salvage;
   options.series = series;
-  options.streamFrames = true;
-  options.frameBudget = std::size_t{8} << 20;
-  fluxel::Dataset data = fluxel::openDataset(path, options);
-  for (std::size_t f = 0; f < data.frameCount(); ++f)
-    data.showFrame(f);
-  (void)data.byteSize();
+  fluxel::fuzz::readEveryFrame(path, options);
 }
 
 }  // namespace

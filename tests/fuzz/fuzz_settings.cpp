@@ -4,8 +4,6 @@
 // read must write and read back to the same document.
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 
 #include "fuzz/FuzzSupport.h"
 #include "io/MovieFile.h"
@@ -14,17 +12,6 @@
 #ifndef FLUXEL_FUZZ_KIND
 #error "FLUXEL_FUZZ_KIND: 1 movie, 2 preset, 3 defaults"
 #endif
-
-namespace {
-
-void check(bool ok, const char* what) {
-  if (!ok) {
-    std::fprintf(stderr, "fuzz: %s\n", what);
-    std::abort();
-  }
-}
-
-}  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   fluxel::fuzz::initialize();
@@ -40,8 +27,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       [&] {
         const fluxel::MovieSpec spec = fluxel::readMovieFile(file);
         const auto json = fluxel::movieToJson(spec);
-        check(fluxel::movieToJson(fluxel::movieFromJson(json, "again")) == json,
-              "a movie spec written and read again differs");
+        fluxel::fuzz::require(fluxel::movieToJson(fluxel::movieFromJson(json, "again")) == json,
+                              "a movie spec written and read again differs");
       },
       file);
 #elif FLUXEL_FUZZ_KIND == 2
@@ -53,8 +40,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         fluxel::writeChannelPresetFile(preset, again);
         const fluxel::ChannelPreset reread = fluxel::readChannelPresetFile(again);
         fluxel::writeChannelPresetFile(reread, dir / "again2.json");
-        check(fs::file_size(again) == fs::file_size(dir / "again2.json"),
-              "a preset written and read again differs");
+        fluxel::fuzz::require(fs::file_size(again) == fs::file_size(dir / "again2.json"),
+                              "a preset written and read again differs");
       },
       file);
 #else
@@ -64,8 +51,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       [&] {
         const fluxel::UserDefaults defaults = fluxel::readUserDefaults(dir);
         const auto json = fluxel::userDefaultsToJson(defaults);
-        check(fluxel::userDefaultsToJson(fluxel::userDefaultsFromJson(json, file)) == json,
-              "defaults written and read again differ");
+        fluxel::fuzz::require(
+            fluxel::userDefaultsToJson(fluxel::userDefaultsFromJson(json, file)) == json,
+            "defaults written and read again differ");
       },
       file);
 #endif
