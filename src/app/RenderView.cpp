@@ -237,7 +237,13 @@ void RenderView::paintGL() {
 void RenderView::renderPreview(std::size_t width, std::size_t height, std::uint32_t frameIndex) {
   FrameRequest request =
       session_.request(view_, scaled(width, interactiveScale_), scaled(height, interactiveScale_));
-  request.sampleRateScale = std::max(0.5f, interactiveScale_);
+  // Fewer samples along each ray as the pixels grow across it: a preview
+  // pixel spans several voxels, so steps of several voxels (through the CPU
+  // ray caster's half- and quarter-resolution copies) lose little more. The
+  // rate goes with the square of the scale, from 1/4 at a scale of 0.35 or
+  // less to 1 at 0.7, so the frame's cost still grows smoothly with the
+  // scale that the frame budget sets.
+  request.sampleRateScale = std::clamp(2.0f * interactiveScale_ * interactiveScale_, 0.25f, 1.0f);
   request.frameIndex = frameIndex;
   preview_ = toQImage(renderer_->render(request));
   previewCurrent_ = true;

@@ -9,6 +9,7 @@
 
 #include "cli/Commands.h"
 #include "cli/RenderSetup.h"
+#include "io/PngFile.h"
 #include "render/RenderEngine.h"
 #include "render/cpu/CpuRayCaster.h"
 
@@ -21,6 +22,8 @@ struct RenderBenchOptions {
   int frames = 12;
   std::string renderer = "auto";
   unsigned threads = 0;
+  float preview = 1.0f;  // FrameRequest::sampleRateScale
+  std::string output;    // where to save the first timed frame
 };
 
 // Orbits the camera once around the volume, one frame per step, and reports
@@ -31,6 +34,7 @@ void runBenchRender(const RenderBenchOptions& o) {
   RenderEngine engine = makeRenderEngine(parseEngineChoice(o.renderer), o.threads);
   Renderer& renderer = *engine.renderer;
   FrameRequest request = frameRequest(scene, o.scene.width, o.scene.height);
+  request.sampleRateScale = o.preview;
   const glm::vec3 start = request.view.camera.rotation;
   auto clock = [] { return std::chrono::steady_clock::now(); };
   auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
@@ -46,8 +50,10 @@ void runBenchRender(const RenderBenchOptions& o) {
         glm::vec3(15.0f, 360.0f * static_cast<float>(f) / static_cast<float>(o.frames), 0.0f);
     request.frameIndex = static_cast<std::uint32_t>(f);
     const auto a = clock();
-    renderer.render(request);
+    const Image image = renderer.render(request);
     times.push_back(ms(a, clock()));
+    if (f == 0 && !o.output.empty())
+      writePng(image, o.output);
     if (cpu) {
       const CpuRayCaster::Stats s = cpu->lastFrameStats();
       work.rays += s.rays;
@@ -69,6 +75,7 @@ void runBenchRender(const RenderBenchOptions& o) {
                      {"width", o.scene.width},
                      {"height", o.scene.height},
                      {"frames", o.frames},
+                     {"preview", o.preview},
                      {"first_frame_ms", firstMs},
                      {"median_ms", median},
                      {"min_ms", times.front()},
@@ -93,6 +100,12 @@ void addBenchRenderCommand(CLI::App& bench) {
   cmd->add_option("--frames", options->frames, "Timed frames")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
+  cmd->add_option("--preview", options->preview,
+                  "Draw as the viewer does while the mouse moves: the sample rate scaled by this "
+                  "(at 0.5 or less the CPU ray caster reads the data at half resolution)")
+      ->check(CLI::Range(0.05f, 1.0f))
+      ->capture_default_str();
+  cmd->add_option("-o,--output", options->output, "Save the first timed frame as this PNG");
   addRendererOption(*cmd, options->renderer);
   cmd->add_option("--threads", options->threads, "CPU renderers' threads (0: all)")
       ->capture_default_str();

@@ -324,7 +324,7 @@ TEST(CpuRayCaster, EmptySpaceSkippingDoesNotChangeThePicture) {
   }
 }
 
-// Previews (half the sample rate, as while dragging) read the volumes at
+// Previews (half the sample rate or less, as while dragging) read the volumes at
 // half resolution: a different picture from the full-resolution data's at
 // that rate, but close to it and to the picture at full quality. Averaging
 // dims the thinnest fibres of this small sample below the threshold, so a
@@ -348,6 +348,13 @@ TEST(CpuRayCaster, PreviewsReadTheHalfResolutionCopy) {
     EXPECT_LE(test::compareImages(half, best).mean, 2.5);
     EXPECT_NEAR(test::coverage(half), test::coverage(best), test::coverage(best) / 3.0);
     EXPECT_GT(test::coverage(half), 0.05);
+    // A quarter of the rate, as the viewer asks at small scales: steps of
+    // two half-resolution voxels, still close to the picture at rest.
+    r.sampleRateScale = 0.25f;
+    const Image quarterRate = cpuRayCaster().render(r);
+    EXPECT_GT(test::compareImages(quarterRate, half).max, 0);
+    EXPECT_LE(test::compareImages(quarterRate, best).mean, 3.5);
+    EXPECT_NEAR(test::coverage(quarterRate), test::coverage(best), test::coverage(best) / 3.0);
   }
 }
 

@@ -87,10 +87,19 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
   const glm::vec2 ndc(
       (static_cast<float>(px) + 0.5f) / static_cast<float>(request.width) * 2.0f - 1.0f,
       1.0f - (static_cast<float>(py) + 0.5f) / static_cast<float>(request.height) * 2.0f);
-  const glm::vec4 p0 = g.inverseViewProjection * glm::vec4(ndc, -1.0f, 1.0f);
-  const glm::vec4 p1 = g.inverseViewProjection * glm::vec4(ndc, 1.0f, 1.0f);
-  const glm::vec3 origin = glm::vec3(p0) / p0.w;
-  const glm::vec3 dir = glm::normalize(glm::vec3(p1) / p1.w - origin);
+  // The pixel's points on the near and far planes: the inverse
+  // view-projection of (ndc, -1, 1) and (ndc, 1, 1), written out (glm's
+  // matrix product is not inlined here, and it costs a preview's short rays
+  // a few per cent).
+  const glm::mat4& ivp = g.inverseViewProjection;
+  float p0[4], p1[4];
+  for (int r = 0; r < 4; ++r) {
+    const float inPlane = ivp[0][r] * ndc.x + ivp[1][r] * ndc.y + ivp[3][r];
+    p0[r] = inPlane - ivp[2][r];
+    p1[r] = inPlane + ivp[2][r];
+  }
+  const glm::vec3 origin = glm::vec3(p0[0], p0[1], p0[2]) / p0[3];
+  const glm::vec3 dir = glm::normalize(glm::vec3(p1[0], p1[1], p1[2]) / p1[3] - origin);
   const glm::vec3 invDir = 1.0f / dir;
   const glm::vec3 half = g.halfSize;
   const glm::vec3 t0 = (-half - origin) * invDir, t1 = (half - origin) * invDir;
