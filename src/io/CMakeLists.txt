@@ -16,6 +16,7 @@ add_library(fluxel_io
   BinaryFile.cpp
   Codecs.cpp
   czi/CziReader.cpp
+  czi/JxrDecode.cpp
   lif/LifReader.cpp
   nd2/Nd2Reader.cpp
   zarr/ZarrArray.cpp
@@ -41,6 +42,17 @@ target_include_directories(fluxel_io PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${TE
 target_link_libraries(fluxel_io PUBLIC fluxel_core nlohmann_json::nlohmann_json
                                 PRIVATE TIFF::TIFF pugixml::pugixml ${TEEM_LIBRARY} ZLIB::ZLIB PNG::PNG
                                         assimp::assimp PkgConfig::FFMPEG PkgConfig::ZSTD PkgConfig::BLOSC
-                                        PkgConfig::JXR Threads::Threads)
+                                        Threads::Threads)
 fluxel_target_options(fluxel_io)
+
+# JPEG-XR is decoded in a helper program of its own (czi/JxrDecode.h):
+# jxrlib crashes on some damaged streams, and a crash there must not take
+# the viewer with it. Readers find it beside the running program, or where
+# this build made it; it is built with the library that starts it.
+add_executable(fluxel-jxr czi/JxrHelper.cpp czi/JxrCodec.cpp BinaryFile.cpp)
+target_include_directories(fluxel-jxr PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(fluxel-jxr PRIVATE fluxel_core PkgConfig::JXR)
+fluxel_target_options(fluxel-jxr)
+add_dependencies(fluxel_io fluxel-jxr)
+target_compile_definitions(fluxel_io PRIVATE FLUXEL_JXR_HELPER_BUILT="$<TARGET_FILE:fluxel-jxr>")
 fluxel_fuzz_instrument(fluxel_io)

@@ -467,6 +467,20 @@ TEST(CziSynthetic, DamagedJpegXr) {
   }
 }
 
+// A JPEG-XR stream on which jxrlib itself reads out of bounds and crashes
+// (found by fuzzing): decoded in the helper process, it costs an error
+// naming the file and the subblock, and the next file decodes as before.
+TEST(CziSynthetic, AStreamThatCrashesTheDecoderIsAnError) {
+  const fs::path file = test::sourceDir() / "tests/fixtures/fuzz/czi/jxrlib-decode-segv";
+  const Error e = errorOf([&] { openDataset(file); });
+  EXPECT_EQ(e.code(), ErrorCode::Corrupt);
+  EXPECT_EQ(e.path(), file);
+  EXPECT_NE(std::string(e.what()).find("subblock 0"), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("jxrlib"), std::string::npos) << e.what();
+  const Dataset d = openDataset(synthetic("jxr_gray16.czi"));
+  EXPECT_EQ(d.volume(0).valueAt(5, 3, 0), (3 * 24 + 5) * 97.0);
+}
+
 TEST(CziSynthetic, UnsupportedPixelTypeAndCompressionAreNamed) {
   Error e = errorOf([&] { openDataset(synthetic("bgra32.czi")); });
   EXPECT_EQ(e.code(), ErrorCode::Unsupported);
