@@ -14,6 +14,12 @@ fluxel_target_options(fluxel_test_support)
 function(fluxel_layer_tests layer)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
   add_executable(fluxel_${layer}_tests ${sources})
+  # Compiled a few files at a time (each includes GoogleTest and much of the
+  # project). A file's helpers live in namespace FLUXEL_UNITY_ID, a name
+  # CMake makes unique per file, where they would be in an anonymous one:
+  # files batched together do not see each other's.
+  set_target_properties(fluxel_${layer}_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6
+                        UNITY_BUILD_UNIQUE_ID FLUXEL_UNITY_ID)
   target_link_libraries(fluxel_${layer}_tests PRIVATE fluxel_test_support GTest::gtest_main ${ARGN})
   fluxel_target_options(fluxel_${layer}_tests)
   gtest_discover_tests(fluxel_${layer}_tests DISCOVERY_TIMEOUT 60

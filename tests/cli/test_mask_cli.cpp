@@ -18,7 +18,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 std::string fluxel(const std::string& args, int* status) {
   std::string output;
@@ -209,5 +209,5 @@ TEST(MaskCli, BenchPrintsTheTimesOfEachStep) {
     EXPECT_GE(j[key].get<double>(), 0.0) << key;
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -12,7 +12,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 std::string fluxel(const std::string& args, int* status) {
   std::string output;
@@ -193,5 +193,5 @@ TEST(BenchCli, MedianPrintsItsTiming) {
   EXPECT_GT(j["median_ms"].get<double>(), 0.0);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

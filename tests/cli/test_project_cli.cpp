@@ -12,7 +12,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 
@@ -205,5 +205,5 @@ TEST_F(ProjectCli, ApplyCarriesMeshesRegionsAndCulling) {
   EXPECT_EQ(readPng(dir_ / "cut" / "project.png").rgba, readPng(dir_ / "cut.png").rgba);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -15,7 +15,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 std::string fluxel(const std::string& args, int* status) {
   std::string output;
@@ -345,5 +345,5 @@ TEST(SettingsDocs, CliDocumentsEverySettingOfTheSchema) {
       << "docs/cli.md is out of date: paste the output of `fluxel settings --markdown`";
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

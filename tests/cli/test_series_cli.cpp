@@ -10,7 +10,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 
@@ -99,5 +99,5 @@ TEST(SeriesCli, RenderOpensTheSeriesAndLevelAsked) {
   EXPECT_NE(out.find("holds one image"), std::string::npos) << out;
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

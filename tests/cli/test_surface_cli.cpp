@@ -17,7 +17,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 constexpr double kPi = std::numbers::pi;
@@ -201,5 +201,5 @@ TEST(SurfaceCli, BenchSurfaceReportsTheSurfaceItTimed) {
   EXPECT_GE(j["median_ms"].get<double>(), 0.0);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -11,7 +11,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 
@@ -82,5 +82,5 @@ TEST(TruncatedCli, RenderSalvageDrawsTheReadablePartAndSaysWhatIsLeftOut) {
       << out;
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

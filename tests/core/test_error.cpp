@@ -6,7 +6,7 @@
 #include "core/Error.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 TEST(Error, MessagesAreValidUtf8WhateverTheFileHeld) {
   const std::string damaged = std::string("name \x92 and \xC3") + "\xA9 and \xE2\x82 end";
@@ -20,5 +20,5 @@ TEST(Error, MessagesAreValidUtf8WhateverTheFileHeld) {
   EXPECT_EQ(Error(ErrorCode::Corrupt, "µm and λ 550 nm").reason(), "µm and λ 550 nm");
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

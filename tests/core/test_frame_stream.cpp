@@ -13,7 +13,7 @@
 #include "core/Error.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 constexpr Extent kExtent{8, 4, 2};
 constexpr std::size_t kChannels = 2;
@@ -207,5 +207,5 @@ TEST(FrameStream, AFreedVolumesLifetimeExpires) {
   EXPECT_TRUE(life.expired());
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -15,7 +15,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 using test::signedVolume;
 
@@ -201,5 +201,5 @@ TEST(MeshCheck, RejectsWhatCannotBeDrawnNamingTheSource) {
   EXPECT_NO_THROW(checkMesh(good, "cell.obj"));
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

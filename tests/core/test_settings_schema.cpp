@@ -6,7 +6,7 @@
 #include "core/SettingsSchema.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 TEST(SettingsSchema, PeelLayersAreAWholeNumberOfSurfaces) {
   const auto* s = findSetting(viewSettingsSchema(), "peel_layers");
@@ -20,5 +20,5 @@ TEST(SettingsSchema, PeelLayersAreAWholeNumberOfSurfaces) {
   EXPECT_FALSE(findSetting(channelSettingsSchema(), "alpha")->wholeNumber);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

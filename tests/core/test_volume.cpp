@@ -7,7 +7,7 @@
 #include "core/Volume.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 TEST(Volume, StoresVoxelsInNativeTypeXFastest) {
   Volume v = Volume::zeros(VoxelType::UInt16, {4, 3, 2});
@@ -83,5 +83,5 @@ TEST(Dataset, RefusesMoreVolumesThanItCanList) {
   EXPECT_EQ(Dataset(std::vector<ChannelInfo>(2), 1000).frameCount(), 1000u);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -7,7 +7,7 @@
 #include "core/WorldFrame.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 glm::dvec3 apply(const glm::dmat4& m, glm::dvec3 p) {
   return glm::dvec3(m * glm::dvec4(p, 1.0));
@@ -68,5 +68,5 @@ TEST(WorldFrame, UnitsOfLengthConvert) {
   EXPECT_DOUBLE_EQ(micrometresPer(""), 0.0);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -11,7 +11,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 
@@ -81,5 +81,5 @@ TEST_F(BadTiff, MemoryLimitIsCheckedBeforeAllocating) {
   EXPECT_NO_THROW(openDataset(dir_ / "good.tif", options));
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -21,7 +21,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 
@@ -501,5 +501,5 @@ TEST(CziSynthetic, BitCountPastAnyIntegerIsIgnored) {
   EXPECT_EQ(d.volume(0).valueAt(3, 3, 0), 257.0);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -14,7 +14,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 class HistogramVersusNumpy : public ::testing::TestWithParam<std::string> {
  public:
@@ -69,5 +69,5 @@ TEST_P(HistogramVersusNumpy, CountsMatchExactly) {
 INSTANTIATE_TEST_SUITE_P(Files, HistogramVersusNumpy,
                          ::testing::Values("u8", "u16", "f32", "u16_flat"));
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -22,7 +22,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 
@@ -442,5 +442,5 @@ TEST(Lif, TileOffsetsThatWrapAreRefused) {
   EXPECT_NE(e.reason().find("reaches past"), std::string::npos) << e.reason();
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -15,7 +15,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 
@@ -212,5 +212,5 @@ TEST_F(MemoryErrors, MemoryLimitOptionRefusesAClaimAboveIt) {
   EXPECT_TRUE(contains(out, "--memory-limit")) << out;
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -15,7 +15,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 
@@ -119,5 +119,5 @@ TEST(MeshWriter, BadNamesAndMeshesNameTheFile) {
   EXPECT_TRUE(fs::is_empty(dir));
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

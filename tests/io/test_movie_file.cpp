@@ -16,7 +16,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 using json = nlohmann::ordered_json;
 
@@ -231,5 +231,5 @@ TEST(VideoEncoder, ABadPlaceOrSizeIsAnErrorNamingTheFile) {
   EXPECT_THROW(VideoEncoder("x.mp4", settings), Error);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

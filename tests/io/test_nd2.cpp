@@ -20,7 +20,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 
@@ -529,5 +529,5 @@ TEST(Nd2, PaddedRowsCountAgainstTheMemoryBudget) {
   EXPECT_EQ(seriesError(short_).code(), ErrorCode::Inconsistent);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -26,7 +26,7 @@
 #endif
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 using test::runCommand;
@@ -558,5 +558,5 @@ TEST(NrrdReader, ReadsFromSeveralThreadsAtOnce) {
   EXPECT_EQ(failures, std::vector<int>(failures.size(), 0));
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -10,7 +10,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 template <typename T>
 Volume ramp(VoxelType type, Extent e) {
@@ -64,5 +64,5 @@ TEST(NrrdWriter, AFailedWriteNamesTheFileAndLeavesNothing) {
   EXPECT_TRUE(std::filesystem::is_empty(dir));
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -11,7 +11,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 std::filesystem::path writeSample(const std::string& name) {
   SampleOptions o;
@@ -57,5 +57,5 @@ TEST(ReadProgress, ReturningFalseCancelsWithAClearError) {
   }
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

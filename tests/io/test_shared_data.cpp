@@ -9,7 +9,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 // The README gives spacings rounded to three or four digits (spots_2ch.tif
 // stores 0.094134 µm as 0.094): compare within 0.2 %.
@@ -77,5 +77,5 @@ TEST(SharedData, CellfinderChannelFolderAndPatternAgree) {
                          pattern.volume(0).bytes().begin()));
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

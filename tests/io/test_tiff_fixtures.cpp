@@ -16,7 +16,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 
@@ -148,5 +148,5 @@ TEST_F(TiffFixtures, SpacingOverrideReplacesTheFileValues) {
   EXPECT_THROW(openDataset(dir_ / "imagej_u8.tif", options), Error);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

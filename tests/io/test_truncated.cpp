@@ -11,7 +11,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 
@@ -224,5 +224,5 @@ TEST_F(Truncated, MetadataPromisingMorePlanesThanPagesSaysHowManyAreMissing) {
       << d.notes()[0];
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -11,7 +11,7 @@
 #include "process/SampleGenerator.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 // A stack whose truth is known: a share of background voxels with Gaussian
 // noise around `level`, the rest foreground spread evenly over [fgLo, fgHi].
@@ -132,5 +132,5 @@ TEST(AutoLevels, ConstantAndEmptyVolumes) {
   EXPECT_LT(none.low, none.high);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -10,7 +10,7 @@
 #include "process/Downsample.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 template <typename T>
 Volume randomVolume(Extent e, std::uint32_t seed, double top) {
@@ -81,5 +81,5 @@ TEST(Downsample, AnAxisOfOneVoxelStaysOne) {
   EXPECT_NEAR(half.valueAt(1, 1, 0), bruteMean(plane, 1, 1, 0), 0.5 + 1e-9);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -10,7 +10,7 @@
 #include "process/Histogram.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 // Anisotropic, as confocal stacks are: z four times coarser than x.
 const glm::dvec3 kSpacing{0.5, 0.4, 2.0};
@@ -155,5 +155,5 @@ TEST(Gradient, NormalizationIsTheValueSpanPerSmallestVoxel) {
     EXPECT_LE(x, 1.0f);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -12,7 +12,7 @@
 #include "process/HistogramImage.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 template <typename T>
 Volume randomVolume(Extent e, std::uint32_t seed, double lo, double hi) {
@@ -193,5 +193,5 @@ TEST(Histogram, EmptyVolume) {
   EXPECT_EQ(histogram2D(v).total(), 0u);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -16,7 +16,7 @@
 #include "process/MeshProcessing.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 constexpr double kPi = std::numbers::pi;
 
@@ -341,5 +341,5 @@ TEST(MeshDecimation, ABlockyLabelSurfaceStaysManifoldAtAnyFraction) {
   }
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -14,7 +14,7 @@
 #include "process/SampleGenerator.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 // A volume of random values of type T; for integers over the whole type
 // range, often with many equal values (ties are where selection bugs hide).
@@ -255,5 +255,5 @@ TEST(MedianFilter, DatasetFiltersOnlyTheChosenChannelAndCopiesTheOthers) {
       all.volume(2, 1), bruteForceMedian<std::uint16_t>(d.volume(2, 1), 1, 0), "all channels");
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

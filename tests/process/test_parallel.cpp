@@ -7,7 +7,7 @@
 #include <vector>
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 TEST(ParallelFor, VisitsEveryIndexExactlyOnce) {
   for (unsigned threads : {1u, 2u, 8u, 0u}) {
@@ -67,5 +67,5 @@ TEST(ParallelFor, ResolvesThreadCounts) {
   EXPECT_EQ(resolveThreads(2, 100), 2u);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

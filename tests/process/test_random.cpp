@@ -6,7 +6,7 @@
 #include <cstdint>
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 TEST(Random, MatchesTheReferenceGenerators) {
   // splitmix64 from state 0, as published by its author.
@@ -77,5 +77,5 @@ TEST(Random, VoxelHashIsUniformAndPositionDependent) {
   EXPECT_LT(same, 5);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

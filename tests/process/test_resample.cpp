@@ -8,7 +8,7 @@
 #include "process/Resample.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 Volume ramp(Extent e) {
   Volume v = Volume::allocate(VoxelType::UInt16, e);
@@ -74,5 +74,5 @@ TEST(Resample, AQuarterTurnMovesVoxelsAsTheRotationSays) {
       EXPECT_EQ(at(out, 4 - y, x, 0), at(v, x, y, 0)) << x << "," << y;
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -14,7 +14,7 @@
 #include "core/Error.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 SampleOptions small(std::uint64_t seed = 1) {
   SampleOptions o;
@@ -328,5 +328,5 @@ TEST(SampleGenerator, RejectsBadOptions) {
   }
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

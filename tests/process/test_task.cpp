@@ -19,7 +19,7 @@
 #include "process/MedianFilter.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 Volume ramp(VoxelType type, Extent e) {
   Volume v = Volume::allocate(type, e);
@@ -179,5 +179,5 @@ TEST(TaskSpan, PartsMapIntoTheParentAndReachItsEnd) {
   EXPECT_FALSE(none.cancelled());
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -14,7 +14,7 @@
 #include "process/Voxelize.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 constexpr double kPi = std::numbers::pi;
 // Relative slack for the single-precision vertices of the shapes.
@@ -266,5 +266,5 @@ TEST(Voxelize, NestedShellsOfOppositeOrientationMakeAHollow) {
   EXPECT_EQ(at(solid, 15, 15, 15), 1);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -17,7 +17,7 @@
 #include "process/Voxelize.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 constexpr double kPi = std::numbers::pi;
 
@@ -387,5 +387,5 @@ TEST(VoxelizeHoles, ReportsProgressAndCancels) {
                Cancelled);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -15,7 +15,7 @@
 #include "render/cpu/CpuRayCaster.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 Volume randomVolume(Extent e, unsigned seed) {
   Volume v = Volume::allocate(VoxelType::UInt8, e);
@@ -240,5 +240,5 @@ INSTANTIATE_TEST_SUITE_P(Renderers, Analytic,
                          ::testing::Values(Engine::Reference, Engine::Gl, Engine::CpuRayCaster),
                          test::engineTestName);
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

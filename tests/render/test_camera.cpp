@@ -7,7 +7,7 @@
 #include "render/RayGeometry.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 void expectSameRotation(const glm::mat4& a, const glm::mat4& b) {
   for (int c = 0; c < 3; ++c)
@@ -48,5 +48,5 @@ TEST(Camera, TrackballTurnsAboutTheScreenAxisAcrossTheDrag) {
   EXPECT_EQ(trackballRotation(tilted, 0, 0, 0), tilted);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -18,7 +18,7 @@
 #include "render/cpu/CpuRayCaster.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 using test::Engine;
 
@@ -269,5 +269,5 @@ INSTANTIATE_TEST_SUITE_P(Renderers, Culling,
                          ::testing::Values(Engine::Reference, Engine::Gl, Engine::CpuRayCaster),
                          test::engineTestName);
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

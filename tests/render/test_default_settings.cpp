@@ -7,7 +7,7 @@
 #include "render/DefaultSettings.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 // One uint8 channel, 0 outside a centred box of half-size `half` voxels on
 // each axis and `value` inside.
@@ -122,5 +122,5 @@ TEST(DefaultSettings, ExposureBrightensDimChannelsOnly) {
   EXPECT_FLOAT_EQ(emptyChannels[0].luminance, 1.0f);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -16,7 +16,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 const Dataset& sample() {
   return test::smallSample();
@@ -435,5 +435,5 @@ TEST(Renderers, ARegionOutsideTheFrameIsRefused) {
   EXPECT_THROW(cpuRayCaster().render(r), Error);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

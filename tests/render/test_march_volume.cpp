@@ -12,7 +12,7 @@
 #include "render/cpu/MarchVolume.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 template <typename T>
 Volume randomVolume(VoxelType type, Extent e, unsigned seed) {
@@ -98,5 +98,5 @@ TEST(MarchVolume, RefusesNoChannelsOrMoreThanFour) {
   EXPECT_THROW(MarchVolume({&a, &a, &a, &a, &a}), Error);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -21,7 +21,7 @@
 #include "render/cpu/MeshRaster.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 const Dataset& sample() {
   return test::smallSample();
@@ -329,5 +329,5 @@ TEST(Meshes, MeshOutsideTheVolumeIsFramedWithIt) {
   EXPECT_NEAR(box.min.x, -0.25f, 1e-4f);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

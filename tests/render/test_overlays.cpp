@@ -13,7 +13,7 @@
 #include "render/cpu/CpuRayCaster.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 // A volume that draws nothing (all below `low`), so only overlays show.
 Volume emptyVolume(Extent e, glm::dvec3 spacing = glm::dvec3(1.0)) {
@@ -200,5 +200,5 @@ TEST(Overlays, TilesJoinIntoTheWholeFrame) {
   EXPECT_EQ(test::compareImages(whole, joined).max, 0);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -6,7 +6,7 @@
 #include "render/gl/GlContext.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 TEST(RenderEngine, ParsesTheChoicesAndRefusesOthers) {
   EXPECT_EQ(parseEngineChoice("auto"), EngineChoice::Auto);
@@ -37,5 +37,5 @@ TEST(RenderEngine, AutoTakesTheGpuOrTheCpuRayCaster) {
   EXPECT_EQ(makeRenderEngine(EngineChoice::Cpu, 1).description, "cpu: 1 thread");
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

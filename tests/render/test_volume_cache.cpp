@@ -8,7 +8,7 @@
 #include "render/VolumeCache.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 struct Copy {
   std::vector<const Volume*> from;
@@ -46,5 +46,5 @@ TEST(VolumeCache, RebuildsOnChangeAndDropsWhatIsNoLongerDrawn) {
   EXPECT_EQ(made, 3);  // b's copy was never dropped
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -19,7 +19,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 
@@ -101,5 +101,5 @@ TEST_F(Concurrency, ScenesLoadedAndDrawnTogetherGiveThePicturesDrawnAlone) {
   }
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -11,7 +11,7 @@
 #include "scene/Movie.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 Project oneViewTwoChannels() {
   Project p;
@@ -272,5 +272,5 @@ TEST(MovieFrames, KeyedChannelLooksFadeBetweenKeys) {
   EXPECT_NEAR(middle.datasets[0].channels[0].alpha, p.datasets[0].channels[0].alpha, 1e-6);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

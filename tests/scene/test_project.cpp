@@ -24,7 +24,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 
@@ -520,7 +520,6 @@ TEST(Layout, ViewsTileTheImage) {
   EXPECT_FLOAT_EQ(scene.project.views[1].settings.camera.zoom, 1.0f);  // zoom not synced
 }
 
-}  // namespace
 TEST(ProjectScene, LoadingReportsProgressOverAllDatasetsAndCancels) {
   const fs::path dir = test::scratchDir("scene-progress");
   ProjectScene scene;
@@ -547,4 +546,5 @@ TEST(ProjectScene, LoadingReportsProgressOverAllDatasetsAndCancels) {
   }
 }
 
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -22,7 +22,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
@@ -247,5 +247,5 @@ TEST_F(ProjectErrors, RandomEditsGiveOnlyErrorsNamingTheProject) {
   EXPECT_GT(renders, 10);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

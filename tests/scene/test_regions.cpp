@@ -19,7 +19,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 
@@ -328,5 +328,5 @@ TEST(Regions, VersionThreeFileStillOpens) {
   EXPECT_EQ(scene.datasets[0].data->extent(), (Extent{40, 36, 16}));
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

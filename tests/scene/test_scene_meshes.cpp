@@ -19,7 +19,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 // The nucleus surface in ../shared/data was made by VTK from channel 0 of
 // the nucleus stack, in µm with voxel (i, j, k) at (i, j, k) · spacing (the
@@ -162,5 +162,5 @@ TEST(SceneMeshes, EverySharedMeshRendersInsideTheSample) {
   }
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

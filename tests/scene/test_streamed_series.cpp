@@ -15,7 +15,7 @@
 #include "support/TestSupport.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 namespace fs = std::filesystem;
 
@@ -159,5 +159,5 @@ TEST(StreamedSeries, LevelsPerTimePointFollowEachTimePoint) {
   EXPECT_LE(scene.levels->size(), kPoints);
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -12,7 +12,7 @@
 #include "scene/ProjectScene.h"
 
 namespace fluxel {
-namespace {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
 
 // A dataset of one channel whose voxels are 255 in planes [z0, z1], 0 elsewhere.
 Dataset slab(Extent e, double spacing, std::size_t z0, std::size_t z1) {
@@ -143,5 +143,5 @@ TEST(WorldPlacement, EveryRendererDrawsThemInDepthOrder) {
   }
 }
 
-}  // namespace
+}  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

@@ -42,8 +42,8 @@ struct JxrDecoder {
 }  // namespace
 
 void decodeJpegXrHere(std::span<const std::byte> in, std::size_t width, std::size_t height,
-                  VoxelType type, std::size_t samples, std::span<std::byte> out,
-                  const std::filesystem::path& file, std::string_view what) {
+                      VoxelType type, std::size_t samples, std::span<std::byte> out,
+                      const std::filesystem::path& file, std::string_view what) {
   const std::string block(what);
   auto fail = [&](const std::string& reason) {
     throw Error(ErrorCode::Corrupt, file, block + ": JPEG-XR data " + reason);

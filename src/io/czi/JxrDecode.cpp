@@ -6,12 +6,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
-#include <algorithm>
 #include <mutex>
 #include <string>
 #include <system_error>
@@ -100,7 +100,8 @@ Helper start(const fs::path& file, const std::string& what) {
   }
   int ends[2];
   if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, ends) != 0)
-    throw Error(ErrorCode::Unreadable, file, what + ": could not start the JPEG-XR helper (no socket)");
+    throw Error(ErrorCode::Unreadable, file,
+                what + ": could not start the JPEG-XR helper (no socket)");
   // A helper that stops answering is given up rather than waited for.
   const timeval limit{kDecodeSeconds, 0};
   ::setsockopt(ends[0], SOL_SOCKET, SO_RCVTIMEO, &limit, sizeof limit);
@@ -116,9 +117,9 @@ Helper start(const fs::path& file, const std::string& what) {
   ::close(ends[1]);
   if (failed != 0) {
     ::close(ends[0]);
-    throw Error(ErrorCode::Unreadable, file,
-                what + ": could not start the JPEG-XR helper " + name + " (" +
-                    std::strerror(failed) + ")");
+    throw Error(
+        ErrorCode::Unreadable, file,
+        what + ": could not start the JPEG-XR helper " + name + " (" + std::strerror(failed) + ")");
   }
   h.socket = ends[0];
   return h;
@@ -160,8 +161,8 @@ void decodeJpegXr(std::span<const std::byte> in, std::size_t width, std::size_t 
   const std::string block(what);
   if (in.size() > jxr::kMaxStream || out.size() > jxr::kMaxPixels) {
     throw Error(ErrorCode::Unsupported, file,
-                block + " is a JPEG-XR image too large to decode (" +
-                    std::to_string(in.size()) + " bytes)");
+                block + " is a JPEG-XR image too large to decode (" + std::to_string(in.size()) +
+                    " bytes)");
   }
   Helper h;
   if (!pool().take(h))
@@ -179,20 +180,19 @@ void decodeJpegXr(std::span<const std::byte> in, std::size_t width, std::size_t 
   const bool answered =
       sendAll(h.socket, &request, sizeof request) &&
       sendAll(h.socket, block.data(), static_cast<std::size_t>(request.whatSize)) &&
-      sendAll(h.socket, in.data(), in.size()) &&
-      receiveAll(h.socket, &response, sizeof response) &&
-      (response.failed ? response.size <= jxr::kMaxWhat + 1024 &&
-                             (reason.resize(response.size),
-                              receiveAll(h.socket, reason.data(), reason.size()))
-                       : response.size == out.size() &&
-                             receiveAll(h.socket, out.data(), out.size()));
+      sendAll(h.socket, in.data(), in.size()) && receiveAll(h.socket, &response, sizeof response) &&
+      (response.failed
+           ? response.size <= jxr::kMaxWhat + 1024 &&
+                 (reason.resize(response.size), receiveAll(h.socket, reason.data(), reason.size()))
+           : response.size == out.size() && receiveAll(h.socket, out.data(), out.size()));
   if (!answered) {
     // The helper crashed on this stream, or stopped answering: damaged
     // data (the helper itself is tested on valid streams).
     retire(h);
     throw Error(ErrorCode::Corrupt, file,
-                block + ": JPEG-XR data is damaged: the decoder (jxrlib) crashed on it or did "
-                        "not finish");
+                block +
+                    ": JPEG-XR data is damaged: the decoder (jxrlib) crashed on it or did "
+                    "not finish");
   }
   pool().give(h);
   if (response.failed) {
