@@ -44,6 +44,11 @@ target_link_libraries(fluxel_io PUBLIC fluxel_core nlohmann_json::nlohmann_json
                                         assimp::assimp PkgConfig::FFMPEG PkgConfig::ZSTD PkgConfig::BLOSC
                                         Threads::Threads)
 fluxel_target_options(fluxel_io)
+# Compiled six files at a time (most include nlohmann/json), which halves
+# the library's build; the readers whose helpers share names with another's
+# stay apart.
+set_target_properties(fluxel_io PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
+set_source_files_properties(nd2/Nd2Reader.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # JPEG-XR is decoded in a helper program of its own (czi/JxrDecode.h):
 # jxrlib crashes on some damaged streams, and a crash there must not take
