@@ -125,34 +125,6 @@ Helper start(const fs::path& file, const std::string& what) {
   return h;
 }
 
-bool sendAll(int socket, const void* data, std::size_t size) {
-  const auto* p = static_cast<const char*>(data);
-  while (size > 0) {
-    const ssize_t n = ::send(socket, p, size, MSG_NOSIGNAL);
-    if (n < 0 && errno == EINTR)
-      continue;
-    if (n <= 0)
-      return false;
-    p += n;
-    size -= static_cast<std::size_t>(n);
-  }
-  return true;
-}
-
-bool receiveAll(int socket, void* data, std::size_t size) {
-  auto* p = static_cast<char*>(data);
-  while (size > 0) {
-    const ssize_t n = ::recv(socket, p, size, 0);
-    if (n < 0 && errno == EINTR)
-      continue;
-    if (n <= 0)
-      return false;
-    p += n;
-    size -= static_cast<std::size_t>(n);
-  }
-  return true;
-}
-
 }  // namespace
 
 void decodeJpegXr(std::span<const std::byte> in, std::size_t width, std::size_t height,
@@ -178,13 +150,15 @@ void decodeJpegXr(std::span<const std::byte> in, std::size_t width, std::size_t 
   jxr::Response response;
   std::string reason;
   const bool answered =
-      sendAll(h.socket, &request, sizeof request) &&
-      sendAll(h.socket, block.data(), static_cast<std::size_t>(request.whatSize)) &&
-      sendAll(h.socket, in.data(), in.size()) && receiveAll(h.socket, &response, sizeof response) &&
+      jxr::sendAll(h.socket, &request, sizeof request) &&
+      jxr::sendAll(h.socket, block.data(), static_cast<std::size_t>(request.whatSize)) &&
+      jxr::sendAll(h.socket, in.data(), in.size()) &&
+      jxr::receiveAll(h.socket, &response, sizeof response) &&
       (response.failed
            ? response.size <= jxr::kMaxWhat + 1024 &&
-                 (reason.resize(response.size), receiveAll(h.socket, reason.data(), reason.size()))
-           : response.size == out.size() && receiveAll(h.socket, out.data(), out.size()));
+                 (reason.resize(response.size),
+                  jxr::receiveAll(h.socket, reason.data(), reason.size()))
+           : response.size == out.size() && jxr::receiveAll(h.socket, out.data(), out.size()));
   if (!answered) {
     // The helper crashed on this stream, or stopped answering: damaged
     // data (the helper itself is tested on valid streams).

@@ -3,8 +3,6 @@
 // each answered on standard output (one socket), until the input ends.
 #include <unistd.h>
 
-#include <cerrno>
-#include <csignal>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -17,44 +15,11 @@
 #include "io/czi/JxrCodec.h"
 #include "io/czi/JxrProtocol.h"
 
-namespace {
-
-bool readAll(void* data, std::size_t size) {
-  auto* p = static_cast<char*>(data);
-  while (size > 0) {
-    const ssize_t n = ::read(STDIN_FILENO, p, size);
-    if (n < 0 && errno == EINTR)
-      continue;
-    if (n <= 0)
-      return false;
-    p += n;
-    size -= static_cast<std::size_t>(n);
-  }
-  return true;
-}
-
-bool writeAll(const void* data, std::size_t size) {
-  const auto* p = static_cast<const char*>(data);
-  while (size > 0) {
-    const ssize_t n = ::write(STDOUT_FILENO, p, size);
-    if (n < 0 && errno == EINTR)
-      continue;
-    if (n <= 0)
-      return false;
-    p += n;
-    size -= static_cast<std::size_t>(n);
-  }
-  return true;
-}
-
-}  // namespace
-
 int main() {
   using namespace fluxel;
-  std::signal(SIGPIPE, SIG_IGN);  // a reader gone away ends the loop instead
   for (;;) {
     jxr::Request request;
-    if (!readAll(&request, sizeof request))
+    if (!jxr::receiveAll(STDIN_FILENO, &request, sizeof request))
       return 0;  // the reader closed the socket: done
     if (request.magic != jxr::kMagic || request.whatSize > jxr::kMaxWhat ||
         request.inSize > jxr::kMaxStream || request.outSize > jxr::kMaxPixels ||
@@ -62,7 +27,8 @@ int main() {
       return 2;
     std::string what(request.whatSize, '\0');
     std::vector<std::byte> in(request.inSize), out(request.outSize);
-    if (!readAll(what.data(), what.size()) || !readAll(in.data(), in.size()))
+    if (!jxr::receiveAll(STDIN_FILENO, what.data(), what.size()) ||
+        !jxr::receiveAll(STDIN_FILENO, in.data(), in.size()))
       return 0;
     jxr::Response response;
     std::string reason;
@@ -79,10 +45,11 @@ int main() {
       reason = what + ": JPEG-XR data could not be decoded (" + e.what() + ")";
     }
     response.size = response.failed ? reason.size() : out.size();
-    if (!writeAll(&response, sizeof response) ||
-        !writeAll(response.failed ? static_cast<const void*>(reason.data())
-                                  : static_cast<const void*>(out.data()),
-                  response.size))
+    if (!jxr::sendAll(STDOUT_FILENO, &response, sizeof response) ||
+        !jxr::sendAll(STDOUT_FILENO,
+                      response.failed ? static_cast<const void*>(reason.data())
+                                      : static_cast<const void*>(out.data()),
+                      response.size))
       return 0;
   }
 }
