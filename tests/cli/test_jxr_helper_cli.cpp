@@ -30,8 +30,9 @@ fs::path jpegXrFile() {
 TEST(JpegXrHelperCli, RendersThroughTheHelper) {
   const fs::path png = test::scratchDir("jxr_helper_cli") / "found.png";
   std::string out;
-  EXPECT_EQ(runWith("", "render " + test::shellQuote(jpegXrFile().string()) +
-                            " --width 32 --height 32 -o " + test::shellQuote(png.string()),
+  EXPECT_EQ(runWith("",
+                    "render " + test::shellQuote(jpegXrFile().string()) +
+                        " --width 32 --height 32 -o " + test::shellQuote(png.string()),
                     &out),
             0)
       << out;

@@ -224,5 +224,26 @@ TEST_F(Truncated, MetadataPromisingMorePlanesThanPagesSaysHowManyAreMissing) {
       << d.notes()[0];
 }
 
+// A TIFF cut inside its first directory, whose description declares no z
+// planes (found by fuzzing: salvaging divided by the planes per time point).
+TEST(TruncatedTiff, NothingToSalvageWhenNoPlanesAreDeclared) {
+  const std::filesystem::path file =
+      test::sourceDir() / "tests/fixtures/fuzz/tiff/salvage-no-planes-division";
+  ReadOptions options;
+  for (const bool salvage : {false, true}) {
+    options.salvage = salvage;
+    try {
+      openDataset(file, options);
+      FAIL() << "opened";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::Truncated) << e.what();
+      EXPECT_EQ(e.path(), file);
+      if (salvage) {
+        EXPECT_TRUE(contains(e.what(), "nothing can be salvaged")) << e.what();
+      }
+    }
+  }
+}
+
 }  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

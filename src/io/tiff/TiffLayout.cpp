@@ -244,6 +244,12 @@ std::size_t saturatingProduct(std::initializer_list<std::size_t> factors) {
 std::string salvageLayout(const TiffFile& file, TiffLayout& layout, std::size_t completePages,
                           std::uint64_t fileSize, const std::string& why) {
   const std::size_t channels = layout.channels, depth = layout.extent.z, frames = layout.frames;
+  if (channels == 0 || depth == 0 || frames == 0) {
+    throw Error(ErrorCode::Truncated, file.path(),
+                why + "; the file declares no planes (" + std::to_string(channels) + " × " +
+                    std::to_string(depth) + " × " + std::to_string(frames) +
+                    " channels × z planes × time points), so nothing can be salvaged");
+  }
   const std::size_t planeBytes = layout.extent.x * layout.extent.y * bytesPerVoxel(layout.type);
   std::vector<PlaneRef> readable;
   std::vector<std::size_t> linear;
