@@ -41,7 +41,7 @@ struct JxrDecoder {
 
 }  // namespace
 
-void decodeJpegXrHere(std::span<const std::byte> in, std::size_t width, std::size_t height,
+void decodeJpegXrHere(std::span<std::byte> in, std::size_t width, std::size_t height,
                       VoxelType type, std::size_t samples, std::span<std::byte> out,
                       const std::filesystem::path& file, std::string_view what) {
   const std::string block(what);
@@ -74,10 +74,8 @@ void decodeJpegXrHere(std::span<const std::byte> in, std::size_t width, std::siz
         (bytes > 4 && std::uint64_t(value) + bytes > in.size()))
       fail("has a damaged tag " + std::to_string(i) + " in its directory");
   }
-  // jxrlib reads from a buffer it does not change; its stream API takes a non-const pointer.
-  std::vector<std::byte> copy(in.begin(), in.end());
   JxrDecoder d;
-  if (Failed(CreateWS_Memory(&d.stream, copy.data(), copy.size())))
+  if (Failed(CreateWS_Memory(&d.stream, in.data(), in.size())))
     fail("could not be opened");
   if (Failed(PKImageDecode_Create_WMP(&d.decode)))
     fail("could not be opened");

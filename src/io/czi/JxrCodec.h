@@ -18,7 +18,8 @@ namespace fluxel {
 // writes grey images as 8bppGray, 16bppGray or 32bppGrayFloat and colour ones as 24bppBGR
 // or 48bppRGB; the image's size and format must agree with the directory, and RGB images are
 // swapped to the B G R order of colour subblocks. Throws Error naming `file` and `what`.
-void decodeJpegXrHere(std::span<const std::byte> in, std::size_t width, std::size_t height,
+// `in` is not changed; jxrlib's stream API takes it as a non-const pointer.
+void decodeJpegXrHere(std::span<std::byte> in, std::size_t width, std::size_t height,
                       VoxelType type, std::size_t samples, std::span<std::byte> out,
                       const std::filesystem::path& file, std::string_view what);
 

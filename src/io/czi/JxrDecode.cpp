@@ -149,16 +149,20 @@ void decodeJpegXr(std::span<const std::byte> in, std::size_t width, std::size_t 
   request.outSize = out.size();
   jxr::Response response;
   std::string reason;
-  const bool answered =
-      jxr::sendAll(h.socket, &request, sizeof request) &&
-      jxr::sendAll(h.socket, block.data(), static_cast<std::size_t>(request.whatSize)) &&
-      jxr::sendAll(h.socket, in.data(), in.size()) &&
-      jxr::receiveAll(h.socket, &response, sizeof response) &&
-      (response.failed
-           ? response.size <= jxr::kMaxWhat + 1024 &&
-                 (reason.resize(response.size),
-                  jxr::receiveAll(h.socket, reason.data(), reason.size()))
-           : response.size == out.size() && jxr::receiveAll(h.socket, out.data(), out.size()));
+  auto exchange = [&] {
+    if (!jxr::sendAll(h.socket, &request, sizeof request) ||
+        !jxr::sendAll(h.socket, block.data(), static_cast<std::size_t>(request.whatSize)) ||
+        !jxr::sendAll(h.socket, in.data(), in.size()) ||
+        !jxr::receiveAll(h.socket, &response, sizeof response))
+      return false;
+    if (!response.failed)
+      return response.size == out.size() && jxr::receiveAll(h.socket, out.data(), out.size());
+    if (response.size > jxr::kMaxWhat + 1024)
+      return false;
+    reason.resize(response.size);
+    return jxr::receiveAll(h.socket, reason.data(), reason.size());
+  };
+  const bool answered = exchange();
   if (!answered) {
     // The helper crashed on this stream, or stopped answering: damaged
     // data (the helper itself is tested on valid streams).
