@@ -60,7 +60,7 @@ target_compile_definitions(fluxel_app_tests PRIVATE
 # The robustness suite's soak runs 600 interactions here (200 sanitized,
 # which is slower), about two minutes; the long run is ./dev soak (10,000).
 # Qt Test stops a test function after 5 minutes unless told otherwise.
-if(FLUXEL_SANITIZE)
+if(FLUXEL_SANITIZE OR FLUXEL_SANITIZE_THREAD)
   set(soak_interactions 200)
 else()
   set(soak_interactions 600)

@@ -2,6 +2,8 @@ add_executable(fluxel
   main.cpp
   InfoCommand.cpp
   SampleCommand.cpp
+  ConvertCommand.cpp
+  PyramidOutput.cpp
   BenchCommand.cpp
   ProcessCommand.cpp
   HistogramCommand.cpp

@@ -12,6 +12,7 @@ namespace fluxel::cli {
 
 void addInfoCommand(CLI::App& app);
 void addSampleCommand(CLI::App& app);
+void addConvertCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
 void addProcessCommand(CLI::App& app);
 void addHistogramCommand(CLI::App& app);

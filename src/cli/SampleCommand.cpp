@@ -4,8 +4,10 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cli/Commands.h"
+#include "cli/PyramidOutput.h"
 #include "core/Parallel.h"
 #include "io/ImageJWriter.h"
 #include "io/NrrdWriter.h"
@@ -21,6 +23,31 @@ struct SampleCliOptions {
   std::size_t channels = 3;
   std::uint64_t seed = 1;
   int bits = 8;
+  std::string zarr;  // an OME-Zarr pyramid, written slab by slab
+  PyramidCliOptions pyramid;
+};
+
+// The 8-bit sample's slabs as 16 bits (v × 257), as widened() does.
+class WidenedSlabs final : public SlabSource {
+ public:
+  explicit WidenedSlabs(std::shared_ptr<const SlabSource> narrow) : narrow_(std::move(narrow)) {}
+  std::vector<Volume> readSlab(std::size_t frame, std::size_t z0, std::size_t z1) const override {
+    std::vector<Volume> wide;
+    for (const Volume& v : narrow_->readSlab(frame, z0, z1)) {
+      Volume w = Volume::allocate(VoxelType::UInt16, v.extent());
+      w.setSpacing(v.spacing());
+      w.setUnit(v.unit());
+      const auto in = v.voxels<std::uint8_t>();
+      auto out = w.voxels<std::uint16_t>();
+      for (std::size_t i = 0; i < in.size(); ++i)
+        out[i] = static_cast<std::uint16_t>(in[i] * 257u);
+      wide.push_back(std::move(w));
+    }
+    return wide;
+  }
+
+ private:
+  std::shared_ptr<const SlabSource> narrow_;
 };
 
 // The 8-bit sample as 16 bits: v × 257, so that 255 becomes 65535.
@@ -52,6 +79,19 @@ void runSample(const SampleCliOptions& o) {
                   static_cast<std::size_t>(size[2])};
   options.channels = o.channels;
   options.seed = o.seed;
+  if (!o.zarr.empty()) {
+    if (!o.output.empty())
+      throw CLI::ValidationError("output", "give an output file or --zarr, not both");
+    SlabSeries series = sampleSeries(options);
+    if (o.bits == 16) {
+      series.shape.type = VoxelType::UInt16;
+      series.slabs = std::make_shared<WidenedSlabs>(series.slabs);
+    }
+    writePyramidWithProgress(series, o.zarr, o.pyramid);
+    return;
+  }
+  if (o.output.empty())
+    throw CLI::ValidationError("output", "give an output file (or --zarr STORE)");
   const auto start = std::chrono::steady_clock::now();
   Dataset sample = generateSample(options);
   if (o.bits == 16)
@@ -84,10 +124,9 @@ void addSampleCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "sample",
       "Write the procedural sample dataset (fibres, nuclei, muscle) as an ImageJ TIFF, or as "
-      "NRRD files, one per channel");
+      "NRRD files, one per channel, or as a multiscale OME-Zarr store (--zarr)");
   cmd->add_option("output", options->output,
-                  "Output .tif file, or NAME.nrrd for NAME-c0.nrrd, NAME-c1.nrrd, …")
-      ->required();
+                  "Output .tif file, or NAME.nrrd for NAME-c0.nrrd, NAME-c1.nrrd, …");
   cmd->add_option("--size", options->size, "Size in voxels: X,Y,Z")->capture_default_str();
   cmd->add_option("--channels", options->channels, "Number of channels (1-4)")
       ->check(CLI::Range(1, 4))
@@ -96,6 +135,10 @@ void addSampleCommand(CLI::App& app) {
   cmd->add_option("--bits", options->bits, "8, or 16 (the 8-bit values × 257)")
       ->check(CLI::IsMember({8, 16}))
       ->capture_default_str();
+  cmd->add_option("--zarr", options->zarr,
+                  "Write a multiscale OME-Zarr store instead, drawn and written slab by slab, so "
+                  "that it may be far larger than memory");
+  addPyramidOptions(*cmd, options->pyramid);
   cmd->callback([options] { runSample(*options); });
 }
 

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   fluxel::cli::addInfoCommand(app);
   fluxel::cli::addSampleCommand(app);
+  fluxel::cli::addConvertCommand(app);
   fluxel::cli::addBenchCommand(app);
   fluxel::cli::addProcessCommand(app);
   fluxel::cli::addHistogramCommand(app);

@@ -5,6 +5,7 @@ add_library(fluxel_core
   Volume.cpp
   Dataset.cpp
   FrameStream.cpp
+  SlabSource.cpp
   VoxelType.cpp
   SettingsSchema.cpp
   Project.cpp

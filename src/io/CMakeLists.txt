@@ -21,6 +21,7 @@ add_library(fluxel_io
   nd2/Nd2Reader.cpp
   zarr/ZarrArray.cpp
   zarr/ZarrReader.cpp
+  zarr/ZarrWriter.cpp
   Libraries.cpp
   tiff/TiffFile.cpp
   tiff/TiffStructure.cpp

@@ -124,4 +124,43 @@ void decompress(Codec codec, std::span<const std::byte> in, std::span<std::byte>
   }
 }
 
+std::vector<std::byte> compress(Codec codec, std::span<const std::byte> in, int level,
+                                std::size_t typeSize) {
+  std::vector<std::byte> out;
+  switch (codec) {
+    case Codec::Zstd: {
+      out.resize(ZSTD_compressBound(in.size()));
+      const std::size_t n = ZSTD_compress(out.data(), out.size(), in.data(), in.size(), level);
+      if (ZSTD_isError(n))
+        throw Error(ErrorCode::WriteFailed, std::string("zstd: ") + ZSTD_getErrorName(n));
+      out.resize(n);
+      return out;
+    }
+    case Codec::Zlib: {
+      uLongf n = compressBound(static_cast<uLong>(in.size()));
+      out.resize(n);
+      if (in.size() > UINT_MAX || compress2(reinterpret_cast<Bytef*>(out.data()), &n,
+                                            reinterpret_cast<const Bytef*>(in.data()),
+                                            static_cast<uLong>(in.size()), level) != Z_OK)
+        throw Error(ErrorCode::WriteFailed, "zlib could not compress a block");
+      out.resize(n);
+      return out;
+    }
+    case Codec::Blosc: {
+      if (in.size() > static_cast<std::size_t>(BLOSC_MAX_BUFFERSIZE))
+        throw Error(ErrorCode::InvalidArgument, "a Blosc block holds at most 2 GiB");
+      out.resize(in.size() + BLOSC_MAX_OVERHEAD);
+      const int n = blosc_compress_ctx(level, BLOSC_SHUFFLE, typeSize, in.size(), in.data(),
+                                       out.data(), out.size(), "zstd", 0, 1);
+      if (n <= 0)
+        throw Error(ErrorCode::WriteFailed, "Blosc could not compress a block (is zstd built in?)");
+      out.resize(static_cast<std::size_t>(n));
+      return out;
+    }
+    case Codec::Gzip:
+      break;
+  }
+  throw Error(ErrorCode::Unsupported, "gzip blocks are read, not written");
+}
+
 }  // namespace fluxel

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <span>
 #include <string_view>
+#include <vector>
 
 namespace fluxel {
 
@@ -27,5 +28,11 @@ double maxExpansion(Codec codec);
 // `file` and `what` the block is ("subblock 12").
 void decompress(Codec codec, std::span<const std::byte> in, std::span<std::byte> out,
                 const std::filesystem::path& file, std::string_view what);
+
+// Compresses `in` as one block that decompress() reads back: zstd at
+// `level` (1..19), zlib at `level` (1..9), Blosc with zstd inside at
+// `level` (1..9), its bytes shuffled by `typeSize`. Gzip is not written.
+std::vector<std::byte> compress(Codec codec, std::span<const std::byte> in, int level,
+                                std::size_t typeSize = 1);
 
 }  // namespace fluxel

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/Dataset.h"
+#include "core/SlabSource.h"
 #include "io/ReadOptions.h"
 
 namespace fluxel {
@@ -71,6 +72,15 @@ class Reader {
     (void)path;
     (void)options;
     (void)budget;
+    return std::nullopt;
+  }
+  // Opens the series for reading in z slabs (fluxel convert): its header
+  // now, its planes as they are asked for. Nullopt when this reader cannot
+  // read planes alone (openSlabSeries then reads the whole).
+  virtual std::optional<SlabSeries> openSlabs(const std::filesystem::path& path,
+                                              const ReadOptions& options) const {
+    (void)path;
+    (void)options;
     return std::nullopt;
   }
 };

@@ -368,4 +368,34 @@ Dataset openChannels(const std::vector<std::filesystem::path>& paths, const Read
   return dataset;
 }
 
+SlabSeries openSlabSeries(const std::vector<std::filesystem::path>& paths,
+                          const ReadOptions& given) {
+  if (paths.empty())
+    throw Error(ErrorCode::InvalidArgument, "no input files given");
+  ReadOptions options = given;
+  if (!options.memoryLimit)
+    options.memoryLimit = defaultMemoryLimit();
+  std::optional<SlabSeries> series;
+  const std::filesystem::path& path = paths.front();
+  if (paths.size() == 1 && std::filesystem::exists(path)) {
+    forgetCheckedClaim();
+    series = ReaderRegistry::instance().readerFor(path).openSlabs(path, options);
+  }
+  if (!series) {
+    options.streamFrames = false;
+    series = slabsOf(openChannels(paths, options));
+  } else if (options.spacing || options.unit) {
+    // openChannels applied them to the dataset read whole.
+    if (options.spacing) {
+      const glm::dvec3& s = *options.spacing;
+      if (!(s.x > 0 && s.y > 0 && s.z > 0))
+        throw Error(ErrorCode::InvalidArgument, path, "voxel spacing must be positive");
+      series->shape.spacing = s;
+    }
+    if (options.unit)
+      series->shape.unit = *options.unit;
+  }
+  return std::move(*series);
+}
+
 }  // namespace fluxel

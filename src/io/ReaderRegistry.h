@@ -31,6 +31,13 @@ class ReaderRegistry {
 // the spacing override of `options`.
 Dataset openDataset(const std::filesystem::path& path, const ReadOptions& options = {});
 
+// Opens the sources as channels of one series to be read in z slabs
+// (Reader::openSlabs): one file whose reader reads planes alone, read as
+// asked; anything else read whole by openChannels first (then
+// SlabSeries::streamed is false). Applies the spacing override.
+SlabSeries openSlabSeries(const std::vector<std::filesystem::path>& paths,
+                          const ReadOptions& options = {});
+
 // The series a source holds (Reader::listSeries): empty for a source of one
 // image.
 std::vector<SeriesInfo> listSeries(const std::filesystem::path& path,

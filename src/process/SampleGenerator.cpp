@@ -35,7 +35,8 @@ using sample::Scene;
 constexpr std::size_t kMaxDimension = 1u << 16;
 constexpr std::size_t kMaxBytes = std::size_t{8} << 30;
 
-void validate(const SampleOptions& o) {
+// `inMemory`: the whole sample is made at once, so its bytes are limited.
+void validate(const SampleOptions& o, bool inMemory) {
   const Extent& s = o.size;
   if (s.x == 0 || s.y == 0 || s.z == 0) {
     throw Error(ErrorCode::InvalidArgument, "sample size " + std::to_string(s.x) + "×" +
@@ -52,7 +53,7 @@ void validate(const SampleOptions& o) {
   }
   // Each factor is at most 2^16 and channels at most 4, so this cannot overflow.
   const std::size_t bytes = s.x * s.y * s.z * o.channels;
-  if (bytes > kMaxBytes) {
+  if (inMemory && bytes > kMaxBytes) {
     throw Error(ErrorCode::InvalidArgument,
                 "a sample of " + std::to_string(s.x) + "×" + std::to_string(s.y) + "×" +
                     std::to_string(s.z) + "×" + std::to_string(o.channels) + " would take " +
@@ -187,15 +188,16 @@ class SlabRenderer {
         acc_(nx_),
         noise_(nx_ + 1) {}
 
+  // Into `out`, which holds the slices from `outZ0` on.
   void render(const ChannelScene& channel, const sample::SliceBins& bins, std::size_t z0,
-              std::size_t z1, std::uint64_t stream, std::uint8_t* out) {
+              std::size_t z1, std::uint64_t stream, std::uint8_t* out, std::size_t outZ0) {
     const std::size_t last = scene_.size.z - 1;
     std::size_t next = z0 > r_ ? z0 - r_ : 0;  // the next slice to draw
     for (std::size_t z = z0; z < z1; ++z) {
       for (; next <= std::min(last, z + r_); ++next) {
         drawSlice(channel, bins, next);
       }
-      recordSlice(channel, z, hashCombine(stream, z), out + z * nx_ * ny_);
+      recordSlice(channel, z, hashCombine(stream, z), out + (z - outZ0) * nx_ * ny_);
     }
   }
 
@@ -266,7 +268,7 @@ class SlabRenderer {
 }  // namespace
 
 Dataset generateSample(const SampleOptions& options) {
-  validate(options);
+  validate(options, true);
   const Scene scene = sample::buildScene(options);
   const Extent size = options.size;
 
@@ -297,10 +299,76 @@ Dataset generateSample(const SampleOptions& options) {
     SlabRenderer renderer(scene, kx, ky, kz);
     for (std::size_t c = 0; c < options.channels; ++c) {
       renderer.render(scene.channels[c], bins[c], s * size.z / slabs, (s + 1) * size.z / slabs,
-                      hashCombine(options.seed, 0x401, c), outputs[c]);
+                      hashCombine(options.seed, 0x401, c), outputs[c], 0);
     }
   });
   return dataset;
+}
+
+namespace {
+
+// The sample drawn slab by slab as it is read: the scene is built once,
+// and each slab is split among the threads as generateSample splits the
+// whole, so its bytes are the same.
+class SampleSlabs final : public SlabSource {
+ public:
+  explicit SampleSlabs(const SampleOptions& options)
+      : options_(options),
+        scene_(sample::buildScene(options)),
+        kx_(gaussianKernel(scene_.blurSigma.x)),
+        ky_(gaussianKernel(scene_.blurSigma.y)),
+        kz_(gaussianKernel(scene_.blurSigma.z)) {
+    for (std::size_t c = 0; c < options.channels; ++c)
+      bins_.push_back(sample::binBySlice(scene_.channels[c], options.size.z));
+  }
+
+  std::vector<Volume> readSlab(std::size_t frame, std::size_t z0, std::size_t z1) const override {
+    const Extent size = options_.size;
+    if (frame != 0 || z0 >= z1 || z1 > size.z)
+      throw Error(ErrorCode::InvalidArgument, "planes " + std::to_string(z0) + " to " +
+                                                  std::to_string(z1) + " are outside the sample");
+    std::vector<Volume> volumes;
+    std::vector<std::uint8_t*> outputs;
+    for (std::size_t c = 0; c < options_.channels; ++c) {
+      Volume v = Volume::allocate(VoxelType::UInt8, {size.x, size.y, z1 - z0});
+      v.setSpacing(options_.spacing);
+      v.setUnit("µm");
+      outputs.push_back(v.voxels<std::uint8_t>().data());
+      volumes.push_back(std::move(v));
+    }
+    const std::size_t r = kz_.size() / 2, depth = z1 - z0;
+    const std::size_t parts =
+        resolveThreads(options_.threads, std::max<std::size_t>(1, depth / (2 * r + 1)));
+    parallelFor(0, parts, options_.threads, [&](std::size_t s) {
+      SlabRenderer renderer(scene_, kx_, ky_, kz_);
+      for (std::size_t c = 0; c < options_.channels; ++c) {
+        renderer.render(scene_.channels[c], bins_[c], z0 + s * depth / parts,
+                        z0 + (s + 1) * depth / parts, hashCombine(options_.seed, 0x401, c),
+                        outputs[c], z0);
+      }
+    });
+    return volumes;
+  }
+
+ private:
+  SampleOptions options_;
+  Scene scene_;
+  std::vector<float> kx_, ky_, kz_;
+  std::vector<sample::SliceBins> bins_;
+};
+
+}  // namespace
+
+SlabSeries sampleSeries(const SampleOptions& options) {
+  validate(options, false);
+  SlabSeries series;
+  series.shape = {VoxelType::UInt8, options.size, options.spacing, "µm", options.channels};
+  series.frames = 1;
+  series.channels = channelInfos(options.channels);
+  series.source = "sample:seed=" + std::to_string(options.seed);
+  series.reader = "sample";
+  series.slabs = std::make_shared<SampleSlabs>(options);
+  return series;
 }
 
 }  // namespace fluxel

@@ -6,6 +6,7 @@
 #include <glm/vec3.hpp>
 
 #include "core/Dataset.h"
+#include "core/SlabSource.h"
 #include "core/Volume.h"
 
 namespace fluxel {
@@ -32,5 +33,10 @@ struct SampleOptions {
 // in "µm". Throws Error(InvalidArgument) for an empty size, a channel count
 // outside 1..4, a non-positive spacing or a stack too large to allocate.
 Dataset generateSample(const SampleOptions& options);
+
+// The same sample as a series drawn slab by slab as it is read, for one far
+// larger than memory (fluxel sample --zarr): any slab holds the bytes of
+// generateSample's planes. Its size is not limited by memory.
+SlabSeries sampleSeries(const SampleOptions& options);
 
 }  // namespace fluxel

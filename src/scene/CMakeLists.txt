@@ -5,6 +5,7 @@ add_library(fluxel_scene
   TimePoints.cpp
   Regions.cpp
   Movie.cpp
+  Pyramid.cpp
   MovieRender.cpp
 )
 target_include_directories(fluxel_scene PUBLIC ${CMAKE_SOURCE_DIR}/src)

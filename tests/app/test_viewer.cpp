@@ -2,6 +2,8 @@
 // a slider, switch modes, drag, undo, save and reopen, and a screen capture
 // against the headless render of the same project.
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 
 #include <QAction>
@@ -46,6 +48,7 @@
 #include "io/UserConfig.h"
 #include "process/SampleGenerator.h"
 #include "render/ImageCompare.h"
+#include "support/Sanitizers.h"
 #include "support/TestSupport.h"
 
 namespace fluxel::app {
@@ -1190,6 +1193,13 @@ int main(int argc, char** argv) {
     if (!functions.isEmpty() && mine.isEmpty())
       continue;
     status |= QTest::qExec(test, QStringList{args.value(0)} + options + mine);
+  }
+  if (fluxel::test::kThreadSanitizer) {
+    // Closing the X connection unloads the GL driver, and TSan stops the
+    // process when a library its suppressions name by file
+    // (tests/tsan.supp) is unloaded. Every report has been made by now.
+    std::fflush(nullptr);
+    std::_Exit(status);
   }
   return status;
 }

@@ -12,12 +12,27 @@
 #endif
 #endif
 
+// ThreadSanitizer likewise (clang's __has_feature; GCC's __SANITIZE_THREAD__).
+#if defined(__SANITIZE_THREAD__)
+#define FLUXEL_TSAN 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define FLUXEL_TSAN 1
+#endif
+#endif
+
 namespace fluxel::test {
 
 #ifdef FLUXEL_ASAN
 inline constexpr bool kAddressSanitizer = true;
 #else
 inline constexpr bool kAddressSanitizer = false;
+#endif
+
+#ifdef FLUXEL_TSAN
+inline constexpr bool kThreadSanitizer = true;
+#else
+inline constexpr bool kThreadSanitizer = false;
 #endif
 
 }  // namespace fluxel::test

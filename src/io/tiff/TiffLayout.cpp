@@ -153,31 +153,38 @@ void checkFirstPageClaim(TiffFile& file, const TiffLayout& layout) {
   checkCompressedClaim(file, readPageInfo(file));
 }
 
-std::optional<TiffLayout> frameLayout(const TiffLayout& layout, std::size_t frame) {
+std::optional<TiffLayout> slabLayout(const TiffLayout& layout, std::size_t frame, std::size_t z0,
+                                     std::size_t z1) {
   TiffLayout one = layout;
   one.frames = 1;
+  one.extent.z = z1 - z0;
   one.planes.clear();
   std::optional<std::size_t> first;
   std::size_t last = 0;
   for (std::size_t i = 0; i < layout.planes.size(); ++i) {
     PlaneRef p = layout.planes[i];
-    if (p.frame != frame)
+    if (p.frame != frame || p.z < z0 || p.z >= z1)
       continue;
     if (!first)
       first = i;
     last = i;
     p.frame = 0;
+    p.z -= z0;
     one.planes.push_back(p);
   }
   if (!first)
     return std::nullopt;
   if (layout.contiguousOffset) {
     if (last - *first + 1 != one.planes.size())
-      return std::nullopt;  // interleaved with other time points
+      return std::nullopt;  // interleaved with other time points or planes
     const std::size_t planeBytes = layout.extent.x * layout.extent.y * bytesPerVoxel(layout.type);
     one.contiguousOffset = *layout.contiguousOffset + *first * planeBytes;
   }
   return one;
+}
+
+std::optional<TiffLayout> frameLayout(const TiffLayout& layout, std::size_t frame) {
+  return slabLayout(layout, frame, 0, layout.extent.z);
 }
 
 Dataset readLayout(TiffFile& file, const TiffLayout& layout, const ReadOptions& options) {

@@ -73,6 +73,10 @@ void checkFirstPageClaim(TiffFile& file, const TiffLayout& layout);
 // it alone; nullopt when its planes cannot be read alone (raw planes after
 // one page whose time point is not one run of them).
 std::optional<TiffLayout> frameLayout(const TiffLayout& layout, std::size_t frame);
+// The planes [z0, z1) of time point `frame` as a layout of their own, to
+// read a slab alone; nullopt as for frameLayout.
+std::optional<TiffLayout> slabLayout(const TiffLayout& layout, std::size_t frame, std::size_t z0,
+                                     std::size_t z1);
 
 // Pixel spacing from the XResolution/YResolution tags, converted to µm when
 // the resolution unit is inch or centimetre. Unset when the tags are absent.

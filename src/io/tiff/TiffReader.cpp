@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstring>
 #include <memory>
 #include <optional>
@@ -113,6 +114,56 @@ class TiffFrames final : public FrameSource {
   mutable std::unique_ptr<tiff::TiffFile> file_;  // used by one thread at a time
 };
 
+// Slabs of a TIFF series, each read from the pages that hold its planes.
+class TiffSlabs final : public SlabSource {
+ public:
+  TiffSlabs(std::filesystem::path path, tiff::TiffLayout layout, ReadOptions options)
+      : path_(std::move(path)), layout_(std::move(layout)), options_(std::move(options)) {
+    options_.progress = nullptr;
+  }
+  std::vector<Volume> readSlab(std::size_t frame, std::size_t z0, std::size_t z1) const override {
+    if (frame >= layout_.frames || z0 >= z1 || z1 > layout_.extent.z)
+      throw Error(ErrorCode::InvalidArgument, path_,
+                  "planes " + std::to_string(z0) + " to " + std::to_string(z1) + " of time point " +
+                      std::to_string(frame + 1) + " are outside the series");
+    if (!file_)
+      file_ = std::make_unique<tiff::TiffFile>(path_, "rm");
+    std::vector<Volume> volumes;
+    if (const std::optional<tiff::TiffLayout> slab = tiff::slabLayout(layout_, frame, z0, z1)) {
+      Dataset d = tiff::readLayout(*file_, *slab, options_);
+      for (std::size_t c = 0; c < d.channelCount(); ++c)
+        volumes.push_back(std::move(d.volume(c, 0)));
+      return volumes;
+    }
+    // Raw planes interleaved with others: one plane of every channel at a time.
+    for (std::size_t c = 0; c < layout_.channels; ++c) {
+      Volume v = Volume::allocate(layout_.type, {layout_.extent.x, layout_.extent.y, z1 - z0});
+      v.setSpacing(layout_.spacing);
+      v.setUnit(layout_.unit);
+      volumes.push_back(std::move(v));
+    }
+    for (std::size_t z = z0; z < z1; ++z) {
+      const std::optional<tiff::TiffLayout> one = tiff::slabLayout(layout_, frame, z, z + 1);
+      if (!one)
+        throw Error(ErrorCode::Inconsistent, path_,
+                    "plane " + std::to_string(z + 1) + " of time point " +
+                        std::to_string(frame + 1) + " is not stored in the file");
+      Dataset d = tiff::readLayout(*file_, *one, options_);
+      for (std::size_t c = 0; c < d.channelCount(); ++c) {
+        const auto plane = d.volume(c, 0).bytes();
+        std::copy(plane.begin(), plane.end(), volumes[c].bytes().data() + (z - z0) * plane.size());
+      }
+    }
+    return volumes;
+  }
+
+ private:
+  std::filesystem::path path_;
+  tiff::TiffLayout layout_;
+  ReadOptions options_;
+  mutable std::unique_ptr<tiff::TiffFile> file_;  // used by one thread at a time
+};
+
 class TiffReader final : public Reader {
  public:
   std::string_view name() const override { return "tiff"; }
@@ -161,6 +212,25 @@ class TiffReader final : public Reader {
     dataset.setReader(flavour);
     dataset.setSource(path.string());
     return dataset;
+  }
+  std::optional<SlabSeries> openSlabs(const std::filesystem::path& path,
+                                      const ReadOptions& options) const override {
+    const tiff::TiffStructure structure = tiff::scanStructure(path);
+    tiff::TiffFile file(path, "rm");
+    SlabSeries series;
+    std::string note;
+    tiff::TiffLayout layout = readableLayout(file, structure, options, note);
+    if (!note.empty())
+      series.notes.push_back(note);
+    tiff::checkLayout(file, layout);
+    tiff::checkFirstPageClaim(file, layout);
+    series.shape = {layout.type, layout.extent, layout.spacing, layout.unit, layout.channels};
+    series.frames = layout.frames;
+    series.channels = tiff::channelNames(layout);
+    series.source = path.string();
+    series.reader = layout.flavour;
+    series.slabs = std::make_shared<TiffSlabs>(path, std::move(layout), options);
+    return series;
   }
 };
 

@@ -398,10 +398,11 @@ std::vector<ChannelInfo> channelsOf(const Image& image, std::size_t count) {
   return channels;
 }
 
-// The voxels of time point t, one volume per channel.
-std::vector<Volume> readTimePoint(const Level& l, std::size_t t, unsigned threads,
-                                  const std::function<bool(double)>& progress, std::size_t done,
-                                  std::size_t total) {
+// The voxels of planes [z0, z1) of time point t, one volume per channel.
+std::vector<Volume> readPlanes(const Level& l, std::size_t t, std::size_t z0, std::size_t z1,
+                               unsigned threads, const std::function<bool(double)>& progress,
+                               std::size_t done, std::size_t total) {
+  const Extent extent{l.extent.x, l.extent.y, z1 - z0};
   std::vector<Volume> volumes;
   const VoxelType type = zarr::voxelTypeFor(l.array.element());
   for (std::size_t c = 0; c < l.channels; ++c) {
@@ -413,11 +414,13 @@ std::vector<Volume> readTimePoint(const Level& l, std::size_t t, unsigned thread
       start[*l.axes.c] = c;
     count[*l.axes.x] = l.extent.x;
     count[*l.axes.y] = l.extent.y;
-    if (l.axes.z)
-      count[*l.axes.z] = l.extent.z;
+    if (l.axes.z) {
+      start[*l.axes.z] = z0;
+      count[*l.axes.z] = z1 - z0;
+    }
     // The array's axis order need not be z, y, x: read the box in its own
     // order, then move the voxels to x fastest when it differs.
-    Volume v = Volume::allocate(type, l.extent);
+    Volume v = Volume::allocate(type, extent);
     const bool zyx = (!l.axes.z || *l.axes.z < *l.axes.y) && *l.axes.y < *l.axes.x;
     std::function<bool(double)> step;
     if (progress) {
@@ -428,7 +431,7 @@ std::vector<Volume> readTimePoint(const Level& l, std::size_t t, unsigned thread
     if (zyx) {
       l.array.readBox(start, count, type, v.bytes().data(), threads, step);
     } else {
-      Volume raw = Volume::allocate(type, l.extent);
+      Volume raw = Volume::allocate(type, extent);
       l.array.readBox(start, count, type, raw.bytes().data(), threads, step);
       // Strides of x, y, z in the box as read (C order over the array's axes).
       std::vector<std::size_t> stride(count.size(), 1);
@@ -439,9 +442,9 @@ std::vector<Volume> readTimePoint(const Level& l, std::size_t t, unsigned thread
       const std::size_t b = bytesPerVoxel(type);
       const auto in = raw.bytes();
       auto out = v.bytes();
-      for (std::size_t z = 0; z < l.extent.z; ++z)
-        for (std::size_t y = 0; y < l.extent.y; ++y)
-          for (std::size_t x = 0; x < l.extent.x; ++x)
+      for (std::size_t z = 0; z < extent.z; ++z)
+        for (std::size_t y = 0; y < extent.y; ++y)
+          for (std::size_t x = 0; x < extent.x; ++x)
             std::memcpy(out.data() + v.index(x, y, z) * b,
                         in.data() + (x * sx + y * sy + z * sz) * b, b);
     }
@@ -452,11 +455,34 @@ std::vector<Volume> readTimePoint(const Level& l, std::size_t t, unsigned thread
   return volumes;
 }
 
+// The voxels of time point t, one volume per channel.
+std::vector<Volume> readTimePoint(const Level& l, std::size_t t, unsigned threads,
+                                  const std::function<bool(double)>& progress, std::size_t done,
+                                  std::size_t total) {
+  return readPlanes(l, t, 0, l.extent.z, threads, progress, done, total);
+}
+
 class ZarrFrames final : public FrameSource {
  public:
   ZarrFrames(Level level, unsigned threads) : level_(std::move(level)), threads_(threads) {}
   std::vector<Volume> readFrame(std::size_t frame) const override {
     return readTimePoint(level_, frame, threads_, {}, 0, 1);
+  }
+
+ private:
+  Level level_;
+  unsigned threads_;
+};
+
+class ZarrSlabs final : public SlabSource {
+ public:
+  ZarrSlabs(Level level, unsigned threads) : level_(std::move(level)), threads_(threads) {}
+  std::vector<Volume> readSlab(std::size_t frame, std::size_t z0, std::size_t z1) const override {
+    if (frame >= level_.frames || z0 >= z1 || z1 > level_.extent.z)
+      throw Error(ErrorCode::InvalidArgument, level_.array.folder(),
+                  "planes " + std::to_string(z0) + " to " + std::to_string(z1) + " of time point " +
+                      std::to_string(frame + 1) + " are outside the array");
+    return readPlanes(level_, frame, z0, z1, threads_, {}, 0, 1);
   }
 
  private:
@@ -577,6 +603,27 @@ class ZarrReader final : public Reader {
                           std::make_shared<ZarrFrames>(std::move(level), options.threads), budget);
     finish(d, images, index);
     return d;
+  }
+
+  std::optional<SlabSeries> openSlabs(const fs::path& path,
+                                      const ReadOptions& options) const override {
+    const std::vector<Image> images = imagesOf(path);
+    const std::size_t index = chooseSeries(path, options, namesOf(images));
+    const Image& image = images[index];
+    // Level 0 unless one is asked for (checked by chooseLevel): slabs need not fit in memory.
+    const std::size_t levelIndex =
+        options.level ? chooseLevel(path, options, std::vector<std::size_t>(image.levels.size()))
+                      : 0;
+    Level level = openLevel(image, levelIndex);
+    SlabSeries series;
+    series.shape = {zarr::voxelTypeFor(level.array.element()), level.extent, level.spacing,
+                    level.unit, level.channels};
+    series.frames = level.frames;
+    series.channels = channelsOf(image, level.channels);
+    series.source = path.string();
+    series.reader = std::string(name());
+    series.slabs = std::make_shared<ZarrSlabs>(std::move(level), options.threads);
+    return series;
   }
 
  private:
