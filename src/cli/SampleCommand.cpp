@@ -27,22 +27,26 @@ struct SampleCliOptions {
   PyramidCliOptions pyramid;
 };
 
-// The 8-bit sample's slabs as 16 bits (v × 257), as widened() does.
+// An 8-bit volume of the sample as 16 bits: v × 257, so that 255 becomes 65535.
+Volume widenedVolume(const Volume& v) {
+  Volume w = Volume::allocate(VoxelType::UInt16, v.extent());
+  w.setSpacing(v.spacing());
+  w.setUnit(v.unit());
+  const auto in = v.voxels<std::uint8_t>();
+  auto out = w.voxels<std::uint16_t>();
+  for (std::size_t i = 0; i < in.size(); ++i)
+    out[i] = static_cast<std::uint16_t>(in[i] * 257u);
+  return w;
+}
+
+// The sample's slabs, each widened as it is read.
 class WidenedSlabs final : public SlabSource {
  public:
   explicit WidenedSlabs(std::shared_ptr<const SlabSource> narrow) : narrow_(std::move(narrow)) {}
   std::vector<Volume> readSlab(std::size_t frame, std::size_t z0, std::size_t z1) const override {
     std::vector<Volume> wide;
-    for (const Volume& v : narrow_->readSlab(frame, z0, z1)) {
-      Volume w = Volume::allocate(VoxelType::UInt16, v.extent());
-      w.setSpacing(v.spacing());
-      w.setUnit(v.unit());
-      const auto in = v.voxels<std::uint8_t>();
-      auto out = w.voxels<std::uint16_t>();
-      for (std::size_t i = 0; i < in.size(); ++i)
-        out[i] = static_cast<std::uint16_t>(in[i] * 257u);
-      wide.push_back(std::move(w));
-    }
+    for (const Volume& v : narrow_->readSlab(frame, z0, z1))
+      wide.push_back(widenedVolume(v));
     return wide;
   }
 
@@ -50,20 +54,10 @@ class WidenedSlabs final : public SlabSource {
   std::shared_ptr<const SlabSource> narrow_;
 };
 
-// The 8-bit sample as 16 bits: v × 257, so that 255 becomes 65535.
 Dataset widened(const Dataset& sample) {
   Dataset wide(sample.channels(), 1);
-  parallelFor(0, sample.channelCount(), 0, [&](std::size_t c) {
-    const Volume& v = sample.volume(c);
-    Volume w = Volume::allocate(VoxelType::UInt16, v.extent());
-    w.setSpacing(v.spacing());
-    w.setUnit(v.unit());
-    const auto in = v.voxels<std::uint8_t>();
-    auto out = w.voxels<std::uint16_t>();
-    for (std::size_t i = 0; i < in.size(); ++i)
-      out[i] = static_cast<std::uint16_t>(in[i] * 257u);
-    wide.setVolume(c, 0, std::move(w));
-  });
+  parallelFor(0, sample.channelCount(), 0,
+              [&](std::size_t c) { wide.setVolume(c, 0, widenedVolume(sample.volume(c))); });
   return wide;
 }
 
