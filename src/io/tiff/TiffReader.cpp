@@ -84,6 +84,16 @@ tiff::TiffLayout readableLayout(tiff::TiffFile& file, const tiff::TiffStructure&
   return layout;
 }
 
+// The volumes of a layout of one time point, read from `file`, one per channel.
+std::vector<Volume> readOneTimePoint(tiff::TiffFile& file, const tiff::TiffLayout& layout,
+                                     const ReadOptions& options) {
+  Dataset d = tiff::readLayout(file, layout, options);
+  std::vector<Volume> volumes;
+  for (std::size_t c = 0; c < d.channelCount(); ++c)
+    volumes.push_back(std::move(d.volume(c, 0)));
+  return volumes;
+}
+
 // The time points of a TIFF series, each read alone from the pages the
 // layout gives it. The file stays open between reads: finding a page far
 // into a file of many pages costs a walk from the first one.
@@ -100,11 +110,7 @@ class TiffFrames final : public FrameSource {
                   "time point " + std::to_string(frame + 1) + " has no planes");
     if (!file_)
       file_ = std::make_unique<tiff::TiffFile>(path_, "rm");
-    Dataset d = tiff::readLayout(*file_, *one, options_);
-    std::vector<Volume> volumes;
-    for (std::size_t c = 0; c < d.channelCount(); ++c)
-      volumes.push_back(std::move(d.volume(c, 0)));
-    return volumes;
+    return readOneTimePoint(*file_, *one, options_);
   }
 
  private:
@@ -128,13 +134,9 @@ class TiffSlabs final : public SlabSource {
                       std::to_string(frame + 1) + " are outside the series");
     if (!file_)
       file_ = std::make_unique<tiff::TiffFile>(path_, "rm");
+    if (const std::optional<tiff::TiffLayout> slab = tiff::slabLayout(layout_, frame, z0, z1))
+      return readOneTimePoint(*file_, *slab, options_);
     std::vector<Volume> volumes;
-    if (const std::optional<tiff::TiffLayout> slab = tiff::slabLayout(layout_, frame, z0, z1)) {
-      Dataset d = tiff::readLayout(*file_, *slab, options_);
-      for (std::size_t c = 0; c < d.channelCount(); ++c)
-        volumes.push_back(std::move(d.volume(c, 0)));
-      return volumes;
-    }
     // Raw planes interleaved with others: one plane of every channel at a time.
     for (std::size_t c = 0; c < layout_.channels; ++c) {
       Volume v = Volume::allocate(layout_.type, {layout_.extent.x, layout_.extent.y, z1 - z0});
@@ -148,9 +150,9 @@ class TiffSlabs final : public SlabSource {
         throw Error(ErrorCode::Inconsistent, path_,
                     "plane " + std::to_string(z + 1) + " of time point " +
                         std::to_string(frame + 1) + " is not stored in the file");
-      Dataset d = tiff::readLayout(*file_, *one, options_);
-      for (std::size_t c = 0; c < d.channelCount(); ++c) {
-        const auto plane = d.volume(c, 0).bytes();
+      const std::vector<Volume> planes = readOneTimePoint(*file_, *one, options_);
+      for (std::size_t c = 0; c < planes.size(); ++c) {
+        const auto plane = planes[c].bytes();
         std::copy(plane.begin(), plane.end(), volumes[c].bytes().data() + (z - z0) * plane.size());
       }
     }
