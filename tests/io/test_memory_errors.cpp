@@ -94,6 +94,25 @@ TEST_F(MemoryErrors, DeflateDataClaimingMoreThanTheyCanHoldAreRefusedBeforeAlloc
   }
 }
 
+// A folder of planes reads one sample of each page; a page of interleaved
+// samples is staged a strip at a time. The staging is checked before it is
+// allocated: here one row of the strip would take 2 GiB of a 16-byte strip.
+TEST_F(MemoryErrors, AStripOfInterleavedSamplesIsCheckedBeforeItIsStaged) {
+  if (underAddressSanitizer())
+    GTEST_SKIP() << "AddressSanitizer needs a huge address space";
+  const AddressSpaceLimit limit(std::size_t{1} << 30);
+  try {
+    openDataset(dir_ / "wide_planes");
+    FAIL() << "a strip claiming 2 GiB from 16 bytes was read";
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(e.code(), ErrorCode::Truncated) << message;
+    EXPECT_TRUE(contains(message, "z000.tif")) << message;
+    EXPECT_TRUE(contains(message, "strip 0 of page 1 needs 2.0 GiB")) << message;
+    EXPECT_TRUE(contains(message, "past the end of the file")) << message;
+  }
+}
+
 TEST_F(MemoryErrors, TheUndoctoredDeflateFileStillOpens) {
   const Dataset d = openDataset(dir_ / "deflate.tif");
   EXPECT_EQ(d.extent().x, 64u);

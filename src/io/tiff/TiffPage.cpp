@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -149,6 +150,41 @@ struct BlockPlacer {
   }
 };
 
+// A strip or tile that is staged before its samples are placed is sized by
+// the header alone. Before that buffer exists, the block must be able to
+// hold it: uncompressed, its bytes must lie in the file (libtiff replaces a
+// byte count too small for the rows by the rows' size); compressed, its
+// stored bytes at the codec's largest expansion. It must fit the memory
+// budget too.
+void checkStagedBlock(const TiffFile& file, const PageInfo& page, std::uint32_t block,
+                      std::size_t want) {
+  TIFF* tif = file.get();
+  const std::string where = std::string(page.tiled ? "tile " : "strip ") + std::to_string(block) +
+                            " of page " + std::to_string(file.currentDirectory() + 1);
+  if (page.compression == COMPRESSION_NONE) {
+    const std::uint64_t offset = TIFFGetStrileOffset(tif, block);
+    std::error_code error;
+    const std::uintmax_t size = std::filesystem::file_size(file.path(), error);
+    if (!error && (offset > size || want > size - offset)) {
+      file.fail(ErrorCode::Truncated, where + " needs " + humanBytes(static_cast<double>(want)) +
+                                          " at offset " + std::to_string(offset) +
+                                          ", past the end of the file (" + std::to_string(size) +
+                                          " bytes)");
+    }
+  }
+  if (const std::optional<Codec> codec = codecLimit(page.compression)) {
+    const std::uint64_t stored = TIFFGetStrileByteCount(tif, block);
+    if (static_cast<double>(stored) * static_cast<double>(codec->maxRatio) <
+        static_cast<double>(want)) {
+      file.fail(ErrorCode::Corrupt, where + " claims " + humanBytes(static_cast<double>(want)) +
+                                        " from " + humanBytes(static_cast<double>(stored)) +
+                                        " of " + codec->name + " data, more than " + codec->name +
+                                        " can hold; the file's header is damaged");
+    }
+  }
+  checkedByteCount(file.path(), {want}, ReadOptions{});
+}
+
 void readStrips(TiffFile& file, const PageInfo& page, std::size_t bytes,
                 std::span<std::byte* const> destinations) {
   TIFF* tif = file.get();
@@ -177,6 +213,7 @@ void readStrips(TiffFile& file, const PageInfo& page, std::size_t bytes,
       if (samplesInStrip == 1) {
         target = destinations[s] + y0 * rowBytes;
       } else {
+        checkStagedBlock(file, page, strip, want);
         staging.resize(want);
         target = staging.data();
       }
@@ -205,6 +242,7 @@ void readTiles(TiffFile& file, const PageInfo& page, std::size_t bytes,
   const tmsize_t tileBytes = TIFFTileSize(tif);
   if (tileBytes <= 0)
     file.fail(ErrorCode::Corrupt, "invalid tile size");
+  checkStagedBlock(file, page, 0, static_cast<std::size_t>(tileBytes));
   std::vector<std::byte> tile(static_cast<std::size_t>(tileBytes));
   const BlockPlacer placer{page, bytes, destinations};
   for (std::uint16_t s = 0; s < (planar ? page.samplesPerPixel : 1); ++s) {
