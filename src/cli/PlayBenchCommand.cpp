@@ -15,6 +15,7 @@
 #include "cli/Commands.h"
 #include "cli/RenderSetup.h"
 #include "core/Error.h"
+#include "core/ProcessInfo.h"
 #include "render/RenderEngine.h"
 
 namespace fluxel::cli {
@@ -30,17 +31,7 @@ struct PlayBenchOptions {
 
 // The most resident memory this process has had (VmHWM), in MiB.
 double peakMiB() {
-  std::ifstream status("/proc/self/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "VmHWM:") {
-      double kib = 0;
-      status >> kib;
-      return kib / 1024.0;
-    }
-    status.ignore(4096, '\n');
-  }
-  return 0.0;
+  return static_cast<double>(processStatusBytes("VmHWM:")) / (1024.0 * 1024.0);
 }
 
 struct Pass {

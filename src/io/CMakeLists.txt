@@ -38,6 +38,7 @@ add_library(fluxel_io
   mesh/MeshReader.cpp
   mesh/SurfReader.cpp
   mesh/MeshWriter.cpp
+  HelperProcess.cpp
 )
 target_include_directories(fluxel_io PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${TEEM_INCLUDE_DIR})
 target_link_libraries(fluxel_io PUBLIC fluxel_core nlohmann_json::nlohmann_json
@@ -61,4 +62,14 @@ target_link_libraries(fluxel-jxr PRIVATE fluxel_core PkgConfig::JXR)
 fluxel_target_options(fluxel-jxr)
 add_dependencies(fluxel_io fluxel-jxr)
 target_compile_definitions(fluxel_io PRIVATE FLUXEL_JXR_HELPER_BUILT="$<TARGET_FILE:fluxel-jxr>")
+
+# Meshes that assimp reads are read in a helper program as well
+# (mesh/AssimpProtocol.h): assimp allocates what damaged headers claim, and
+# reads and writes out of bounds on some damaged files.
+add_executable(fluxel-mesh mesh/AssimpHelper.cpp)
+target_include_directories(fluxel-mesh PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(fluxel-mesh PRIVATE fluxel_core assimp::assimp)
+fluxel_target_options(fluxel-mesh)
+add_dependencies(fluxel_io fluxel-mesh)
+target_compile_definitions(fluxel_io PRIVATE FLUXEL_MESH_HELPER_BUILT="$<TARGET_FILE:fluxel-mesh>")
 fluxel_fuzz_instrument(fluxel_io)

@@ -15,29 +15,13 @@
 #include <sys/resource.h>
 
 #include "core/Error.h"
+#include "core/ProcessInfo.h"
 
 namespace fluxel {
 
 namespace {
 
 constexpr std::size_t kUnknown = std::numeric_limits<std::size_t>::max() / 4;
-
-// A "Key:  123 kB" line of /proc/meminfo or /proc/self/status, in bytes.
-std::optional<std::size_t> procField(const char* file, std::string_view field) {
-  std::ifstream in(file);
-  std::string key;
-  std::size_t kib = 0;
-  std::string unit;
-  while (in >> key) {
-    if (key == field) {
-      if (in >> kib)
-        return kib * 1024;
-      return std::nullopt;
-    }
-    std::getline(in, unit);
-  }
-  return std::nullopt;
-}
 
 // The first number of a file (cgroup limits); nullopt when absent or "max".
 std::optional<std::size_t> fileNumber(const char* file) {

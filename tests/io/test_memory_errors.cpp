@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/Error.h"
+#include "core/ProcessInfo.h"
 #include "io/MemoryBudget.h"
 #include "io/ReaderRegistry.h"
 #include "support/Sanitizers.h"
@@ -31,28 +32,13 @@ bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-// The bytes of address space the process uses now (VmSize).
-std::size_t addressSpaceUsed() {
-  std::ifstream status("/proc/self/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "VmSize:") {
-      std::size_t kib = 0;
-      status >> kib;
-      return kib * 1024;
-    }
-    std::getline(status, key);
-  }
-  return 0;
-}
-
 // Lowers RLIMIT_AS to what the process uses plus `headroom` while alive.
 class AddressSpaceLimit {
  public:
   explicit AddressSpaceLimit(std::size_t headroom) {
     getrlimit(RLIMIT_AS, &saved_);
     rlimit lowered = saved_;
-    lowered.rlim_cur = addressSpaceUsed() + headroom;
+    lowered.rlim_cur = processStatusBytes("VmSize:") + headroom;
     setrlimit(RLIMIT_AS, &lowered);
   }
   ~AddressSpaceLimit() { setrlimit(RLIMIT_AS, &saved_); }

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/ProcessInfo.h"
 #include "io/MemoryBudget.h"
 #include "process/AutoLevels.h"
 #include "render/CpuRenderer.h"
@@ -50,17 +51,7 @@ fs::path writeSeries(const fs::path& dir) {
 
 // This process's resident memory (VmRSS), in bytes.
 std::size_t residentMemory() {
-  std::ifstream status("/proc/self/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "VmRSS:") {
-      std::size_t kib = 0;
-      status >> kib;
-      return kib * 1024;
-    }
-    status.ignore(4096, '\n');
-  }
-  return 0;
+  return processStatusBytes("VmRSS:");
 }
 
 // Freed memory waits in ASan's quarantine.

@@ -12,6 +12,7 @@
 
 #include "core/Error.h"
 #include "core/VoxelType.h"
+#include "io/HelperProcess.h"
 #include "io/czi/JxrCodec.h"
 #include "io/czi/JxrProtocol.h"
 
@@ -19,7 +20,7 @@ int main() {
   using namespace fluxel;
   for (;;) {
     jxr::Request request;
-    if (!jxr::receiveAll(STDIN_FILENO, &request, sizeof request))
+    if (!helper::receiveAll(STDIN_FILENO, &request, sizeof request))
       return 0;  // the reader closed the socket: done
     if (request.magic != jxr::kMagic || request.whatSize > jxr::kMaxWhat ||
         request.inSize > jxr::kMaxStream || request.outSize > jxr::kMaxPixels ||
@@ -27,8 +28,8 @@ int main() {
       return 2;
     std::string what(request.whatSize, '\0');
     std::vector<std::byte> in(request.inSize), out(request.outSize);
-    if (!jxr::receiveAll(STDIN_FILENO, what.data(), what.size()) ||
-        !jxr::receiveAll(STDIN_FILENO, in.data(), in.size()))
+    if (!helper::receiveAll(STDIN_FILENO, what.data(), what.size()) ||
+        !helper::receiveAll(STDIN_FILENO, in.data(), in.size()))
       return 0;
     jxr::Response response;
     std::string reason;
@@ -45,11 +46,11 @@ int main() {
       reason = what + ": JPEG-XR data could not be decoded (" + e.what() + ")";
     }
     response.size = response.failed ? reason.size() : out.size();
-    if (!jxr::sendAll(STDOUT_FILENO, &response, sizeof response) ||
-        !jxr::sendAll(STDOUT_FILENO,
-                      response.failed ? static_cast<const void*>(reason.data())
-                                      : static_cast<const void*>(out.data()),
-                      response.size))
+    if (!helper::sendAll(STDOUT_FILENO, &response, sizeof response) ||
+        !helper::sendAll(STDOUT_FILENO,
+                         response.failed ? static_cast<const void*>(reason.data())
+                                         : static_cast<const void*>(out.data()),
+                         response.size))
       return 0;
   }
 }

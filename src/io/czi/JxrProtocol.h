@@ -5,11 +5,6 @@
 // request header, the subblock's description (`whatSize` bytes, for error
 // messages) and its JPEG-XR stream (`inSize` bytes); a response header,
 // then `size` bytes: the decoded pixels, or the error's reason as text.
-#include <sys/socket.h>
-#include <sys/types.h>
-
-#include <cerrno>
-#include <cstddef>
 #include <cstdint>
 
 namespace fluxel::jxr {
@@ -32,34 +27,5 @@ struct Response {
   std::uint32_t code = 0;    // ErrorCode when failed
   std::uint64_t size = 0;
 };
-
-// Moves `size` bytes through `step` (one send or receive of at most n bytes,
-// returning how many it moved), retrying interrupted calls: false once the
-// other side has gone or a receive timed out.
-template <typename Byte, typename Step>
-bool moveAll(Byte* data, std::size_t size, Step step) {
-  while (size > 0) {
-    const ssize_t n = step(data, size);
-    if (n < 0 && errno == EINTR)
-      continue;
-    if (n <= 0)
-      return false;
-    data += n;
-    size -= static_cast<std::size_t>(n);
-  }
-  return true;
-}
-
-// Sends never raise SIGPIPE: a helper gone away is an answer, not a signal.
-inline bool sendAll(int socket, const void* data, std::size_t size) {
-  return moveAll(static_cast<const char*>(data), size, [socket](const char* p, std::size_t n) {
-    return ::send(socket, p, n, MSG_NOSIGNAL);
-  });
-}
-
-inline bool receiveAll(int socket, void* data, std::size_t size) {
-  return moveAll(static_cast<char*>(data), size,
-                 [socket](char* p, std::size_t n) { return ::recv(socket, p, n, 0); });
-}
 
 }  // namespace fluxel::jxr

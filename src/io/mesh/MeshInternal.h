@@ -25,6 +25,7 @@ class Progress {
   // stop; what the callback threw is kept for rethrow().
   bool reportNoThrow(double fraction) noexcept;
   bool cancelled() const { return cancelled_; }
+  double last() const { return last_; }  // the fraction last reported
   // After reportNoThrow: rethrows the callback's exception, or throws Error(Cancelled).
   void throwIfCancelled() const;
 
@@ -32,6 +33,7 @@ class Progress {
   const std::filesystem::path& path_;
   const std::function<bool(double)>& callback_;
   bool cancelled_ = false;
+  double last_ = 0.0;
   std::exception_ptr thrown_;
 };
 

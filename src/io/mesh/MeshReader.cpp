@@ -1,11 +1,13 @@
 // Mesh files: the format is recognised from the content; Amira HyperSurfaces are read by
-// SurfReader.cpp, everything else by assimp.
+// SurfReader.cpp, everything else by assimp in the helper program fluxel-mesh
+// (AssimpHelper.cpp, AssimpProtocol.h).
 //
-// assimp allocates what a header declares without asking, so PLY, STL and glb headers are
-// checked here first, against the memory budget and against the size of the file. assimp is
-// used without a logger (its DefaultLogger is never created, so it writes nothing), and its
-// post-processing only triangulates, welds equal vertices and applies the node transforms: no
-// generated normals, no flips, no change of axes or units.
+// assimp allocates what a header declares without asking, and reads and writes out of bounds
+// on some damaged files. PLY, STL and glb headers are checked here first, against the memory
+// budget and against the size of the file, for a clear error; whatever passes is read in the
+// helper, whose address space is limited to the budget, and whose crash or silence becomes an
+// error naming the file. What the helper sends back is checked again here: every size against
+// the budget before it is allocated, every index against the vertices.
 
 #include "io/MeshReader.h"
 
@@ -23,14 +25,12 @@
 #include <system_error>
 #include <vector>
 
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
-#include <assimp/Importer.hpp>
-#include <assimp/ProgressHandler.hpp>
 #include <glm/geometric.hpp>
 
 #include "core/Error.h"
+#include "io/HelperProcess.h"
 #include "io/MemoryBudget.h"
+#include "io/mesh/AssimpProtocol.h"
 #include "io/mesh/MeshInternal.h"
 
 namespace fluxel {
@@ -43,6 +43,7 @@ namespace fs = std::filesystem;
 namespace meshio {
 
 void Progress::report(double fraction) {
+  last_ = std::clamp(fraction, 0.0, 1.0);
   if (!callback_)
     return;
   if (!callback_(std::clamp(fraction, 0.0, 1.0))) {
@@ -54,6 +55,7 @@ void Progress::report(double fraction) {
 bool Progress::reportNoThrow(double fraction) noexcept {
   if (cancelled_)
     return false;
+  last_ = std::clamp(fraction, 0.0, 1.0);
   if (!callback_)
     return true;
   try {
@@ -390,174 +392,279 @@ void checkBinaryStl(const fs::path& path, std::string_view content,
   }
 }
 
+// A glb: a 12-byte header (magic, version, total length), then chunks of a
+// length, a type and that many bytes. assimp allocates what a chunk's
+// length says before reading it.
 void checkGlb(const fs::path& path, std::string_view content) {
+  if (content.size() < 12) {
+    throw Error(ErrorCode::Truncated, path,
+                "the file holds " + std::to_string(content.size()) +
+                    " bytes, too few for a glb header (12)");
+  }
   const std::uint64_t declared = littleEndian32(content, 8);
   if (declared > content.size()) {
     throw Error(ErrorCode::Truncated, path,
                 "the file holds " + std::to_string(content.size()) +
                     " bytes, but its glb header declares " + std::to_string(declared));
   }
+  if (declared < 20) {
+    throw Error(ErrorCode::Corrupt, path,
+                "its glb header declares " + std::to_string(declared) +
+                    " bytes, too few for a header and a chunk");
+  }
+  std::uint64_t at = 12;
+  for (int chunk = 1; at + 8 <= declared; ++chunk) {
+    const std::uint64_t length = littleEndian32(content, static_cast<std::size_t>(at));
+    if (length > declared - at - 8) {
+      throw Error(ErrorCode::Truncated, path,
+                  "glb chunk " + std::to_string(chunk) + " at offset " + std::to_string(at) +
+                      " declares " + std::to_string(length) + " bytes, but " +
+                      std::to_string(declared - at - 8) + " follow it");
+    }
+    at += 8 + length;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
-// assimp
+// assimp, in the helper program fluxel-mesh (AssimpProtocol.h)
 
-class ProgressBridge : public Assimp::ProgressHandler {
- public:
-  explicit ProgressBridge(meshio::Progress& progress) : progress_(progress) {}
-  bool Update(float percentage) override {
-    if (percentage < 0.0f)  // no estimate
-      return progress_.reportNoThrow(last_);
-    // Reading and post-processing each count from 0 to 1: report the furthest so far.
-    last_ = std::max(last_, 0.95 * std::clamp(static_cast<double>(percentage), 0.0, 1.0));
-    return progress_.reportNoThrow(last_);
-  }
+// How long the helper may go without a word (progress or answer) before it
+// is given up as stuck.
+constexpr int kSilentSeconds = 300;
+// How often the reader looks at its own progress callback (for Cancel)
+// while the helper works.
+constexpr int kPollMilliseconds = 100;
 
- private:
-  meshio::Progress& progress_;
-  double last_ = 0.0;
-};
-
-// The importer owns its progress handler; ours lives on the stack, so it is handed back
-// (replaced by assimp's default) before either goes away.
-struct HandlerRelease {
-  Assimp::Importer& importer;
-  ~HandlerRelease() { importer.SetProgressHandler(nullptr); }
-};
-
-std::string replaceAll(std::string text, std::string_view from, std::string_view to) {
-  if (from.empty())
-    return text;
-  for (std::size_t at = text.find(from); at != std::string::npos;
-       at = text.find(from, at + to.size())) {
-    text.replace(at, from.size(), to);
-  }
-  return text;
+helper::Pool& meshHelpers() {
+  static helper::Pool helpers;
+  return helpers;
 }
 
-[[noreturn]] void throwAssimpError(const fs::path& path, std::string_view label,
-                                   std::string message) {
-  // assimp names a file read from memory "$$$___magic___$$$.<ext>".
-  const std::size_t magic = message.find("$$$___magic___$$$");
-  if (magic != std::string::npos) {
-    std::size_t end = magic + 17;
-    while (end < message.size() &&
-           (std::isalnum(static_cast<unsigned char>(message[end])) || message[end] == '.'))
-      ++end;
-    message.replace(magic, end - magic, path.filename().string());
+helper::Process startMeshHelper(const fs::path& path) {
+#ifdef FLUXEL_MESH_HELPER_BUILT
+  const char* built = FLUXEL_MESH_HELPER_BUILT;
+#else
+  const char* built = nullptr;
+#endif
+  const fs::path program = helper::findProgram("FLUXEL_MESH_HELPER", "fluxel-mesh", built);
+  if (program.empty()) {
+    throw Error(ErrorCode::Unsupported, path,
+                "this mesh is read by the helper program fluxel-mesh, which is not beside this "
+                "program (set FLUXEL_MESH_HELPER to where it is)");
   }
-  while (!message.empty() && (message.back() == '\n' || message.back() == ' '))
-    message.pop_back();
-  const std::string text = lower(message);
-  // The content was recognised (by its magic or first lines), but assimp's importer for it
-  // rejects it (a glTF whose JSON is cut, for example).
-  if (text.find("no suitable reader") != std::string::npos)
-    throw Error(ErrorCode::Corrupt, path, "the " + std::string(label) + " content is damaged");
-  ErrorCode code = ErrorCode::Corrupt;
-  for (const char* hint : {"unexpected end", "end of file", "eof", "truncated", "too small",
-                           "premature", "out of data", "not enough", "too short"}) {
-    if (text.find(hint) != std::string::npos)
-      code = ErrorCode::Truncated;
+  try {
+    return helper::start(program, kSilentSeconds);
+  } catch (const std::system_error& e) {
+    throw Error(ErrorCode::Unreadable, path,
+                "could not start the mesh helper " + program.string() + " (" +
+                    std::strerror(e.code().value()) + ")");
   }
-  throw Error(code, path,
-              message.empty() ? std::string("the mesh cannot be read")
-                              : "the mesh cannot be read: " + replaceAll(message, "\n", "; "));
 }
 
-MeshFile importWithAssimp(const fs::path& path, std::string_view content, Format format,
-                          const MeshReadOptions& options, meshio::Progress& progress) {
-  Assimp::Importer importer;
-  ProgressBridge bridge(progress);
-  importer.SetProgressHandler(&bridge);
-  const HandlerRelease release{importer};
+// What the helper may allocate for a file: the reader's own budget, and no
+// more than a mesh of the file's size can need. assimp's structures take a
+// few times what the file holds (a binary STL's 50 bytes a triangle become
+// about 110, then copies while welding); a glTF's buffers are files of
+// their own, so only the budget bounds it.
+constexpr std::uint64_t kHelperBytesPerFileByte = 64;
+constexpr std::uint64_t kHelperBaseBytes = std::uint64_t{256} << 20;
 
-  // Read without post-processing first: welding (JoinIdenticalVertices) compares positions,
-  // and would merge a vertex that is not a number into another one.
-  const aiScene* scene = nullptr;
-  if (format == Format::Gltf) {
-    // A .gltf names its buffers by paths relative to itself: read it from disk.
-    scene = importer.ReadFile(path.string(), 0);
-  } else {
-    // From memory, with the format we recognised as the hint (not the file's extension).
-    const char* hint = format == Format::Obj   ? "obj"
-                       : format == Format::Ply ? "ply"
-                       : format == Format::Stl ? "stl"
-                                               : "glb";
-    scene = importer.ReadFileFromMemory(content.data(), content.size(), 0, hint);
+struct HelperLimit {
+  std::uint64_t bytes = 0;
+  bool bySize = false;  // set by the file's size rather than the budget
+};
+
+HelperLimit helperMemoryLimit(const MeshReadOptions& options, Format format,
+                              std::uintmax_t fileSize) {
+  std::uint64_t budget = options.memoryLimit;
+  if (budget == 0)
+    budget = defaultMemoryLimit();
+  if (budget == 0)
+    budget = availableMemory();
+  if (format == Format::Gltf)
+    return {budget, false};
+  const double bySize = static_cast<double>(fileSize) * kHelperBytesPerFileByte + kHelperBaseBytes;
+  if (bySize >= static_cast<double>(budget))
+    return {budget, false};
+  return {static_cast<std::uint64_t>(bySize), true};
+}
+
+// A helper that is gone (it crashed, or was stopped) or stuck: what the
+// user is told.
+[[noreturn]] void throwHelperLost(const fs::path& path, const char* format, bool stuck) {
+  throw Error(ErrorCode::Corrupt, path,
+              std::string("the ") + format + " content is damaged: the importer (assimp) " +
+                  (stuck ? "did not finish within " + std::to_string(kSilentSeconds) + " s"
+                         : std::string("crashed on it")));
+}
+
+// Reads a piece's counts and data from the helper, each size checked
+// against the budget before it is allocated.
+bool receivePiece(int socket, const fs::path& path, const MeshReadOptions& options,
+                  meshio::ImportedPiece& piece) {
+  meshio::PieceHeader header;
+  if (!helper::receiveAll(socket, &header, sizeof header))
+    return false;
+  meshio::checkedMeshBytes(path, header.vertices, 2 * sizeof(glm::vec3),
+                           "the " + std::to_string(header.vertices) + " vertices of the mesh",
+                           options);
+  meshio::checkedMeshBytes(path, header.triangles, sizeof(std::array<std::uint32_t, 3>),
+                           "the " + std::to_string(header.triangles) + " faces of the mesh",
+                           options);
+  piece.positions.resize(header.vertices);
+  piece.normals.resize(header.hasNormals ? header.vertices : 0);
+  piece.triangles.resize(header.triangles);
+  return helper::receiveAll(socket, piece.positions.data(),
+                            piece.positions.size() * sizeof(glm::vec3)) &&
+         helper::receiveAll(socket, piece.normals.data(),
+                            piece.normals.size() * sizeof(glm::vec3)) &&
+         helper::receiveAll(socket, piece.triangles.data(),
+                            piece.triangles.size() * sizeof(piece.triangles[0]));
+}
+
+// Sends the request; false when the helper is gone (an idle one may have
+// been stopped since it was last used).
+bool sendMeshRequest(const helper::Process& h, const fs::path& path, const std::string& hint,
+                     std::uint64_t memoryLimit) {
+  const std::string name = path.string();
+  meshio::MeshRequest request;
+  request.memoryLimit = memoryLimit;
+  request.hintSize = hint.size();
+  request.pathSize = name.size();
+  return helper::sendAll(h.socket, &request, sizeof request) &&
+         helper::sendAll(h.socket, hint.data(), hint.size()) &&
+         helper::sendAll(h.socket, name.data(), name.size());
+}
+
+meshio::ImportedScene importInHelper(const fs::path& path, Format format, std::uintmax_t fileSize,
+                                     const MeshReadOptions& options, meshio::Progress& progress) {
+  const std::string hint = format == Format::Obj    ? "obj"
+                           : format == Format::Ply  ? "ply"
+                           : format == Format::Stl  ? "stl"
+                           : format == Format::Gltf ? "gltf"
+                                                    : "glb";
+  const fs::path absolute = fs::absolute(path);
+  const HelperLimit limit = helperMemoryLimit(options, format, fileSize);
+  helper::Process h;
+  bool pooled = meshHelpers().take(h);
+  if (!pooled)
+    h = startMeshHelper(path);
+  while (!sendMeshRequest(h, absolute, hint, limit.bytes)) {
+    helper::retire(h);
+    if (!pooled)
+      throwHelperLost(path, formatLabel(format), false);
+    pooled = false;
+    h = startMeshHelper(path);
   }
-  progress.throwIfCancelled();
-  if (!scene)
-    throwAssimpError(path, formatLabel(format), importer.GetErrorString());
-  if (scene->mNumMeshes == 0)
-    throw Error(ErrorCode::Inconsistent, path, "the file holds no triangles");
-  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    const aiMesh* src = scene->mMeshes[m];
-    for (unsigned v = 0; src->mVertices && v < src->mNumVertices; ++v) {
-      const aiVector3D& p = src->mVertices[v];
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
-        char text[160];
-        std::snprintf(text, sizeof text,
-                      "a vertex has a coordinate that is not a number (%g %g %g)",
-                      static_cast<double>(p.x), static_cast<double>(p.y), static_cast<double>(p.z));
-        throw Error(ErrorCode::Corrupt, path, text);
+  try {
+    int silent = 0;
+    for (;;) {
+      if (!helper::waitReadable(h.socket, kPollMilliseconds)) {
+        progress.report(progress.last());  // throws Error(Cancelled) on Cancel
+        silent += kPollMilliseconds;
+        if (silent >= kSilentSeconds * 1000)
+          throwHelperLost(path, formatLabel(format), true);
+        continue;
       }
+      silent = 0;
+      meshio::MeshMessage message;
+      if (!helper::receiveAll(h.socket, &message, sizeof message))
+        throwHelperLost(path, formatLabel(format), false);
+      if (message.kind == meshio::MeshMessage::kProgress) {
+        progress.report(std::clamp(message.fraction, 0.0, 0.95));
+        continue;
+      }
+      if (message.kind == meshio::MeshMessage::kFailed) {
+        if (message.size > meshio::kMaxRequestText)
+          throwHelperLost(path, formatLabel(format), false);
+        std::string reason(message.size, '\0');
+        if (!helper::receiveAll(h.socket, reason.data(), reason.size()))
+          throwHelperLost(path, formatLabel(format), false);
+        meshHelpers().give(h);
+        const bool known = message.code <= static_cast<std::uint32_t>(ErrorCode::Cancelled);
+        const ErrorCode code = known ? static_cast<ErrorCode>(message.code) : ErrorCode::Corrupt;
+        if (code == ErrorCode::TooLarge && reason.empty() && limit.bySize) {
+          throw Error(ErrorCode::Corrupt, path,
+                      "reading this " + humanBytes(static_cast<double>(fileSize)) +
+                          " mesh took more than " + humanBytes(static_cast<double>(limit.bytes)) +
+                          ", more than a mesh of its size can need (" +
+                          std::to_string(kHelperBytesPerFileByte) + " times its size and " +
+                          humanBytes(static_cast<double>(kHelperBaseBytes)) +
+                          "); the file's header is damaged");
+        }
+        if (code == ErrorCode::TooLarge && reason.empty()) {
+          reason =
+              "reading the mesh took more than the " +
+              humanBytes(static_cast<double>(limit.bytes)) +
+              (options.memoryLimit > 0 || defaultMemoryLimit() > 0 ? " allowed by the memory limit"
+                                                                   : " of memory it may take");
+        }
+        throw Error(code, path, reason);
+      }
+      if (message.kind != meshio::MeshMessage::kDone)
+        throwHelperLost(path, formatLabel(format), false);
+      meshio::ImportedScene scene;
+      scene.dropped = message.dropped;
+      meshio::checkedMeshBytes(path, message.size, sizeof(meshio::ImportedPiece),
+                               "the " + std::to_string(message.size) + " meshes of the file",
+                               options);
+      scene.pieces.resize(message.size);
+      for (meshio::ImportedPiece& piece : scene.pieces) {
+        if (!receivePiece(h.socket, path, options, piece))
+          throwHelperLost(path, formatLabel(format), false);
+      }
+      meshHelpers().give(h);
+      return scene;
     }
+  } catch (const Error& e) {
+    // An answer the helper gave leaves it ready for the next file; anything
+    // else (cancel, lost, a size refused mid-answer) ends it.
+    if (e.code() == ErrorCode::Cancelled || e.code() == ErrorCode::TooLarge ||
+        e.reason().find("importer (assimp)") != std::string::npos)
+      helper::retire(h);
+    throw;
+  } catch (...) {
+    helper::retire(h);
+    throw;
   }
-  scene = importer.ApplyPostProcessing(aiProcess_ValidateDataStructure | aiProcess_Triangulate |
-                                       aiProcess_JoinIdenticalVertices |
-                                       aiProcess_PreTransformVertices);
-  progress.throwIfCancelled();
-  if (!scene)
-    throwAssimpError(path, formatLabel(format), importer.GetErrorString());
+}
+
+MeshFile importWithAssimp(const fs::path& path, Format format, std::uintmax_t fileSize,
+                          const MeshReadOptions& options, meshio::Progress& progress) {
+  meshio::ImportedScene scene = importInHelper(path, format, fileSize, options, progress);
+  if (scene.pieces.empty())
+    throw Error(ErrorCode::Inconsistent, path, "the file holds no triangles");
 
   MeshFile file;
   file.format = formatName(format);
   MeshPart part;
   part.name = path.stem().string();
   TriangleMesh& mesh = part.mesh;
-  std::uint64_t dropped = 0, vertexTotal = 0, faceTotal = 0;
-  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    vertexTotal += scene->mMeshes[m]->mNumVertices;
-    faceTotal += scene->mMeshes[m]->mNumFaces;
-  }
-  meshio::checkedMeshBytes(path, vertexTotal, 2 * sizeof(glm::vec3),
-                           "the " + std::to_string(vertexTotal) + " vertices of the mesh", options);
-  meshio::checkedMeshBytes(path, faceTotal, sizeof(std::array<std::uint32_t, 3>),
-                           "the " + std::to_string(faceTotal) + " faces of the mesh", options);
+  const std::uint64_t dropped = scene.dropped;
+  std::uint64_t vertexTotal = 0;
+  for (const meshio::ImportedPiece& src : scene.pieces)
+    vertexTotal += src.positions.size();
   if (vertexTotal > std::numeric_limits<std::uint32_t>::max()) {
     throw Error(ErrorCode::TooLarge, path,
                 std::to_string(vertexTotal) + " vertices are more than 32-bit indices can address");
   }
-  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    const aiMesh* src = scene->mMeshes[m];
-    TriangleMesh piece;
-    piece.positions.reserve(src->mNumVertices);
-    for (unsigned v = 0; v < src->mNumVertices; ++v) {
-      const aiVector3D& p = src->mVertices[v];
-      piece.positions.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y),
-                                   static_cast<float>(p.z));
-    }
-    for (unsigned f = 0; f < src->mNumFaces; ++f) {
-      const aiFace& face = src->mFaces[f];
-      if (face.mNumIndices != 3) {
-        ++dropped;
-        continue;
-      }
-      piece.triangles.push_back({face.mIndices[0], face.mIndices[1], face.mIndices[2]});
-    }
-    if (piece.triangles.empty())
+  for (meshio::ImportedPiece& src : scene.pieces) {
+    if (src.triangles.empty())
       continue;
-    bool fileNormals = src->HasNormals();
+    TriangleMesh piece;
+    piece.positions = std::move(src.positions);
+    piece.triangles = std::move(src.triangles);
+    bool fileNormals = src.normals.size() == piece.positions.size();
     if (fileNormals) {
-      piece.normals.reserve(src->mNumVertices);
-      for (unsigned v = 0; v < src->mNumVertices && fileNormals; ++v) {
-        const aiVector3D& n = src->mNormals[v];
-        glm::vec3 normal(static_cast<float>(n.x), static_cast<float>(n.y), static_cast<float>(n.z));
+      piece.normals.reserve(src.normals.size());
+      for (const glm::vec3& normal : src.normals) {
         // Zero (ASCII STL writers often leave "facet normal 0 0 0") or not a number: the
         // file's normals are not usable, and the mesh's own are computed instead.
         const float length = glm::length(normal);
-        if (!std::isfinite(length) || length <= 0.0f)
+        if (!std::isfinite(length) || length <= 0.0f) {
           fileNormals = false;
+          break;
+        }
         piece.normals.push_back(normal / length);
       }
     }
@@ -661,7 +768,7 @@ MeshFile readMeshFile(const fs::path& path, const MeshReadOptions& options) {
       break;
   }
   if (format != Format::Surf)
-    file = importWithAssimp(path, content, format, options, progress);
+    file = importWithAssimp(path, format, size, options, progress);
 
   for (const MeshPart& part : file.parts) {
     try {
