@@ -12,6 +12,7 @@ add_library(fluxel_core
   WorldFrame.cpp
   Mesh.cpp
   Movie.cpp
+  BrickSource.cpp
   ProcessInfo.cpp
 )
 target_include_directories(fluxel_core PUBLIC ${CMAKE_SOURCE_DIR}/src)

@@ -2,12 +2,14 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "core/BrickSource.h"
 #include "core/Dataset.h"
 #include "core/SlabSource.h"
 #include "io/ReadOptions.h"
@@ -82,6 +84,15 @@ class Reader {
     (void)path;
     (void)options;
     return std::nullopt;
+  }
+  // Opens a pyramid for reading brick by brick (core/BrickSource.h): its
+  // levels now, its bricks as they are asked for. Null when this reader
+  // reads no pyramids.
+  virtual std::shared_ptr<const BrickSource> openBricks(const std::filesystem::path& path,
+                                                        const ReadOptions& options) const {
+    (void)path;
+    (void)options;
+    return nullptr;
   }
 };
 

@@ -398,4 +398,12 @@ SlabSeries openSlabSeries(const std::vector<std::filesystem::path>& paths,
   return std::move(*series);
 }
 
+std::shared_ptr<const BrickSource> openBrickSource(const std::filesystem::path& path,
+                                                   const ReadOptions& options) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    throw Error(ErrorCode::NotFound, path, "no such file or folder");
+  return ReaderRegistry::instance().readerFor(path).openBricks(path, options);
+}
+
 }  // namespace fluxel

@@ -38,6 +38,12 @@ Dataset openDataset(const std::filesystem::path& path, const ReadOptions& option
 SlabSeries openSlabSeries(const std::vector<std::filesystem::path>& paths,
                           const ReadOptions& options = {});
 
+// Opens a pyramid for reading brick by brick (Reader::openBricks); null
+// when the source is not a pyramid its reader reads so (one level of a
+// pyramid is one brick source too).
+std::shared_ptr<const BrickSource> openBrickSource(const std::filesystem::path& path,
+                                                   const ReadOptions& options = {});
+
 // The series a source holds (Reader::listSeries): empty for a source of one
 // image.
 std::vector<SeriesInfo> listSeries(const std::filesystem::path& path,

@@ -6,6 +6,8 @@ add_library(fluxel_scene
   Regions.cpp
   Movie.cpp
   Pyramid.cpp
+  BrickCache.cpp
+  BrickView.cpp
   MovieRender.cpp
 )
 target_include_directories(fluxel_scene PUBLIC ${CMAKE_SOURCE_DIR}/src)

@@ -398,56 +398,64 @@ std::vector<ChannelInfo> channelsOf(const Image& image, std::size_t count) {
   return channels;
 }
 
+// The voxels of `box` of channel c at time point t, x fastest, into `out`.
+void readRegion(const Level& l, std::size_t t, std::size_t c, const VoxelBox& box, unsigned threads,
+                const std::function<bool(double)>& step, std::byte* out) {
+  const VoxelType type = zarr::voxelTypeFor(l.array.element());
+  const Extent extent = box.extent();
+  std::vector<std::uint64_t> start(l.array.shape().size(), 0);
+  std::vector<std::uint64_t> count(l.array.shape().size(), 1);
+  if (l.axes.t)
+    start[*l.axes.t] = t;
+  if (l.axes.c)
+    start[*l.axes.c] = c;
+  start[*l.axes.x] = box.x0;
+  start[*l.axes.y] = box.y0;
+  count[*l.axes.x] = extent.x;
+  count[*l.axes.y] = extent.y;
+  if (l.axes.z) {
+    start[*l.axes.z] = box.z0;
+    count[*l.axes.z] = extent.z;
+  }
+  // The array's axis order need not be z, y, x: read the box in its own
+  // order, then move the voxels to x fastest when it differs.
+  const bool zyx = (!l.axes.z || *l.axes.z < *l.axes.y) && *l.axes.y < *l.axes.x;
+  if (zyx) {
+    l.array.readBox(start, count, type, out, threads, step);
+    return;
+  }
+  const std::size_t b = bytesPerVoxel(type);
+  std::vector<std::byte> raw(extent.voxelCount() * b);
+  l.array.readBox(start, count, type, raw.data(), threads, step);
+  // Strides of x, y, z in the box as read (C order over the array's axes).
+  std::vector<std::size_t> stride(count.size(), 1);
+  for (std::size_t d = count.size() - 1; d-- > 0;)
+    stride[d] = stride[d + 1] * static_cast<std::size_t>(count[d + 1]);
+  const std::size_t sx = stride[*l.axes.x], sy = stride[*l.axes.y],
+                    sz = l.axes.z ? stride[*l.axes.z] : 0;
+  for (std::size_t z = 0; z < extent.z; ++z)
+    for (std::size_t y = 0; y < extent.y; ++y)
+      for (std::size_t x = 0; x < extent.x; ++x)
+        std::memcpy(out + ((z * extent.y + y) * extent.x + x) * b,
+                    raw.data() + (x * sx + y * sy + z * sz) * b, b);
+}
+
 // The voxels of planes [z0, z1) of time point t, one volume per channel.
 std::vector<Volume> readPlanes(const Level& l, std::size_t t, std::size_t z0, std::size_t z1,
                                unsigned threads, const std::function<bool(double)>& progress,
                                std::size_t done, std::size_t total) {
-  const Extent extent{l.extent.x, l.extent.y, z1 - z0};
+  const VoxelBox box{0, 0, z0, l.extent.x, l.extent.y, z1};
   std::vector<Volume> volumes;
   const VoxelType type = zarr::voxelTypeFor(l.array.element());
   for (std::size_t c = 0; c < l.channels; ++c) {
-    std::vector<std::uint64_t> start(l.array.shape().size(), 0);
-    std::vector<std::uint64_t> count(l.array.shape().size(), 1);
-    if (l.axes.t)
-      start[*l.axes.t] = t;
-    if (l.axes.c)
-      start[*l.axes.c] = c;
-    count[*l.axes.x] = l.extent.x;
-    count[*l.axes.y] = l.extent.y;
-    if (l.axes.z) {
-      start[*l.axes.z] = z0;
-      count[*l.axes.z] = z1 - z0;
-    }
-    // The array's axis order need not be z, y, x: read the box in its own
-    // order, then move the voxels to x fastest when it differs.
-    Volume v = Volume::allocate(type, extent);
-    const bool zyx = (!l.axes.z || *l.axes.z < *l.axes.y) && *l.axes.y < *l.axes.x;
+    Volume v = Volume::allocate(type, box.extent());
     std::function<bool(double)> step;
     if (progress) {
       step = [&, c](double f) {
         return progress((static_cast<double>(done + c) + f) / static_cast<double>(total));
       };
     }
-    if (zyx) {
-      l.array.readBox(start, count, type, v.bytes().data(), threads, step);
-    } else {
-      Volume raw = Volume::allocate(type, extent);
-      l.array.readBox(start, count, type, raw.bytes().data(), threads, step);
-      // Strides of x, y, z in the box as read (C order over the array's axes).
-      std::vector<std::size_t> stride(count.size(), 1);
-      for (std::size_t d = count.size() - 1; d-- > 0;)
-        stride[d] = stride[d + 1] * static_cast<std::size_t>(count[d + 1]);
-      const std::size_t sx = stride[*l.axes.x], sy = stride[*l.axes.y],
-                        sz = l.axes.z ? stride[*l.axes.z] : 0;
-      const std::size_t b = bytesPerVoxel(type);
-      const auto in = raw.bytes();
-      auto out = v.bytes();
-      for (std::size_t z = 0; z < extent.z; ++z)
-        for (std::size_t y = 0; y < extent.y; ++y)
-          for (std::size_t x = 0; x < extent.x; ++x)
-            std::memcpy(out.data() + v.index(x, y, z) * b,
-                        in.data() + (x * sx + y * sy + z * sz) * b, b);
-    }
+    readRegion(l, t, c, box, threads, step, v.bytes().data());
     v.setSpacing(l.spacing);
     v.setUnit(l.unit);
     volumes.push_back(std::move(v));
@@ -488,6 +496,52 @@ class ZarrSlabs final : public SlabSource {
  private:
   Level level_;
   unsigned threads_;
+};
+
+// A pyramid read brick by brick: each level's chunks (their x, y and z
+// extent) are its bricks.
+class ZarrBricks final : public BrickSource {
+ public:
+  ZarrBricks(std::vector<Level> levels, std::string source)
+      : levels_(std::move(levels)), source_(std::move(source)) {
+    for (const Level& l : levels_) {
+      BrickLevel b;
+      b.extent = l.extent;
+      b.spacing = l.spacing;
+      const auto& chunks = l.array.chunks();
+      const auto along = [&](const std::optional<std::size_t>& a) {
+        return a ? static_cast<std::size_t>(chunks[*a]) : std::size_t{1};
+      };
+      b.brick = {along(l.axes.x), along(l.axes.y), along(l.axes.z)};
+      info_.push_back(b);
+    }
+  }
+  const std::vector<BrickLevel>& levels() const override { return info_; }
+  std::size_t channels() const override { return levels_[0].channels; }
+  std::size_t frames() const override { return levels_[0].frames; }
+  VoxelType type() const override { return zarr::voxelTypeFor(levels_[0].array.element()); }
+  const std::string& unit() const override { return levels_[0].unit; }
+  const std::string& source() const override { return source_; }
+  std::vector<std::byte> readBrick(const BrickKey& key) const override {
+    if (key.level >= levels_.size() || key.frame >= frames() || key.channel >= channels())
+      throw Error(ErrorCode::InvalidArgument, source_, describe(key) + " is not in the pyramid");
+    const Level& l = levels_[key.level];
+    const VoxelBox box = brickBox(key);
+    if (box.empty())
+      throw Error(ErrorCode::InvalidArgument, source_, describe(key) + " is not in the pyramid");
+    std::vector<std::byte> out(box.extent().voxelCount() * bytesPerVoxel(type()));
+    try {
+      readRegion(l, key.frame, key.channel, box, 1, {}, out.data());
+    } catch (const Error& e) {
+      throw Error(e.code(), e.path(), describe(key) + ": " + e.reason());
+    }
+    return out;
+  }
+
+ private:
+  std::vector<Level> levels_;
+  std::vector<BrickLevel> info_;
+  std::string source_;
 };
 
 std::vector<std::string> namesOf(const std::vector<Image>& images) {
@@ -624,6 +678,24 @@ class ZarrReader final : public Reader {
     series.reader = std::string(name());
     series.slabs = std::make_shared<ZarrSlabs>(std::move(level), options.threads);
     return series;
+  }
+
+  std::shared_ptr<const BrickSource> openBricks(const fs::path& path,
+                                                const ReadOptions& options) const override {
+    const std::vector<Image> images = imagesOf(path);
+    const std::size_t index = chooseSeries(path, options, namesOf(images));
+    const Image& image = images[index];
+    std::vector<Level> levels;
+    for (std::size_t l = 0; l < image.levels.size(); ++l) {
+      levels.push_back(openLevel(image, l));
+      const Level& level = levels.back();
+      if (level.channels != levels[0].channels || level.frames != levels[0].frames ||
+          level.array.element() != levels[0].array.element())
+        throw Error(ErrorCode::Inconsistent, level.array.folder(),
+                    "level " + std::to_string(l) +
+                        " differs from level 0 in channels, time points or data type");
+    }
+    return std::make_shared<ZarrBricks>(std::move(levels), path.string());
   }
 
  private:
