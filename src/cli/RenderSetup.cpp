@@ -12,6 +12,7 @@
 #include "core/SettingsSchema.h"
 #include "io/MemoryBudget.h"
 #include "io/ProjectFile.h"
+#include "io/ReaderRegistry.h"
 #include "render/RayGeometry.h"
 
 namespace fluxel::cli {
@@ -29,7 +30,8 @@ void addSceneOptions(CLI::App& cmd, SceneOptions& o) {
                  "them (default: the first)");
   cmd.add_option("--level", o.level,
                  "Which resolution level of a pyramid (OME-Zarr), 0 the finest (default: the "
-                 "finest that fits in memory)");
+                 "coarsest with a voxel per pixel of the output, among those that fit in "
+                 "memory)");
   cmd.add_flag("--salvage", o.salvage,
                "Open what is readable of a truncated file (TIFF, OME-TIFF, ImageJ, raw NRRD): the "
                "complete time points, or the complete z planes of the first; notes on stderr say "
@@ -250,6 +252,8 @@ ProjectScene buildScene(const SceneOptions& o) {
                   "--frame-memory " + o.frameMemory + ": give a size such as 512M or 2G");
     setDefaultFrameBudget(*bytes);
   }
+  // A pyramid opens at the level with a voxel per pixel of the output.
+  setDefaultDetailPixels(std::max(o.width, o.height));
   const UserDefaults defaults = userDefaults(o);
   ProjectScene scene;
   if (o.inputs.size() == 1 && isProjectFile(o.inputs[0])) {

@@ -27,8 +27,15 @@ struct ReadOptions {
   // 0; unset: the first. A file of one image takes only 0.
   std::optional<std::size_t> series;
   // Which resolution level of a pyramid, 0 the finest; unset: the finest
-  // whose voxels fit `memoryLimit` (the memory available).
+  // whose voxels fit `memoryLimit` (the memory available), or with a detail
+  // to draw at, the coarsest of those that still has it (see detailPixels).
   std::optional<std::size_t> level;
+  // The side in pixels of the picture the data are drawn into (0: the
+  // process's default, setDefaultDetailPixels in io/ReaderRegistry.h; none
+  // when that is 0 too). A pyramid then opens at the coarsest level whose
+  // larger xy side has at least that many voxels (a voxel per pixel or
+  // finer when the data fill the picture) among those that fit.
+  std::size_t detailPixels = 0;
   // A file that ends before the data it declares (a cut copy, an interrupted
   // transfer) is an Error(Truncated) by default. With `salvage`, readers that
   // can salvage (TIFF dialects, raw NRRD) open what is readable instead: the

@@ -106,7 +106,17 @@ std::size_t chooseSeries(const std::filesystem::path& file, const ReadOptions& o
 // voxels take `levelBytes` (finest first), or when unset the finest that fits
 // `options.memoryLimit` (0: the memory available). Error(InvalidArgument)
 // for a level past the last, Error(TooLarge) when not even the coarsest fits.
+// With `levelSides` (each level's larger xy side, in voxels) and a detail
+// to draw at (ReadOptions::detailPixels, else defaultDetailPixels()), the
+// coarsest level that fits and still has a side of that many voxels.
 std::size_t chooseLevel(const std::filesystem::path& file, const ReadOptions& options,
-                        const std::vector<std::size_t>& levelBytes);
+                        const std::vector<std::size_t>& levelBytes,
+                        const std::vector<std::size_t>& levelSides = {});
+
+// The detail pyramids open at when ReadOptions::detailPixels is 0: the
+// output's side for the command line, the screen's for the viewer; 0
+// (the default) for none.
+std::size_t defaultDetailPixels();
+void setDefaultDetailPixels(std::size_t pixels);
 
 }  // namespace fluxel

@@ -1,5 +1,7 @@
 #include "io/ReaderRegistry.h"
 
+#include <atomic>
+
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -274,8 +276,21 @@ std::size_t chooseSeries(const std::filesystem::path& file, const ReadOptions& o
                   (names.empty() ? "" : " (" + list + ")") + ", counted from 0");
 }
 
+namespace {
+std::atomic<std::size_t> detailPixelsSet{0};
+}  // namespace
+
+std::size_t defaultDetailPixels() {
+  return detailPixelsSet.load();
+}
+
+void setDefaultDetailPixels(std::size_t pixels) {
+  detailPixelsSet = pixels;
+}
+
 std::size_t chooseLevel(const std::filesystem::path& file, const ReadOptions& options,
-                        const std::vector<std::size_t>& levelBytes) {
+                        const std::vector<std::size_t>& levelBytes,
+                        const std::vector<std::size_t>& levelSides) {
   if (levelBytes.empty())
     throw Error(ErrorCode::Inconsistent, file, "the pyramid has no levels");
   if (options.level) {
@@ -289,8 +304,16 @@ std::size_t chooseLevel(const std::filesystem::path& file, const ReadOptions& op
   }
   const std::size_t limit = options.memoryLimit ? options.memoryLimit : availableMemory();
   for (std::size_t l = 0; l < levelBytes.size(); ++l) {
-    if (levelBytes[l] <= limit)
-      return l;
+    if (levelBytes[l] > limit)
+      continue;
+    // The finest that fits; with a detail to draw at, coarser while the
+    // next level still has it.
+    const std::size_t detail = options.detailPixels ? options.detailPixels : defaultDetailPixels();
+    if (detail > 0 && levelSides.size() == levelBytes.size()) {
+      while (l + 1 < levelSides.size() && levelSides[l + 1] >= detail)
+        ++l;
+    }
+    return l;
   }
   throw Error(ErrorCode::TooLarge, file,
               "not even its coarsest level (" + humanBytes(static_cast<double>(levelBytes.back())) +

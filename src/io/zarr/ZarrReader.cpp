@@ -553,7 +553,7 @@ std::vector<std::string> namesOf(const std::vector<Image>& images) {
 
 // The level to read: asked for, or the finest whose voxels fit.
 std::size_t levelFor(const fs::path& path, const Image& image, const ReadOptions& options) {
-  std::vector<std::size_t> bytes;
+  std::vector<std::size_t> bytes, sides;
   for (std::size_t l = 0; l < image.levels.size(); ++l) {
     const zarr::ZarrArray a = zarr::ZarrArray::open(image.levels[l]);
     std::size_t n = bytesPerVoxel(zarr::voxelTypeFor(a.element()));
@@ -567,8 +567,9 @@ std::size_t levelFor(const fs::path& path, const Image& image, const ReadOptions
               : n * count;
     }
     bytes.push_back(n);
+    sides.push_back(static_cast<std::size_t>(std::max(a.shape()[*axes.x], a.shape()[*axes.y])));
   }
-  return chooseLevel(path, options, bytes);
+  return chooseLevel(path, options, bytes, sides);
 }
 
 class ZarrReader final : public Reader {

@@ -1,0 +1,95 @@
+// A pyramid opens at the level the picture needs: the coarsest whose larger
+// xy side has a voxel per pixel of the output, among the levels that fit in
+// memory (ReadOptions::detailPixels, setDefaultDetailPixels).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "io/ReaderRegistry.h"
+#include "support/TestSupport.h"
+
+namespace fluxel {
+namespace FLUXEL_UNITY_ID {  // this file's own (tests/CMakeLists.txt)
+
+namespace fs = std::filesystem;
+
+std::string quoted(const fs::path& p) {
+  return test::shellQuote(p.string());
+}
+
+int fluxel(const std::string& args, std::string* output) {
+  return test::runCommand("env -u DISPLAY -u WAYLAND_DISPLAY XDG_CONFIG_HOME=" +
+                              quoted(test::emptyConfigDir()) + " " +
+                              quoted(test::fluxelBinary()) + " " + args,
+                          output);
+}
+
+std::string bytesOf(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class PyramidDetail : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = test::scratchDir("pyramid_detail");
+    store_ = dir_ / "s.ome.zarr";
+    std::string out;
+    // Levels of 256, 128 and 64 voxels across (until x and y fit a chunk).
+    ASSERT_EQ(fluxel("sample --size 256,256,32 --channels 2 --overwrite --zarr " + quoted(store_),
+                     &out),
+              0)
+        << out;
+  }
+  void TearDown() override { setDefaultDetailPixels(0); }
+  static fs::path dir_, store_;
+};
+fs::path PyramidDetail::dir_, PyramidDetail::store_;
+
+TEST_F(PyramidDetail, TheCoarsestLevelWithAVoxelPerPixelIsRead) {
+  const auto side = [](const ReadOptions& o) { return openDataset(store_, o).extent().x; };
+  ReadOptions o;
+  EXPECT_EQ(side(o), 256u);  // no detail asked for: the finest that fits
+  o.detailPixels = 100;
+  EXPECT_EQ(side(o), 128u);
+  o.detailPixels = 128;
+  EXPECT_EQ(side(o), 128u);
+  o.detailPixels = 129;
+  EXPECT_EQ(side(o), 256u);
+  o.detailPixels = 10;
+  EXPECT_EQ(side(o), 64u);
+  o.detailPixels = 4096;  // more than any level: the finest
+  EXPECT_EQ(side(o), 256u);
+  // The process's default where the options say nothing; a level asked for wins.
+  setDefaultDetailPixels(60);
+  EXPECT_EQ(side(ReadOptions{}), 64u);
+  ReadOptions asked;
+  asked.level = 0;
+  EXPECT_EQ(side(asked), 256u);
+  // A memory limit below a level takes a coarser one.
+  setDefaultDetailPixels(200);
+  ReadOptions small;
+  small.memoryLimit = 2 * 128 * 128 * 32;  // level 1 fits (2 channels of 128 × 128 × 32), level 0 not
+  EXPECT_EQ(side(small), 128u);
+}
+
+TEST_F(PyramidDetail, RenderOpensTheLevelForItsOutputSize) {
+  std::string out;
+  const auto render = [&](const std::string& args, const std::string& name) {
+    const fs::path png = dir_ / name;
+    EXPECT_EQ(fluxel("render " + quoted(store_) + " " + args + " -o " + quoted(png), &out), 0)
+        << out;
+    return bytesOf(png);
+  };
+  const std::string automatic = render("--width 100 --height 90", "auto.png");
+  EXPECT_EQ(automatic, render("--width 100 --height 90 --level 1", "level1.png"));
+  EXPECT_NE(automatic, render("--width 100 --height 90 --level 0", "level0.png"));
+  EXPECT_EQ(render("--width 300 --height 200", "large.png"),
+            render("--width 300 --height 200 --level 0", "large0.png"));
+}
+
+}  // namespace FLUXEL_UNITY_ID
+}  // namespace fluxel
