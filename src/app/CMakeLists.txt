@@ -5,6 +5,7 @@ set(CMAKE_AUTOMOC ON)
 add_library(fluxel_app
   Session.cpp
   SessionData.cpp
+  SessionDetail.cpp
   SessionMeshes.cpp
   SessionRegions.cpp
   SessionMovie.cpp

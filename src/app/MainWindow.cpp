@@ -295,6 +295,11 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
   status_ = new QLabel(this);
   statusBar()->addPermanentWidget(status_);
+  detail_ = new QLabel(this);
+  detail_->setObjectName("detailStatus");
+  statusBar()->addPermanentWidget(detail_);
+  connect(&session_, &Session::detailChanged, this,
+          [this] { detail_->setText(session_.detailStatus()); });
   // Loading runs in the background, with progress and cancel.
   loadBar_ = new QProgressBar(this);
   loadBar_->setObjectName("loadProgress");

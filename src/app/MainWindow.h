@@ -176,6 +176,7 @@ class MainWindow : public QMainWindow {
   QStringList meshesLoading_;
   HistogramPanel* histogram_ = nullptr;
   QLabel* status_ = nullptr;
+  QLabel* detail_ = nullptr;  // the pyramid levels shown and being read
   QProgressBar* loadBar_ = nullptr;
   QPushButton* loadCancel_ = nullptr;
   QStringList pendingRecent_;

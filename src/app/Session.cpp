@@ -1,4 +1,5 @@
 #include "app/Session.h"
+#include "app/SessionLoader.h"
 
 #include <algorithm>
 #include <atomic>
@@ -16,6 +17,7 @@
 #include "app/ViewerDefaults.h"
 #include "core/Error.h"
 #include "io/ProjectFile.h"
+#include "io/ReaderRegistry.h"
 #include "io/UserConfig.h"
 #include "process/Resample.h"
 
@@ -214,6 +216,9 @@ Session::Session(QObject* parent) : QObject(parent) {
   // Hours of editing must not grow memory without bound: the oldest steps
   // go (a removed dataset's step holds its voxels).
   undo_.setUndoLimit(kUndoLimit);
+  // Pyramids open at their coarsest level; the level the views need is
+  // read after (SessionDetail.cpp).
+  setDefaultDetailPixels(1);
   // Every change may bring datasets of other grids into a view: their
   // resampled volumes are made in the background. A change after a
   // cancelled placing tries again.

@@ -64,6 +64,16 @@ class Session : public QObject {
   const std::optional<DataSource>& salvageable() const { return salvageable_; }
   void openProjectInBackground(const std::filesystem::path& path);
   bool loading() const { return loader_ != nullptr; }
+  // Pyramids (OME-Zarr) open at their coarsest level, for a first picture
+  // at once; then the level with a voxel per pixel of the views (the
+  // coarsest whose larger xy side has `pixels` voxels, among those that fit
+  // the memory budget) is read in the background and replaces it.
+  void setViewPixels(std::size_t pixels);
+  // What the views show of pyramids, for the status bar: "s.ome.zarr:
+  // level 5 of 0–5, reading level 2 (40%)", "s.ome.zarr: level 2 of 0–5";
+  // empty without pyramids.
+  QString detailStatus() const { return detailStatus_; }
+  bool refining() const { return refiner_ != nullptr; }
   // Datasets of other grids being resampled onto a view's world grid (in
   // the background, with progress and cancel like a load), or about to be.
   bool placing() const { return placing_ || placeScheduled_; }
@@ -301,6 +311,7 @@ class Session : public QObject {
   // Another time point shows (every view draws it at interactive quality).
   void timeChanged(std::size_t point);
   void movieChanged();
+  void detailChanged();  // detailStatus() changed
 
  private:
   ProjectScene scene_;
@@ -342,6 +353,18 @@ class Session : public QObject {
 
   class Loader;
   Loader* loader_ = nullptr;
+  // Reading finer levels of pyramids (SessionDetail.cpp), one at a time,
+  // beside the loader.
+  struct Refining;
+  Loader* refiner_ = nullptr;
+  std::unique_ptr<Refining> refining_;
+  std::size_t viewPixels_ = 1024;
+  QString detailStatus_;
+  bool refineScheduled_ = false;
+  void refineLater();
+  void refineNext();
+  void stopRefining();
+  void updateDetailStatus();
   std::optional<DataSource> loadingSource_, salvageable_;
   std::uint64_t loadJob_ = 0;
 };

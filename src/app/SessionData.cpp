@@ -9,8 +9,7 @@
 #include <new>
 
 #include "app/Session.h"
-
-#include <QThread>
+#include "app/SessionLoader.h"
 
 #include "app/ViewerDefaults.h"
 #include "core/Error.h"
@@ -21,45 +20,11 @@
 
 namespace fluxel::app {
 
-// Reads data off the UI thread: `work` runs on the worker with a progress
-// callback; the session then adopts what it produced on the UI thread.
-class Session::Loader : public QThread {
- public:
-  using Progress = std::function<bool(double)>;
-  explicit Loader(std::function<void(const Progress&)> work) : work_(std::move(work)) {}
-  void run() override {
-    try {
-      work_([this](double f) {
-        if (onProgress)
-          onProgress(f);
-        return !cancelled;
-      });
-    } catch (const Error& e) {
-      error = QString::fromUtf8(e.what());
-      code = e.code();
-      errorPath = e.path();
-    } catch (const std::bad_alloc&) {
-      // Readers check their sizes against the memory budget first; this is
-      // what slipped past (a library's own buffer), not a crash.
-      error = tr("There is not enough memory to open this.");
-    } catch (const std::exception& e) {
-      error = tr("Cannot open: %1").arg(QString::fromUtf8(e.what()));
-    }
-  }
-  QString error;
-  std::optional<ErrorCode> code;
-  std::filesystem::path errorPath;
-  std::atomic<bool> cancelled{false};
-  std::function<void(double)> onProgress;
-
- private:
-  std::function<void(const Progress&)> work_;
-};
-
 Session::~Session() {
   // The voxels go with the session: work reading them (the histogram's
   // worker, owned by a widget that outlives the session) stops first.
   emit dataAboutToChange();
+  stopRefining();
   if (loader_) {
     loader_->cancelled = true;
     loader_->wait();
@@ -122,7 +87,8 @@ bool Session::startLoading(std::function<void(const std::function<bool(double)>&
       emit settingsChanged();  // the views draw (or say why not)
     } else {
       emit loadFinished(error);
-      placeLater();  // what the new data need, if anything
+      placeLater();   // what the new data need, if anything
+      refineLater();  // pyramids opened coarse: the level the views need
     }
   });
   loader_->start();

@@ -21,7 +21,8 @@ Dataset openSource(const DataSource& source, ReadOptions read, std::size_t frame
   read.spacing = source.spacing;
   read.unit = source.unit;
   read.series = source.series;
-  read.level = source.level;
+  if (source.level)
+    read.level = source.level;  // else the level `read` asks for, if any
   read.salvage = source.salvage;
   read.streamFrames = true;
   if (!source.filesAreChannels && source.paths.size() > 1) {

@@ -145,6 +145,7 @@ class ViewerTestBase : public QObject {
 std::unique_ptr<QObject> makeMeshViewerTest();
 std::unique_ptr<QObject> makeRegionViewerTest();
 std::unique_ptr<QObject> makeMovieViewerTest();
+std::unique_ptr<QObject> makePyramidViewerTest();
 std::unique_ptr<QObject> makeRobustViewerTest();
 
 }  // namespace fluxel::app

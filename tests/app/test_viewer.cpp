@@ -1159,6 +1159,7 @@ int main(int argc, char** argv) {
   const std::unique_ptr<QObject> regions = fluxel::app::makeRegionViewerTest();
   const std::unique_ptr<QObject> movies = fluxel::app::makeMovieViewerTest();
   const std::unique_ptr<QObject> robust = fluxel::app::makeRobustViewerTest();
+  const std::unique_ptr<QObject> pyramids = fluxel::app::makePyramidViewerTest();
   QStringList options, functions;
   QString suite;
   const QStringList args = QApplication::arguments();
@@ -1179,8 +1180,8 @@ int main(int argc, char** argv) {
     }
   }
   int status = 0;
-  for (QObject* test :
-       {static_cast<QObject*>(&viewer), meshes.get(), regions.get(), movies.get(), robust.get()}) {
+  for (QObject* test : {static_cast<QObject*>(&viewer), meshes.get(), regions.get(), movies.get(),
+                        robust.get(), pyramids.get()}) {
     const QString className = QString::fromUtf8(test->metaObject()->className()).section("::", -1);
     if (!suite.isEmpty() && className != suite)
       continue;

@@ -21,10 +21,10 @@ std::string quoted(const fs::path& p) {
 }
 
 int fluxel(const std::string& args, std::string* output) {
-  return test::runCommand("env -u DISPLAY -u WAYLAND_DISPLAY XDG_CONFIG_HOME=" +
-                              quoted(test::emptyConfigDir()) + " " +
-                              quoted(test::fluxelBinary()) + " " + args,
-                          output);
+  return test::runCommand(
+      "env -u DISPLAY -u WAYLAND_DISPLAY XDG_CONFIG_HOME=" + quoted(test::emptyConfigDir()) + " " +
+          quoted(test::fluxelBinary()) + " " + args,
+      output);
 }
 
 std::string bytesOf(const fs::path& file) {
@@ -39,9 +39,9 @@ class PyramidDetail : public ::testing::Test {
     store_ = dir_ / "s.ome.zarr";
     std::string out;
     // Levels of 256, 128 and 64 voxels across (until x and y fit a chunk).
-    ASSERT_EQ(fluxel("sample --size 256,256,32 --channels 2 --overwrite --zarr " + quoted(store_),
-                     &out),
-              0)
+    ASSERT_EQ(
+        fluxel("sample --size 256,256,32 --channels 2 --overwrite --zarr " + quoted(store_), &out),
+        0)
         << out;
   }
   void TearDown() override { setDefaultDetailPixels(0); }
@@ -72,7 +72,8 @@ TEST_F(PyramidDetail, TheCoarsestLevelWithAVoxelPerPixelIsRead) {
   // A memory limit below a level takes a coarser one.
   setDefaultDetailPixels(200);
   ReadOptions small;
-  small.memoryLimit = 2 * 128 * 128 * 32;  // level 1 fits (2 channels of 128 × 128 × 32), level 0 not
+  small.memoryLimit =
+      2 * 128 * 128 * 32;  // level 1 fits (2 channels of 128 × 128 × 32), level 0 not
   EXPECT_EQ(side(small), 128u);
 }
 

@@ -1,0 +1,78 @@
+// Pyramids in the viewer: an OME-Zarr pyramid opens at its coarsest level
+// for a first picture at once, then the level the view needs is read in
+// the background and replaces it, the status bar saying which level shows
+// and what is being read. The project keeps no level, so that it opens the
+// same way again.
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <vector>
+
+#include <QLabel>
+
+#include "app/ViewerTestSupport.h"
+#include "scene/Pyramid.h"
+#include "support/TestSupport.h"
+
+namespace fluxel::app {
+
+class PyramidViewerTest : public ViewerTestBase {
+  Q_OBJECT
+  QString store_;
+
+ private slots:
+  void initTestCase() {
+    writeSample();
+    // Levels 192, 96 and 48 voxels across.
+    SampleOptions o;
+    o.size = {192, 176, 32};
+    o.channels = 2;
+    store_ = dir_.filePath("sample.ome.zarr");
+    PyramidOptions p;
+    p.chunks = {16, 48, 48};
+    p.levels = 3;
+    writePyramid(slabsOf(generateSample(o)), store_.toStdString(), p);
+  }
+
+  void opensCoarseThenReadsTheLevelTheViewNeeds() {
+    std::vector<std::size_t> shown;  // the x extent each time the data changed
+    auto w = openWindow(store_, [&](MainWindow& window) {
+      QObject::connect(&window.session(), &Session::structureChanged, &window, [&] {
+        const auto& datasets = window.session().scene().datasets;
+        if (!datasets.empty() && datasets[0].data)
+          shown.push_back(datasets[0].data->extent().x);
+      });
+    });
+    QVERIFY(w);
+    // The view is wider than 96 pixels: level 0 is the level it needs.
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().refining(), 30000);
+    settle(*w);
+    QVERIFY(!shown.empty());
+    QCOMPARE(shown.front(), std::size_t{48});
+    QCOMPARE(shown.back(), std::size_t{192});
+    QCOMPARE(w->session().scene().datasets[0].data->extent(), (Extent{192, 176, 32}));
+    const auto* detail = w->findChild<QLabel*>("detailStatus");
+    QVERIFY(detail);
+    QVERIFY2(detail->text().contains("sample.ome.zarr: level 0 of 0–2"), qPrintable(detail->text()));
+    // The view draws it: a good share of the picture is lit.
+    const Image fine = frame(*w);
+    std::size_t lit = 0;
+    for (std::size_t i = 0; i < fine.rgba.size(); i += 4)
+      lit += fine.rgba[i] + fine.rgba[i + 1] + fine.rgba[i + 2] > 60 ? 1 : 0;
+    QVERIFY2(lit > fine.width * fine.height / 20, qPrintable(QString::number(lit)));
+    // Saved, the dataset names no level.
+    const QString project = dir_.filePath("pyramid.fluxel");
+    w->session().saveProject(project.toStdString());
+    std::ifstream in(project.toStdString());
+    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    QVERIFY2(text.find("\"level\"") == std::string::npos, text.c_str());
+  }
+};
+
+std::unique_ptr<QObject> makePyramidViewerTest() {
+  return std::make_unique<PyramidViewerTest>();
+}
+
+}  // namespace fluxel::app
+
+#include "test_viewer_pyramid.moc"
