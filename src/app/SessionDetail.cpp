@@ -103,8 +103,8 @@ void Session::refineNext() {
     } catch (const Error&) {
       continue;  // not readable now: it shows what it has
     }
-    const auto shown = std::find(levels->extents.begin(), levels->extents.end(),
-                                 loaded.data->extent());
+    const auto shown =
+        std::find(levels->extents.begin(), levels->extents.end(), loaded.data->extent());
     if (shown == levels->extents.end())
       continue;
     const auto shownLevel = static_cast<std::size_t>(shown - levels->extents.begin());
@@ -191,8 +191,8 @@ void Session::updateDetailStatus() {
       const std::optional<Levels> levels = pyramidLevels(scene_.project.datasets[d].source);
       if (!levels)
         continue;
-      const auto shown = std::find(levels->extents.begin(), levels->extents.end(),
-                                   loaded.data->extent());
+      const auto shown =
+          std::find(levels->extents.begin(), levels->extents.end(), loaded.data->extent());
       if (shown != levels->extents.end())
         parts << tr("%1: level %2 of 0–%3")
                      .arg(name)

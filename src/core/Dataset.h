@@ -97,6 +97,11 @@ class Dataset {
   // Reader::listSeries names it; empty for files of one image.
   const std::string& series() const { return series_; }
   void setSeries(std::string series) { series_ = std::move(series); }
+  // A coarser level of a pyramid: the spacing of its finest level. The
+  // renderers measure opacity against it (FrameRequest::opacitySpacing),
+  // so that every level looks alike. Unset for data at their own finest.
+  const std::optional<glm::dvec3>& finestSpacing() const { return finestSpacing_; }
+  void setFinestSpacing(const glm::dvec3& spacing) { finestSpacing_ = spacing; }
   // What the reader made of the source that a user should know, e.g. what a
   // salvaged read of a truncated file left out (ReadOptions::salvage):
   // "salvaged: 8 of 24 planes (time point 1 of 3); …". Empty for a file read whole.
@@ -119,6 +124,7 @@ class Dataset {
   std::string source_;
   std::string reader_;
   std::string series_;
+  std::optional<glm::dvec3> finestSpacing_;
   std::vector<std::string> notes_;
   std::unique_ptr<Stream> stream_;
 };

@@ -93,7 +93,7 @@ vec4 castRay(const Context& ctx, const RenderPass& pass, std::vector<PassChannel
     return vec4(0.0f);
 
   const float step = shader::voxelStep(dir, g.spacing) / pass.sampleRate;
-  const float exponent = step / g.minSpacing;
+  const float exponent = step / g.opacitySpacing;
   const float jitter = ctx.request.jitter ? shader::pixelJitter(static_cast<shader::uint>(px),
                                                                 static_cast<shader::uint>(py),
                                                                 ctx.request.frameIndex)

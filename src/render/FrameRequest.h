@@ -65,6 +65,11 @@ struct FrameRequest {
   std::uint32_t frameIndex = 0;  // varies the jitter pattern between frames
   // Multiplies every channel's sample rate (below 1 while interacting).
   float sampleRateScale = 1.0f;
+  // The length (world units) opacity is measured against: a channel's
+  // alpha is what one step of that length takes. 0: the finest voxel axis
+  // of the volumes drawn. A coarser level of a pyramid is drawn against its
+  // finest level's, so that it looks like the finest (Dataset::finestSpacing).
+  float opacitySpacing = 0.0f;
   // Draw only this rectangle of the width × height frame (in pixels, y
   // down): the image returned is the rectangle, with exactly the pixels the
   // whole frame has there. Empty (the default) draws the whole frame. Lets

@@ -86,6 +86,7 @@ RayGeometry makeRayGeometry(const FrameRequest& request) {
   g.spacing = glm::vec3(v.spacing());
   g.halfSize = 0.5f * g.extent * g.spacing;
   g.minSpacing = std::min({g.spacing.x, g.spacing.y, g.spacing.z});
+  g.opacitySpacing = request.opacitySpacing > 0.0f ? request.opacitySpacing : g.minSpacing;
 
   const CameraSettings& cam = request.view.camera;
   // The camera frames the volume's box and every mesh, outside it or not.

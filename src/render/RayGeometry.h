@@ -19,7 +19,8 @@ struct RayGeometry {
   glm::vec3 halfSize{0.5f};  // half the volume's physical size
   glm::vec3 extent{1.0f};    // voxels along x, y, z
   glm::vec3 spacing{1.0f};
-  float minSpacing = 1.0f;                    // Δs₀: one step per voxel of the finest axis
+  float minSpacing = 1.0f;                    // one step per voxel of the finest axis
+  float opacitySpacing = 1.0f;                // Δs₀: alpha is per step of this length
   float depthFront = 0.0f, depthBack = 1.0f;  // view-space depth range of the volume
 };
 

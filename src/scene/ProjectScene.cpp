@@ -549,6 +549,20 @@ FrameRequest requestOfView(const ProjectScene& scene, std::size_t viewIndex, std
       }
     }
   }
+  // A coarser level of a pyramid looks like its finest: opacity is
+  // measured against the finest spacing of what is shown.
+  double opacity = 0.0;
+  bool coarse = false;
+  for (const ShownDataset& s : shown) {
+    const glm::dvec3 own = s.data->spacing();
+    const glm::dvec3 finest = s.data->finestSpacing().value_or(own);
+    coarse = coarse || s.data->finestSpacing().has_value();
+    const glm::dvec3 world = finest * (s.spacing.x / own.x);  // in the view's unit
+    const double smallest = std::min({world.x, world.y, world.z});
+    opacity = opacity == 0.0 ? smallest : std::min(opacity, smallest);
+  }
+  if (coarse)
+    r.opacitySpacing = static_cast<float>(opacity);
   scene.placed->endRequest();  // also when no view resamples any more
   scene.regions->endRequest();
   if (layers == 0) {

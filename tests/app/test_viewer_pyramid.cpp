@@ -53,7 +53,8 @@ class PyramidViewerTest : public ViewerTestBase {
     QCOMPARE(w->session().scene().datasets[0].data->extent(), (Extent{192, 176, 32}));
     const auto* detail = w->findChild<QLabel*>("detailStatus");
     QVERIFY(detail);
-    QVERIFY2(detail->text().contains("sample.ome.zarr: level 0 of 0–2"), qPrintable(detail->text()));
+    QVERIFY2(detail->text().contains("sample.ome.zarr: level 0 of 0–2"),
+             qPrintable(detail->text()));
     // The view draws it: a good share of the picture is lit.
     const Image fine = frame(*w);
     std::size_t lit = 0;

@@ -89,6 +89,33 @@ TEST_P(Analytic, OrthographicAxisAlignedMipIsTheExactMaxProjection) {
   EXPECT_LE(worst, 1);
 }
 
+// A coarser level of a pyramid (twice the spacing, half the voxels) of
+// uniform data looks like the finest when its opacity is measured against
+// the finest spacing (FrameRequest::opacitySpacing); measured against its
+// own voxels, as for data at their own finest, it is far dimmer.
+TEST_P(Analytic, ACoarserLevelWithTheFinestOpacitySpacingLooksLikeTheFinest) {
+  Volume fine = Volume::allocate(VoxelType::UInt8, {32, 32, 32});
+  Volume coarse = Volume::allocate(VoxelType::UInt8, {16, 16, 16});
+  std::fill(fine.voxels<std::uint8_t>().begin(), fine.voxels<std::uint8_t>().end(), 120);
+  std::fill(coarse.voxels<std::uint8_t>().begin(), coarse.voxels<std::uint8_t>().end(), 120);
+  coarse.setSpacing({2.0, 2.0, 2.0});
+  ChannelSettings s = identity();
+  s.alpha = 0.05f;
+  FrameRequest r = axisAligned(fine);
+  r.channels = {{&fine, s}};
+  const Image expected = render(r);
+  r.channels = {{&coarse, s}};
+  const Image own = render(r);
+  r.opacitySpacing = 1.0f;
+  const Image measured = render(r);
+  const auto centre = [](const Image& i) { return static_cast<int>(i.pixel(16, 16)[0]); };
+  EXPECT_GT(centre(expected), 60);
+  EXPECT_LE(std::abs(centre(measured) - centre(expected)), 2)
+      << centre(measured) << " against " << centre(expected);
+  EXPECT_LT(centre(own), centre(expected) - 15) << centre(own) << " against " << centre(expected);
+  EXPECT_LE(test::compareImages(measured, expected).mean, 2.0);
+}
+
 TEST_P(Analytic, CompositeOfPureRgbChannelsSeparatesIntoSingleChannelRenders) {
   const Volume a = randomVolume({20, 20, 10}, 1), b = randomVolume({20, 20, 10}, 2),
                c = randomVolume({20, 20, 10}, 4);

@@ -15,6 +15,7 @@
 #include "process/SampleGenerator.h"
 #include "scene/BrickCache.h"
 #include "scene/BrickView.h"
+#include "scene/ProjectScene.h"
 #include "scene/Pyramid.h"
 #include "support/TestSupport.h"
 
@@ -238,6 +239,35 @@ TEST(Bricks, TheLevelIsTheCoarsestWhoseVoxelsAreNoLargerThanAPixel) {
   // A bound on the bytes takes a coarser level.
   EXPECT_EQ(levelForFootprint(*source, 0.5 * s0, all, 70 * 52 * 40), 1u);
   EXPECT_EQ(boxAtLevel(*source, {10, 5, 3, 61, 50, 33}, 1), (VoxelBox{5, 2, 1, 31, 25, 17}));
+}
+
+// A coarser level knows its finest level's spacing, and a view of it
+// measures opacity against that (FrameRequest::opacitySpacing), so that it
+// looks like the finest level.
+TEST(Bricks, ACoarserLevelIsDrawnWithTheFinestLevelsOpacitySpacing) {
+  const fs::path store = test::scratchDir("bricks") / "confocal.ome.zarr";
+  fs::remove_all(store);
+  SampleOptions s;
+  s.size = {64, 64, 16};
+  s.channels = 1;  // 0.5 × 0.5 × 2 µm voxels
+  PyramidOptions o;
+  o.chunks = {8, 16, 16};
+  o.levels = 3;
+  writePyramid(slabsOf(generateSample(s)), store, o);
+  const Dataset coarse = levelOf(store, 1);
+  ASSERT_TRUE(coarse.finestSpacing().has_value());
+  EXPECT_EQ(*coarse.finestSpacing(), (glm::dvec3{0.5, 0.5, 2.0}));
+  EXPECT_EQ(coarse.spacing(), (glm::dvec3{1.0, 1.0, 2.0}));
+  EXPECT_FALSE(levelOf(store, 0).finestSpacing().has_value());
+  for (std::size_t level : {0u, 2u}) {
+    ProjectScene scene;
+    DataSource source;
+    source.paths = {store.string()};
+    source.level = level;
+    addDataset(scene, source);
+    EXPECT_FLOAT_EQ(viewRequest(scene, 0, 64, 64).opacitySpacing, level == 0 ? 0.0f : 0.5f)
+        << level;
+  }
 }
 
 }  // namespace FLUXEL_UNITY_ID

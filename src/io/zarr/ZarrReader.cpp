@@ -619,7 +619,8 @@ class ZarrReader final : public Reader {
     const std::vector<Image> images = imagesOf(path);
     const std::size_t index = chooseSeries(path, options, namesOf(images));
     const Image& image = images[index];
-    const Level level = openLevel(image, levelFor(path, image, options));
+    const std::size_t levelIndex = levelFor(path, image, options);
+    const Level level = openLevel(image, levelIndex);
     checkedByteCount(path,
                      {level.extent.x, level.extent.y, level.extent.z, level.channels, level.frames,
                       bytesPerVoxel(zarr::voxelTypeFor(level.array.element()))},
@@ -633,6 +634,8 @@ class ZarrReader final : public Reader {
         d.setVolume(c, t, std::move(volumes[c]));
     }
     finish(d, images, index);
+    if (levelIndex > 0)
+      d.setFinestSpacing(openLevel(image, 0).spacing);
     return d;
   }
 
@@ -641,7 +644,8 @@ class ZarrReader final : public Reader {
     const std::vector<Image> images = imagesOf(path);
     const std::size_t index = chooseSeries(path, options, namesOf(images));
     const Image& image = images[index];
-    Level level = openLevel(image, levelFor(path, image, options));
+    const std::size_t levelIndex = levelFor(path, image, options);
+    Level level = openLevel(image, levelIndex);
     if (level.frames < 2)
       return std::nullopt;
     const VoxelType type = zarr::voxelTypeFor(level.array.element());
@@ -657,6 +661,8 @@ class ZarrReader final : public Reader {
         Dataset::streamed(std::move(channels), frames, shape,
                           std::make_shared<ZarrFrames>(std::move(level), options.threads), budget);
     finish(d, images, index);
+    if (levelIndex > 0)
+      d.setFinestSpacing(openLevel(image, 0).spacing);
     return d;
   }
 

@@ -111,7 +111,7 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
 
   const float step = shader::voxelStep(dir, g.spacing) / m.sampleRate;
   const float invStep = 1.0f / step;
-  const f4 exponent = splat(step / g.minSpacing);
+  const f4 exponent = splat(step / g.opacitySpacing);
   const float jitter = request.jitter
                            ? shader::pixelJitter(static_cast<shader::uint>(px),
                                                  static_cast<shader::uint>(py), request.frameIndex)

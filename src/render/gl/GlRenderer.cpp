@@ -437,6 +437,7 @@ Image GlRenderer::draw(const FrameRequest& request) {
       rc.set("extent", geo.extent);
       rc.set("spacing", geo.spacing);
       rc.set("minSpacing", geo.minSpacing);
+      rc.set("opacitySpacing", geo.opacitySpacing);
       rc.set("depthFront", geo.depthFront);
       rc.set("depthBack", geo.depthBack);
       rc.set("depthCueScale", request.view.depthCueScale);

@@ -38,6 +38,7 @@ uniform vec3 halfSize;
 uniform vec3 extent;        // voxels of the whole volume
 uniform vec3 spacing;
 uniform float minSpacing;
+uniform float opacitySpacing;  // alpha is per step of this length
 uniform float sampleRate;  // samples per voxel along the ray
 uniform float depthFront;
 uniform float depthBack;
@@ -166,7 +167,7 @@ void main() {
   }
 
   float stepLength = voxelStep(dir, spacing) / sampleRate;
-  float exponent = stepLength / minSpacing;
+  float exponent = stepLength / opacitySpacing;
   float jitter = jitterOn != 0 ? pixelJitter(uint(framePixel.x), uint(framePixel.y), frameIndex) : 0.5f;
   float k = max(ceil((segNear - tNear) / stepLength - jitter), 0.0f);
   float tEnd = 1e30f;
