@@ -85,6 +85,7 @@ awk -v o="$one_ms" -v a="$all_ms" -v t="$threads" -v s="$scipy_ms" -v simd="$sim
 "$(dirname "$0")/regions.sh" "$SAMPLE"
 "$(dirname "$0")/voxelize.sh" "$SAMPLE"
 "$(dirname "$0")/convert.sh" "$SAMPLE"
+"$(dirname "$0")/pyramid.sh"
 
 bench/movie.sh "$SAMPLE"
 
