@@ -232,6 +232,9 @@ Session::Session(QObject* parent) : QObject(parent) {
       placeLater();
   });
   connect(&undo_, &QUndoStack::indexChanged, this, changed);
+  // A pyramid put back (undo, redo) or reloaded reads the level the views
+  // need again; the status bar follows the datasets.
+  connect(this, &Session::structureChanged, this, [this] { refineLater(); });
 }
 
 void Session::openData(const std::vector<std::string>& paths, bool filesAreChannels) {
