@@ -235,6 +235,9 @@ Session::Session(QObject* parent) : QObject(parent) {
   // A pyramid put back (undo, redo) or reloaded reads the level the views
   // need again; the status bar follows the datasets.
   connect(this, &Session::structureChanged, this, [this] { refineLater(); });
+  // Zoomed in, a view may need a finer level.
+  connect(this, &Session::settingsChanged, this, [this] { refineLater(); });
+  connect(this, &Session::cameraMoved, this, [this] { refineLater(); });
 }
 
 void Session::openData(const std::vector<std::string>& paths, bool filesAreChannels) {

@@ -1,9 +1,15 @@
 // Pyramids in the viewer: opened at their coarsest level (a first picture
 // at once), then read at the level the views need in the background, which
-// replaces the coarse one when it is in. The status bar says which level
-// each shows and what is being read.
+// replaces the coarse one when it is in: a voxel per pixel of the views, as
+// many more across as a view is zoomed in, among the levels that fit the
+// memory setting. A finer level, once read, stays when the view zooms out. The status bar says
+// which level each shows and what is being read.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <map>
+#include <string>
+#include <utility>
 
 #include "app/Session.h"
 #include "app/SessionLoader.h"
@@ -26,9 +32,7 @@ struct Levels {
   std::vector<std::size_t> bytes, sides;
 };
 
-std::optional<Levels> pyramidLevels(const DataSource& source) {
-  if (source.level || source.paths.size() != 1)
-    return std::nullopt;
+std::optional<Levels> readLevels(const DataSource& source) {
   const std::vector<SeriesInfo> series = listSeries(source.paths[0]);
   if (series.empty())
     return std::nullopt;
@@ -44,6 +48,21 @@ std::optional<Levels> pyramidLevels(const DataSource& source) {
     l.sides.push_back(std::max(e.x, e.y));
   }
   return l;
+}
+
+// The same, remembered by path and series (on the UI thread only): the
+// views ask on every change, a camera drag included.
+std::optional<Levels> pyramidLevels(const DataSource& source) {
+  if (source.level || source.paths.size() != 1)
+    return std::nullopt;
+  static std::map<std::pair<std::string, std::size_t>, std::optional<Levels>> known;
+  const auto key = std::make_pair(source.paths[0], source.series.value_or(0));
+  const auto it = known.find(key);
+  if (it != known.end())
+    return it->second;
+  std::optional<Levels> levels = readLevels(source);
+  known.emplace(key, levels);
+  return levels;
 }
 
 }  // namespace
@@ -96,8 +115,16 @@ void Session::refineNext() {
       levels = pyramidLevels(ds.source);
       if (!levels)
         continue;
+      // Zoomed in, a view shows a part of the data over its pixels: it
+      // needs as many more voxels across as it is zoomed.
+      float zoom = 1.0f;
+      for (const ProjectView& view : scene_.project.views) {
+        if (std::find(view.datasets.begin(), view.datasets.end(), d) != view.datasets.end())
+          zoom = std::max(zoom, view.settings.camera.zoom);
+      }
       ReadOptions wanted;
-      wanted.detailPixels = viewPixels_;
+      wanted.detailPixels =
+          static_cast<std::size_t>(std::ceil(static_cast<double>(viewPixels_) * zoom));
       wanted.memoryLimit = defaultMemoryLimit();
       target = chooseLevel(ds.source.paths[0], wanted, levels->bytes, levels->sides);
     } catch (const Error&) {

@@ -68,6 +68,35 @@ class PyramidViewerTest : public ViewerTestBase {
     const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
     QVERIFY2(text.find("\"level\"") == std::string::npos, text.c_str());
   }
+
+  // Levels 2048, 1024 and 512 voxels across (4 planes): the view, under
+  // 1024 pixels, needs level 1; zoomed in 2.5 times, level 0.
+  void zoomingInReadsAFinerLevel() {
+    SampleOptions o;
+    o.size = {2048, 2048, 4};
+    o.channels = 1;
+    const QString store = dir_.filePath("wide.ome.zarr");
+    PyramidOptions p;
+    p.chunks = {4, 256, 256};
+    p.levels = 3;
+    writePyramid(slabsOf(generateSample(o)), store.toStdString(), p);
+    auto w = openWindow(store);
+    QVERIFY(w);
+    const auto side = [&] { return w->session().scene().datasets[0].data->extent().x; };
+    const qreal dpr = w->view().devicePixelRatioF();
+    const auto pixels =
+        static_cast<std::size_t>(std::max(w->view().width(), w->view().height()) * dpr);
+    QVERIFY2(pixels > 512 && pixels <= 1024, qPrintable(QString::number(pixels)));
+    QTRY_COMPARE_WITH_TIMEOUT(side(), std::size_t{1024}, 30000);
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().refining(), 30000);
+    CameraSettings camera = w->session().scene().project.views[0].settings.camera;
+    camera.zoom = 2.5f;
+    w->session().setCamera(0, camera);
+    QTRY_COMPARE_WITH_TIMEOUT(side(), std::size_t{2048}, 30000);
+    settle(*w);
+    const auto* detail = w->findChild<QLabel*>("detailStatus");
+    QVERIFY2(detail->text().contains("wide.ome.zarr: level 0 of 0–2"), qPrintable(detail->text()));
+  }
 };
 
 std::unique_ptr<QObject> makePyramidViewerTest() {
