@@ -32,9 +32,10 @@ std::string bytesOf(const fs::path& file) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+// Each test writes its own store: ctest runs them side by side.
 class PyramidDetail : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
+  void SetUp() override {
     dir_ = test::scratchDir("pyramid_detail");
     store_ = dir_ / "s.ome.zarr";
     std::string out;
@@ -45,12 +46,11 @@ class PyramidDetail : public ::testing::Test {
         << out;
   }
   void TearDown() override { setDefaultDetailPixels(0); }
-  static fs::path dir_, store_;
+  fs::path dir_, store_;
 };
-fs::path PyramidDetail::dir_, PyramidDetail::store_;
 
 TEST_F(PyramidDetail, TheCoarsestLevelWithAVoxelPerPixelIsRead) {
-  const auto side = [](const ReadOptions& o) { return openDataset(store_, o).extent().x; };
+  const auto side = [this](const ReadOptions& o) { return openDataset(store_, o).extent().x; };
   ReadOptions o;
   EXPECT_EQ(side(o), 256u);  // no detail asked for: the finest that fits
   o.detailPixels = 100;
