@@ -38,15 +38,17 @@ namespace {
 namespace fs = std::filesystem;
 
 // Whether a sanitizer runs this program: their shadow memory needs an
-// address space far beyond any limit set here.
+// address space far beyond any limit set here, and their runtimes bring
+// their own operator new.
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kSanitized = true;
+#define FLUXEL_HELPER_SANITIZED 1
 #elif defined(__has_feature)
 #if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
+#define FLUXEL_HELPER_SANITIZED 1
 #endif
+#endif
+#ifdef FLUXEL_HELPER_SANITIZED
+constexpr bool kSanitized = true;
 #else
 constexpr bool kSanitized = false;
 #endif
@@ -255,6 +257,7 @@ bool sendScene(const ImportedScene& scene) {
 }  // namespace
 }  // namespace fluxel::meshio
 
+#ifndef FLUXEL_HELPER_SANITIZED
 // Every allocation of this program, as the standard one, noting a failure
 // (the aligned and nothrow forms call these).
 void* operator new(std::size_t size) {
@@ -278,6 +281,7 @@ void operator delete(void* p, std::size_t) noexcept {
 void operator delete[](void* p, std::size_t) noexcept {
   std::free(p);
 }
+#endif
 
 int main() {
   using namespace fluxel;
