@@ -251,6 +251,10 @@ void Session::adopt(PreparedDataset prepared) {
   const ViewsState before = viewsState();
   const bool noView = scene_.project.views.empty();
   addPrepared(scene_, std::move(prepared), readViewerDefaults());
+  {
+    const ProjectDataset& fresh = scene_.project.datasets.back();
+    autoLooks_[fresh.source.paths] = looksOf(fresh.channels);
+  }
   // Meshes opened before any data join the first view with them.
   if (noView && !scene_.project.views.empty()) {
     ProjectView& view = scene_.project.views.front();

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -359,6 +360,15 @@ class Session : public QObject {
   Loader* refiner_ = nullptr;
   std::unique_ptr<Refining> refining_;
   std::size_t viewPixels_ = 1024;
+  // The display range and luminance auto levels gave each channel of a
+  // dataset opened here (by its files): while a channel keeps them, a finer
+  // level of a pyramid brings its own.
+  struct AutoLook {
+    float rangeMin, rangeMax, luminance;
+    bool operator==(const AutoLook&) const = default;
+  };
+  std::map<std::vector<std::string>, std::vector<AutoLook>> autoLooks_;
+  static std::vector<AutoLook> looksOf(const std::vector<ChannelSettings>& channels);
   QString detailStatus_;
   bool refineScheduled_ = false;
   void refineLater();

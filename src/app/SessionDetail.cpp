@@ -67,6 +67,13 @@ std::optional<Levels> pyramidLevels(const DataSource& source) {
 
 }  // namespace
 
+std::vector<Session::AutoLook> Session::looksOf(const std::vector<ChannelSettings>& channels) {
+  std::vector<AutoLook> looks;
+  for (const ChannelSettings& c : channels)
+    looks.push_back({c.rangeMin, c.rangeMax, c.luminance});
+  return looks;
+}
+
 void Session::setViewPixels(std::size_t pixels) {
   if (pixels == 0 || pixels <= viewPixels_) {
     viewPixels_ = pixels == 0 ? viewPixels_ : pixels;
@@ -145,11 +152,13 @@ void Session::refineNext() {
     refining_->target = target;
     refining_->levels = levels->extents.size();
     Refining* job = refining_.get();
+    refining_->defaults = readViewerDefaults();
     refiner_ = new Loader([job, frame = ds.frame](const std::function<bool(double)>& progress) {
       ReadOptions read;
       read.level = job->target;
       read.progress = progress;
       job->result = openSource(job->source, read, frame);
+      job->starting = startingChannelSettings(*job->result, job->defaults, frame);
     });
     refiner_->onProgress = [this, job](double f) {
       QMetaObject::invokeMethod(
@@ -178,6 +187,19 @@ void Session::refineNext() {
       if (started->error.isEmpty() && done->result && same) {
         emit dataAboutToChange();
         scene_.datasets[index].data = std::move(*done->result);
+        // Channels still as auto levels left them take the finer level's:
+        // a coarse level's means have a narrower range.
+        std::vector<ChannelSettings>& channels = scene_.project.datasets[index].channels;
+        const auto looks = autoLooks_.find(done->source.paths);
+        if (looks != autoLooks_.end() && looks->second == looksOf(channels) &&
+            done->starting.size() == channels.size()) {
+          for (std::size_t c = 0; c < channels.size(); ++c) {
+            channels[c].rangeMin = done->starting[c].rangeMin;
+            channels[c].rangeMax = done->starting[c].rangeMax;
+            channels[c].luminance = done->starting[c].luminance;
+          }
+          looks->second = looksOf(channels);
+        }
         emit structureChanged();
         emit settingsChanged();
       } else if (!started->error.isEmpty() && !started->cancelled) {

@@ -58,7 +58,9 @@ struct Session::Refining {
   Extent shown{};     // the extent of the level shown while it is read
   std::size_t shownLevel = 0, target = 0, levels = 0;
   double fraction = 0.0;
+  UserDefaults defaults;  // the viewer's, for the finer level's auto levels
   std::optional<Dataset> result;
+  std::vector<ChannelSettings> starting;  // what the finer level suggests
 };
 
 }  // namespace fluxel::app

@@ -9,8 +9,11 @@
 #include <vector>
 
 #include <QLabel>
+#include <nlohmann/json.hpp>
 
+#include "app/ViewerDefaults.h"
 #include "app/ViewerTestSupport.h"
+#include "io/ReaderRegistry.h"
 #include "scene/Pyramid.h"
 #include "support/TestSupport.h"
 
@@ -69,6 +72,46 @@ class PyramidViewerTest : public ViewerTestBase {
     QVERIFY2(text.find("\"level\"") == std::string::npos, text.c_str());
   }
 
+  // Bright points, one voxel each, on a dim ground: a coarse level's means
+  // have a far narrower range. Auto levels set the coarse level's; once
+  // the finest level is in, the channel has the finest level's, as if it
+  // had been opened directly.
+  void aFinerLevelBringsItsOwnAutoLevels() {
+    Volume v = Volume::allocate(VoxelType::UInt8, {128, 128, 16});
+    auto voxels = v.voxels<std::uint8_t>();
+    for (std::size_t i = 0; i < voxels.size(); ++i)
+      voxels[i] = i % 97 == 0 ? 250 : 12;
+    v.setSpacing(glm::dvec3(1.0));
+    Dataset points({ChannelInfo{"points", glm::vec3(1, 1, 1)}}, 1);
+    points.setVolume(0, 0, std::move(v));
+    const QString store = dir_.filePath("points.ome.zarr");
+    PyramidOptions p;
+    p.chunks = {16, 32, 32};
+    p.levels = 3;
+    writePyramid(slabsOf(std::move(points)), store.toStdString(), p);
+    // Without the omero display window Fluxel writes, as other writers
+    // leave it out: each level's own auto levels then set the range.
+    const std::filesystem::path attrs = std::filesystem::path(store.toStdString()) / ".zattrs";
+    nlohmann::json group = nlohmann::json::parse(std::ifstream(attrs));
+    group.erase("omero");
+    std::ofstream(attrs) << group.dump();
+    const auto starting = [&](std::size_t level) {
+      ReadOptions r;
+      r.level = level;
+      return startingChannelSettings(openDataset(store.toStdString(), r), readViewerDefaults());
+    };
+    const std::vector<ChannelSettings> fine = starting(0), coarse = starting(2);
+    QVERIFY(coarse[0].rangeMax < fine[0].rangeMax - 50.0f);
+    auto w = openWindow(store);
+    QVERIFY(w);
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().refining(), 30000);
+    settle(*w);
+    QCOMPARE(w->session().scene().datasets[0].data->extent().x, std::size_t{128});
+    const ChannelSettings& shown = w->session().scene().project.datasets[0].channels[0];
+    QCOMPARE(shown.rangeMin, fine[0].rangeMin);
+    QCOMPARE(shown.rangeMax, fine[0].rangeMax);
+  }
+
   // Levels 2048, 1024 and 512 voxels across (4 planes): the view, under
   // 1024 pixels, needs level 1; zoomed in 2.5 times, level 0.
   void zoomingInReadsAFinerLevel() {
@@ -89,6 +132,8 @@ class PyramidViewerTest : public ViewerTestBase {
     QVERIFY2(pixels > 512 && pixels <= 1024, qPrintable(QString::number(pixels)));
     QTRY_COMPARE_WITH_TIMEOUT(side(), std::size_t{1024}, 30000);
     QTRY_VERIFY_WITH_TIMEOUT(!w->session().refining(), 30000);
+    // A range the user set stays when a finer level comes.
+    w->session().setChannelSetting(0, 0, "range_max", SettingValue{700.0});
     CameraSettings camera = w->session().scene().project.views[0].settings.camera;
     camera.zoom = 2.5f;
     w->session().setCamera(0, camera);
@@ -96,6 +141,7 @@ class PyramidViewerTest : public ViewerTestBase {
     settle(*w);
     const auto* detail = w->findChild<QLabel*>("detailStatus");
     QVERIFY2(detail->text().contains("wide.ome.zarr: level 0 of 0–2"), qPrintable(detail->text()));
+    QCOMPARE(w->session().scene().project.datasets[0].channels[0].rangeMax, 700.0f);
   }
 };
 
