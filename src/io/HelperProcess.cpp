@@ -8,7 +8,10 @@
 
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <system_error>
+
+#include "core/Error.h"
 
 extern char** environ;
 
@@ -71,6 +74,25 @@ Process start(const fs::path& program, int receiveSeconds) {
   }
   helper.socket = ends[0];
   return helper;
+}
+
+Process startFor(const HelperProgram& program, const fs::path& file, const std::string& needs,
+                 const std::string& what) {
+  const fs::path path = findProgram(program.variable, program.name, program.built);
+  if (path.empty()) {
+    throw Error(ErrorCode::Unsupported, file,
+                needs + " by the helper program " + program.name +
+                    ", which is not beside this program (set " + program.variable +
+                    " to where it is)");
+  }
+  try {
+    return start(path, program.receiveSeconds);
+  } catch (const std::system_error& e) {
+    throw Error(ErrorCode::Unreadable, file,
+                (what.empty() ? std::string() : what + ": ") + "could not start the " +
+                    program.kind + " helper " + path.string() + " (" +
+                    std::strerror(e.code().value()) + ")");
+  }
 }
 
 Pool::~Pool() {

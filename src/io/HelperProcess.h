@@ -71,6 +71,23 @@ std::filesystem::path findProgram(const char* variable, const char* name, const 
 // std::system_error on failure.
 Process start(const std::filesystem::path& program, int receiveSeconds);
 
+// One helper program: how it is found (findProgram) and named in messages.
+struct HelperProgram {
+  const char* variable;  // "FLUXEL_MESH_HELPER"
+  const char* name;      // "fluxel-mesh"
+  const char* built;     // where this build made it, or null
+  const char* kind;      // "mesh", "JPEG-XR": "could not start the mesh helper …"
+  int receiveSeconds;    // as start()
+};
+
+// Finds and starts `program` for reading `file`. Error(Unsupported) naming
+// the file when it is not found: "`needs` by the helper program NAME, which
+// is not beside this program (set VARIABLE to where it is)";
+// Error(Unreadable) when it does not start, after "`what`: " when `what`
+// is not empty.
+Process startFor(const HelperProgram& program, const std::filesystem::path& file,
+                 const std::string& needs, const std::string& what = {});
+
 // The helpers of one program not working at the moment.
 class Pool {
  public:

@@ -4,7 +4,6 @@
 #include <cstdint>
 #include <cstring>
 #include <string>
-#include <system_error>
 
 #include "core/Error.h"
 #include "io/HelperProcess.h"
@@ -30,20 +29,8 @@ helper::Process start(const fs::path& file, const std::string& what) {
 #else
   const char* built = nullptr;
 #endif
-  const fs::path program = helper::findProgram("FLUXEL_JXR_HELPER", "fluxel-jxr", built);
-  if (program.empty()) {
-    throw Error(ErrorCode::Unsupported, file,
-                what +
-                    " is JPEG-XR, which is decoded by the helper program fluxel-jxr; it is not "
-                    "beside this program (set FLUXEL_JXR_HELPER to where it is)");
-  }
-  try {
-    return helper::start(program, kDecodeSeconds);
-  } catch (const std::system_error& e) {
-    throw Error(ErrorCode::Unreadable, file,
-                what + ": could not start the JPEG-XR helper " + program.string() + " (" +
-                    std::strerror(e.code().value()) + ")");
-  }
+  return helper::startFor({"FLUXEL_JXR_HELPER", "fluxel-jxr", built, "JPEG-XR", kDecodeSeconds},
+                          file, what + " is JPEG-XR, which is decoded", what);
 }
 
 }  // namespace

@@ -446,19 +446,8 @@ helper::Process startMeshHelper(const fs::path& path) {
 #else
   const char* built = nullptr;
 #endif
-  const fs::path program = helper::findProgram("FLUXEL_MESH_HELPER", "fluxel-mesh", built);
-  if (program.empty()) {
-    throw Error(ErrorCode::Unsupported, path,
-                "this mesh is read by the helper program fluxel-mesh, which is not beside this "
-                "program (set FLUXEL_MESH_HELPER to where it is)");
-  }
-  try {
-    return helper::start(program, kSilentSeconds);
-  } catch (const std::system_error& e) {
-    throw Error(ErrorCode::Unreadable, path,
-                "could not start the mesh helper " + program.string() + " (" +
-                    std::strerror(e.code().value()) + ")");
-  }
+  return helper::startFor({"FLUXEL_MESH_HELPER", "fluxel-mesh", built, "mesh", kSilentSeconds},
+                          path, "this mesh is read");
 }
 
 // What the helper may allocate for a file: the reader's own budget, and no
