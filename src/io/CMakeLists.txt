@@ -39,6 +39,7 @@ add_library(fluxel_io
   mesh/SurfReader.cpp
   mesh/MeshWriter.cpp
   HelperProcess.cpp
+  mesh/AssimpClient.cpp
 )
 target_include_directories(fluxel_io PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${TEEM_INCLUDE_DIR})
 target_link_libraries(fluxel_io PUBLIC fluxel_core nlohmann_json::nlohmann_json

@@ -10,6 +10,7 @@
 #include <string_view>
 
 #include "io/MeshReader.h"
+#include "io/mesh/AssimpProtocol.h"
 
 namespace fluxel::meshio {
 
@@ -42,6 +43,14 @@ class Progress {
 std::size_t checkedMeshBytes(const std::filesystem::path& file, std::uint64_t count,
                              std::size_t bytesEach, std::string_view what,
                              const MeshReadOptions& options);
+
+// The meshes of `path` read by assimp in the helper program fluxel-mesh
+// (AssimpClient.cpp): `hint` is the format as assimp knows it ("obj",
+// "ply", "stl", "glb"; "gltf" is read from disk), `label` names it in
+// messages ("Wavefront OBJ").
+ImportedScene importInHelper(const std::filesystem::path& path, const std::string& hint,
+                             const char* label, std::uintmax_t fileSize,
+                             const MeshReadOptions& options, Progress& progress);
 
 // Amira HyperSurface, ASCII or BINARY, from the whole content of the file.
 MeshFile readSurf(const std::filesystem::path& path, std::string_view content,
