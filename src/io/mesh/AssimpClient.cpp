@@ -86,11 +86,9 @@ bool receivePiece(int socket, const fs::path& path, const MeshReadOptions& optio
   if (!helper::receiveAll(socket, &header, sizeof header))
     return false;
   checkedMeshBytes(path, header.vertices, 2 * sizeof(glm::vec3),
-                           "the " + std::to_string(header.vertices) + " vertices of the mesh",
-                           options);
+                   "the " + std::to_string(header.vertices) + " vertices of the mesh", options);
   checkedMeshBytes(path, header.triangles, sizeof(std::array<std::uint32_t, 3>),
-                           "the " + std::to_string(header.triangles) + " faces of the mesh",
-                           options);
+                   "the " + std::to_string(header.triangles) + " faces of the mesh", options);
   piece.positions.resize(header.vertices);
   piece.normals.resize(header.hasNormals ? header.vertices : 0);
   piece.triangles.resize(header.triangles);
@@ -184,8 +182,7 @@ ImportedScene importInHelper(const fs::path& path, const std::string& hint, cons
       ImportedScene scene;
       scene.dropped = message.dropped;
       checkedMeshBytes(path, message.size, sizeof(ImportedPiece),
-                               "the " + std::to_string(message.size) + " meshes of the file",
-                               options);
+                       "the " + std::to_string(message.size) + " meshes of the file", options);
       scene.pieces.resize(message.size);
       for (ImportedPiece& piece : scene.pieces) {
         if (!receivePiece(h.socket, path, options, piece))
