@@ -153,18 +153,11 @@ void Session::addShape(ShapeKind kind) {
   if (activeView_ >= views.size())
     throw Error(ErrorCode::InvalidArgument,
                 "open a volume first: a shape is placed in the middle of the data");
-  bool any = false;
-  WorldBox box;
-  for (std::size_t d : views[activeView_].datasets) {
-    const SceneDataset& loaded = scene_.datasets.at(d);
-    if (!loaded.data)
-      continue;
-    const WorldBox b = worldBox(loaded.data->extent(), loaded.data->spacing(),
-                                scene_.project.datasets[d].placement);
-    box.min = any ? glm::min(box.min, b.min) : b.min;
-    box.max = any ? glm::max(box.max, b.max) : b.max;
-    any = true;
-  }
+  const auto& shown = views[activeView_].datasets;
+  const bool any = std::any_of(shown.begin(), shown.end(), [this](std::size_t d) {
+    return scene_.datasets.at(d).data.has_value();
+  });
+  const WorldBox box = viewDataBox(scene_, activeView_);
   if (!any) {
     throw Error(ErrorCode::InvalidArgument,
                 "View " + std::to_string(activeView_ + 1) + " shows no data to place a shape in");

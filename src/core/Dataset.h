@@ -102,6 +102,20 @@ class Dataset {
   // so that every level looks alike. Unset for data at their own finest.
   const std::optional<glm::dvec3>& finestSpacing() const { return finestSpacing_; }
   void setFinestSpacing(const glm::dvec3& spacing) { finestSpacing_ = spacing; }
+  // A box of a pyramid's level rather than all of it: a view zoomed in on a
+  // level too large to hold reads only what it shows (scene/ViewDetail.h).
+  // The level's extent, and where the box's voxel 0 lies in it. The scene
+  // places the box where it lies in the whole (WorldFrame.h, placementOf)
+  // and frames the whole. Unset for data that hold all of their level.
+  struct LevelBox {
+    Extent whole{};
+    Extent origin{};
+    bool operator==(const LevelBox&) const = default;
+  };
+  const std::optional<LevelBox>& levelBox() const { return levelBox_; }
+  void setLevelBox(const LevelBox& box) { levelBox_ = box; }
+  // The extent of the whole level: the level box's, else the data's own.
+  Extent wholeExtent() const { return levelBox_ ? levelBox_->whole : extent(); }
   // What the reader made of the source that a user should know, e.g. what a
   // salvaged read of a truncated file left out (ReadOptions::salvage):
   // "salvaged: 8 of 24 planes (time point 1 of 3); …". Empty for a file read whole.
@@ -125,6 +139,7 @@ class Dataset {
   std::string reader_;
   std::string series_;
   std::optional<glm::dvec3> finestSpacing_;
+  std::optional<LevelBox> levelBox_;
   std::vector<std::string> notes_;
   std::unique_ptr<Stream> stream_;
 };

@@ -22,6 +22,24 @@ glm::dmat4 voxelToWorld(Extent extent, const glm::dvec3& spacing, const Placemen
          glm::translate(glm::dmat4(1.0), -centre) * glm::scale(glm::dmat4(1.0), spacing);
 }
 
+Placement boxPlacement(const Placement& placement, Extent whole, Extent origin, Extent box,
+                       const glm::dvec3& spacing) {
+  auto v = [](Extent e) {
+    return glm::dvec3(static_cast<double>(e.x), static_cast<double>(e.y), static_cast<double>(e.z));
+  };
+  // World of voxel i of the box: offset + C + R((i + o)s - C), C the
+  // whole's centre; as a placement of the box (centre c) it is
+  // offset' + c + R(i s - c), so offset' = offset + C - c + R(c + o s - C).
+  const glm::dvec3 C = (v(whole) - 1.0) * 0.5 * spacing;
+  const glm::dvec3 c = (v(box) - 1.0) * 0.5 * spacing;
+  const glm::dmat4 rotation = voxelToWorld(Extent{1, 1, 1}, glm::dvec3(1.0),
+                                           Placement{glm::dvec3(0.0), placement.rotation});
+  const glm::dvec3 turned(rotation * glm::dvec4(c + v(origin) * spacing - C, 0.0));
+  Placement p = placement;
+  p.offset = placement.offset + C - c + turned;
+  return p;
+}
+
 WorldBox worldBox(Extent extent, const glm::dvec3& spacing, const Placement& placement) {
   const glm::dmat4 m = voxelToWorld(extent, spacing, placement);
   WorldBox box{glm::dvec3(std::numeric_limits<double>::max()),

@@ -22,6 +22,12 @@ namespace fluxel {
 // to world coordinates.
 glm::dmat4 voxelToWorld(Extent extent, const glm::dvec3& spacing, const Placement& placement);
 
+// The placement of a box of a dataset's voxels (its voxel 0 at `origin` of
+// the whole, `whole` voxels) that puts each of its voxels where the whole,
+// placed by `placement`, has it: rotation about the whole's centre stays.
+Placement boxPlacement(const Placement& placement, Extent whole, Extent origin, Extent box,
+                       const glm::dvec3& spacing);
+
 // An axis-aligned box in the world frame.
 struct WorldBox {
   glm::dvec3 min{0.0}, max{0.0};

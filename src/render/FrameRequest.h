@@ -57,6 +57,10 @@ struct FrameRequest {
   // box and the meshes' (render/MeshScene.h, framedBox): a viewer holds it
   // while a mesh is dragged, so that the view stays still under the mouse.
   std::optional<MeshBounds> framing;
+  // The box (world coordinates) of all of the data where the channels hold
+  // a part of it (a box of a pyramid's level, Dataset::levelBox): framed,
+  // and drawn as the bounding box, instead of the channels' own box.
+  std::optional<MeshBounds> dataBox;
   ViewSettings view;
   std::size_t width = 512, height = 512;
   // Jittered ray starts avoid wood-grain artefacts; without jitter every ray

@@ -82,8 +82,8 @@ bool meshRayBounds(const FrameRequest& request, glm::vec3& lo, glm::vec3& hi) {
 MeshBounds framedBox(const FrameRequest& request) {
   if (request.framing)
     return *request.framing;
-  const RayGeometry geo = makeRayGeometry(request);
-  glm::vec3 lo = -geo.halfSize, hi = geo.halfSize, meshLo, meshHi;
+  glm::vec3 lo, hi, meshLo, meshHi;
+  dataRayBox(request, lo, hi);
   if (meshRayBounds(request, meshLo, meshHi)) {
     lo = glm::min(lo, meshLo);
     hi = glm::max(hi, meshHi);

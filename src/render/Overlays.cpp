@@ -254,10 +254,10 @@ void drawOverlays(Image& image, const FrameRequest& request) {
   if (view.boundingBox) {
     std::array<glm::vec2, 8> corner{};
     bool visible = true;
+    glm::vec3 lo, hi;
+    dataRayBox(request, lo, hi);
     for (int i = 0; i < 8; ++i) {
-      const glm::vec3 p((i & 1 ? 1.0f : -1.0f) * g.halfSize.x,
-                        (i & 2 ? 1.0f : -1.0f) * g.halfSize.y,
-                        (i & 4 ? 1.0f : -1.0f) * g.halfSize.z);
+      const glm::vec3 p(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z);
       visible = project(p, corner[static_cast<std::size_t>(i)]) && visible;
     }
     if (visible) {

@@ -79,6 +79,19 @@ glm::vec3 trackballRotation(const glm::vec3& degrees, float dx, float dy, float 
   return rotationAngles(turn * cameraRotation(degrees));
 }
 
+void dataRayBox(const FrameRequest& request, glm::vec3& lo, glm::vec3& hi) {
+  const Volume& v = *request.channels.at(0).volume;
+  hi = 0.5f * glm::vec3(v.extent().x, v.extent().y, v.extent().z) * glm::vec3(v.spacing());
+  lo = -hi;
+  if (request.dataBox) {
+    const glm::mat4 toRay = worldToRay(request);
+    const glm::vec3 a = glm::vec3(toRay * glm::vec4(request.dataBox->min, 1.0f));
+    const glm::vec3 b = glm::vec3(toRay * glm::vec4(request.dataBox->max, 1.0f));
+    lo = glm::min(a, b);
+    hi = glm::max(a, b);
+  }
+}
+
 RayGeometry makeRayGeometry(const FrameRequest& request) {
   const Volume& v = *request.channels.at(0).volume;
   RayGeometry g;
@@ -89,8 +102,9 @@ RayGeometry makeRayGeometry(const FrameRequest& request) {
   g.opacitySpacing = request.opacitySpacing > 0.0f ? request.opacitySpacing : g.minSpacing;
 
   const CameraSettings& cam = request.view.camera;
-  // The camera frames the volume's box and every mesh, outside it or not.
-  glm::vec3 lo = -g.halfSize, hi = g.halfSize, meshLo, meshHi;
+  // The camera frames the data's box and every mesh, outside it or not.
+  glm::vec3 lo, hi, meshLo, meshHi;
+  dataRayBox(request, lo, hi);
   if (request.framing) {
     const glm::mat4 toRay = worldToRay(request);
     const glm::vec3 a = glm::vec3(toRay * glm::vec4(request.framing->min, 1.0f));

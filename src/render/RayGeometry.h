@@ -25,6 +25,9 @@ struct RayGeometry {
 };
 
 RayGeometry makeRayGeometry(const FrameRequest& request);
+// The data's box in the ray world: the channels' own box, or the request's
+// dataBox (all of the data, where the channels hold a part).
+void dataRayBox(const FrameRequest& request, glm::vec3& lo, glm::vec3& hi);
 
 // Validates that a request has channels of one extent and spacing, a non-zero
 // image size and sane settings; throws Error(InvalidArgument) otherwise.

@@ -8,6 +8,7 @@ add_library(fluxel_scene
   Pyramid.cpp
   BrickCache.cpp
   BrickView.cpp
+  ViewDetail.cpp
   MovieRender.cpp
 )
 target_include_directories(fluxel_scene PUBLIC ${CMAKE_SOURCE_DIR}/src)

@@ -309,7 +309,13 @@ struct ShownDataset {
   std::size_t index;
   const Dataset* data;
   glm::dvec3 spacing;
+  Placement placement;  // of its voxels: a box of a level where the whole has it
 };
+
+Placement placementOf(const Placement& placement, const Dataset& data, const glm::dvec3& spacing) {
+  const auto& box = data.levelBox();
+  return box ? boxPlacement(placement, box->whole, box->origin, data.extent(), spacing) : placement;
+}
 
 std::vector<ShownDataset> shownDatasets(const ProjectScene& scene, std::size_t view) {
   std::vector<ShownDataset> shown;
@@ -322,7 +328,9 @@ std::vector<ShownDataset> shownDatasets(const ProjectScene& scene, std::size_t v
     if (shown.empty())
       worldUnit = unit;
     const double scale = unit > 0.0 && worldUnit > 0.0 ? unit / worldUnit : 1.0;
-    shown.push_back({d, &*loaded.data, loaded.data->spacing() * scale});
+    const glm::dvec3 spacing = loaded.data->spacing() * scale;
+    shown.push_back({d, &*loaded.data, spacing,
+                     placementOf(scene.project.datasets[d].placement, *loaded.data, spacing)});
   }
   return shown;
 }
@@ -332,15 +340,14 @@ std::vector<ShownDataset> shownDatasets(const ProjectScene& scene, std::size_t v
 bool viewNeedsPlacing(const ProjectScene& scene, std::size_t view) {
   const std::vector<ShownDataset> shown = shownDatasets(scene, view);
   for (const ShownDataset& d : shown) {
-    const Placement& p = scene.project.datasets[d.index].placement;
+    const Placement& p = d.placement;
     if (p.rotation != glm::dvec3(0.0))
       return true;
     const ShownDataset& first = shown.front();
     // The same voxels in the world, but written in other units, still need
     // one grid: the renderers take channels of one spacing as they are.
     if (d.data->extent() != first.data->extent() || d.spacing != first.spacing ||
-        d.data->spacing() != first.data->spacing() ||
-        p.offset != scene.project.datasets[first.index].placement.offset)
+        d.data->spacing() != first.data->spacing() || p.offset != first.placement.offset)
       return true;
   }
   return false;
@@ -350,7 +357,7 @@ WorldGrid viewGrid(const ProjectScene& scene, std::size_t view) {
   std::vector<PlacedExtent> placed;
   double voxels = 0.0;
   for (const ShownDataset& d : shownDatasets(scene, view)) {
-    placed.push_back({d.data->extent(), d.spacing, scene.project.datasets[d.index].placement});
+    placed.push_back({d.data->extent(), d.spacing, d.placement});
     const Extent e = d.data->extent();
     voxels += static_cast<double>(e.x) * static_cast<double>(e.y) * static_cast<double>(e.z);
   }
@@ -363,12 +370,10 @@ WorldGrid viewGrid(const ProjectScene& scene, std::size_t view) {
 namespace {
 
 // A dataset's map from world to voxel coordinates as the view places it.
-glm::dmat4 worldToVoxelOf(const ProjectScene& scene, const std::vector<ShownDataset>& shown,
-                          std::size_t dataset) {
+glm::dmat4 worldToVoxelOf(const std::vector<ShownDataset>& shown, std::size_t dataset) {
   const auto at = std::find_if(shown.begin(), shown.end(),
                                [dataset](const ShownDataset& s) { return s.index == dataset; });
-  return glm::inverse(
-      voxelToWorld(at->data->extent(), at->spacing, scene.project.datasets[dataset].placement));
+  return glm::inverse(voxelToWorld(at->data->extent(), at->spacing, at->placement));
 }
 
 }  // namespace
@@ -382,8 +387,12 @@ VoxelGrid datasetGrid(const ProjectScene& scene, std::size_t view, std::size_t d
     throw Error(ErrorCode::NotFound, "dataset '" + scene.project.datasets[dataset].name +
                                          "' has no data: " + loaded.problem);
   const Extent e = loaded.data->extent();
-  const glm::dvec3 spacing = at != shown.end() ? at->spacing : loaded.data->spacing();
-  return {e, voxelToWorld(e, spacing, scene.project.datasets[dataset].placement)};
+  if (at != shown.end())
+    return {e, voxelToWorld(e, at->spacing, at->placement)};
+  const glm::dvec3 spacing = loaded.data->spacing();
+  return {e, voxelToWorld(
+                 e, spacing,
+                 placementOf(scene.project.datasets[dataset].placement, *loaded.data, spacing))};
 }
 
 namespace {
@@ -395,7 +404,7 @@ void addMissing(const ProjectScene& scene, std::size_t v, std::vector<PlacementJ
   const WorldGrid grid = viewGrid(scene, v);
   const std::vector<ShownDataset> shown = shownDatasets(scene, v);
   for (const ShownDataset& d : shown) {
-    const glm::dmat4 toVoxel = worldToVoxelOf(scene, shown, d.index);
+    const glm::dmat4 toVoxel = worldToVoxelOf(shown, d.index);
     for (std::size_t c = 0; c < d.data->channelCount(); ++c) {
       const Volume& source = d.data->volume(c, scene.project.datasets[d.index].frame);
       std::vector<double> key = PlacedVolumes::key(source, toVoxel, grid);
@@ -501,12 +510,12 @@ FrameRequest requestOfView(const ProjectScene& scene, std::size_t viewIndex, std
                                            "', which has no data: " + loaded.problem);
     }
     const Dataset& data = *loaded.data;
-    const glm::dmat4 worldToVoxel = placing ? worldToVoxelOf(scene, shown, d) : glm::dmat4(1.0);
+    const glm::dmat4 worldToVoxel = placing ? worldToVoxelOf(shown, d) : glm::dmat4(1.0);
     // The grid the channels are drawn on, where region masks are made.
     VoxelGrid drawn{grid.extent, glm::translate(glm::dmat4(1.0), grid.origin) *
                                      glm::scale(glm::dmat4(1.0), grid.spacing)};
     if (!placing)
-      drawn = {data.extent(), glm::inverse(worldToVoxelOf(scene, shown, d))};
+      drawn = {data.extent(), glm::inverse(worldToVoxelOf(shown, d))};
     const std::size_t firstOfDataset = r.channels.size();
     std::vector<std::size_t> channelOf;  // the data channel of each request channel
     for (std::size_t c = 0; c < data.channelCount(); ++c) {
@@ -584,13 +593,14 @@ FrameRequest requestOfView(const ProjectScene& scene, std::size_t viewIndex, std
   r.view.layerOrder = std::move(order);
   // The grid's voxel 0 in the world frame places the meshes against it.
   r.gridOrigin = placing ? glm::vec3(grid.origin) : glm::vec3(0.0f);
-  if (!placing) {
-    for (std::size_t d : view.datasets) {
-      if (scene.datasets.at(d).data) {
-        r.gridOrigin = glm::vec3(p.datasets[d].placement.offset);
-        break;
-      }
-    }
+  if (!placing && !shown.empty())
+    r.gridOrigin = glm::vec3(shown.front().placement.offset);
+  // Data that hold a box of their level: the camera frames, and the
+  // bounding box shows, the whole.
+  if (std::any_of(shown.begin(), shown.end(),
+                  [](const ShownDataset& s) { return s.data->levelBox().has_value(); })) {
+    const WorldBox whole = viewDataBox(scene, viewIndex);
+    r.dataBox = MeshBounds{glm::vec3(whole.min), glm::vec3(whole.max)};
   }
   for (std::size_t m : view.meshes) {
     const ProjectMesh& pm = p.meshes.at(m);
@@ -611,7 +621,7 @@ FrameRequest requestOfView(const ProjectScene& scene, std::size_t viewIndex, std
 
 }  // namespace
 
-glm::vec3 viewDataCentre(const ProjectScene& scene, std::size_t view) {
+WorldBox viewDataBox(const ProjectScene& scene, std::size_t view) {
   const ProjectView& v = scene.project.views.at(view);
   bool any = false;
   WorldBox box;
@@ -620,12 +630,17 @@ glm::vec3 viewDataCentre(const ProjectScene& scene, std::size_t view) {
     if (!loaded.data)
       continue;
     const ProjectDataset& ds = scene.project.datasets[d];
-    const WorldBox b = worldBox(loaded.data->extent(), loaded.data->spacing(), ds.placement);
+    const WorldBox b = worldBox(loaded.data->wholeExtent(), loaded.data->spacing(), ds.placement);
     box.min = any ? glm::min(box.min, b.min) : b.min;
     box.max = any ? glm::max(box.max, b.max) : b.max;
     any = true;
   }
-  return any ? glm::vec3(0.5 * (box.min + box.max)) : glm::vec3(0.0f);
+  return box;
+}
+
+glm::vec3 viewDataCentre(const ProjectScene& scene, std::size_t view) {
+  const WorldBox box = viewDataBox(scene, view);
+  return glm::vec3(0.5 * (box.min + box.max));
 }
 
 CameraSettings startingCamera(const ProjectScene& scene, std::size_t view,

@@ -189,8 +189,10 @@ PreparedMeshes prepareShape(ShapeKind kind, glm::vec3 size, glm::vec3 centre);
 std::size_t addPreparedMeshes(ProjectScene& scene, PreparedMeshes prepared,
                               const std::vector<std::size_t>& views = {});
 
-// The centre of a view's data box in the world frame: what a mesh's flip
-// mirrors about, and where a new shape goes.
+// The box a view's data cover in the world frame, all of each level where a
+// dataset holds a box of it (Dataset::levelBox); empty for a view without data.
+WorldBox viewDataBox(const ProjectScene& scene, std::size_t view);
+// Its centre: what a mesh's flip mirrors about, and where a new shape goes.
 glm::vec3 viewDataCentre(const ProjectScene& scene, std::size_t view);
 
 // Opens data, appends it to the scene as a dataset and, when the scene has

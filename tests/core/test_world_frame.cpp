@@ -68,5 +68,21 @@ TEST(WorldFrame, UnitsOfLengthConvert) {
   EXPECT_DOUBLE_EQ(micrometresPer(""), 0.0);
 }
 
+// A box of a dataset's voxels, placed by boxPlacement, puts each voxel
+// where the whole has it, turned or not.
+TEST(WorldFrame, ABoxOfTheVoxelsLiesWhereTheWholeHasThem) {
+  const Extent whole{40, 30, 12}, origin{9, 4, 3}, box{13, 20, 6};
+  const glm::dvec3 s(0.5, 0.25, 2.0);
+  for (const Placement& p : {Placement{}, Placement{{3.0, -2.0, 7.0}, {}},
+                             Placement{{1.0, 2.0, -3.0}, {20.0, -35.0, 110.0}}}) {
+    const glm::dmat4 wholeToWorld = voxelToWorld(whole, s, p);
+    const glm::dmat4 boxToWorld = voxelToWorld(box, s, boxPlacement(p, whole, origin, box, s));
+    for (const glm::dvec3 i : {glm::dvec3(0, 0, 0), glm::dvec3(12, 19, 5), glm::dvec3(3, 7, 1)}) {
+      const glm::dvec3 inWhole = i + glm::dvec3(origin.x, origin.y, origin.z);
+      expectNear(apply(boxToWorld, i), apply(wholeToWorld, inWhole));
+    }
+  }
+}
+
 }  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel

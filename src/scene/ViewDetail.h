@@ -1,0 +1,59 @@
+#pragma once
+
+// The detail a view needs of a pyramid: which part of a dataset it sees,
+// the level whose voxels are about a pixel there, and that part of that
+// level read brick by brick (scene/BrickCache.h) into a dataset of its own
+// (Dataset::levelBox), which the scene places where the whole has it. A
+// view zoomed in on a level too large to hold reads only what it shows.
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "core/BrickSource.h"
+#include "core/Dataset.h"
+#include "scene/BrickCache.h"
+#include "scene/ProjectScene.h"
+
+namespace fluxel {
+
+// What a view of width × height pixels sees of one of its datasets: a box
+// of the voxels of the dataset's whole level (Dataset::wholeExtent), and
+// the size a pixel covers at the middle of that box, in the dataset's unit.
+// Nullopt when it sees none of it (or does not show it).
+struct VisiblePart {
+  VoxelBox box;
+  double footprint = 0.0;
+};
+std::optional<VisiblePart> visiblePart(const ProjectScene& scene, std::size_t view,
+                                       std::size_t dataset, std::size_t width, std::size_t height);
+
+// What to read of a pyramid for what the views see.
+struct DetailPlan {
+  std::size_t level = 0;
+  VoxelBox box;        // of that level
+  bool whole = false;  // the box is all of the level
+  bool operator==(const DetailPlan&) const = default;
+};
+
+// The finest level any part needs (voxels no larger than its footprint),
+// coarser while the box that covers every part at that level, with a
+// margin of an eighth of its size on each side for small moves, takes more
+// than `maxBytes`. `parts` are boxes of level `shownLevel`.
+DetailPlan planDetail(const BrickSource& source, std::size_t shownLevel,
+                      const std::vector<VisiblePart>& parts, std::size_t maxBytes);
+
+// True when data at `shown` (level and box) hold at least the detail of
+// `wanted` everywhere `wanted` covers.
+bool covers(const DetailPlan& shown, const DetailPlan& wanted, const BrickSource& source);
+
+// The plan's box at time point `frame`, read through `cache` (which it asks
+// for those bricks, the coarsest level whole first): a dataset like `like`
+// (its channels, source and reader) of the box's voxels, with its level box
+// and its level's finest spacing. `progress` hears the share of bricks read;
+// returning false cancels (Error Cancelled). A brick that cannot be read is
+// an Error naming it.
+Dataset readDetail(BrickCache& cache, const DetailPlan& plan, const Dataset& like,
+                   std::size_t frame, const std::function<bool(double)>& progress = {});
+
+}  // namespace fluxel
