@@ -545,7 +545,9 @@ void MainWindow::addMemoryLimitAction(QMenu* file) {
     dialog.setLabelText(
         tr("The most memory opening one dataset may take, such as 8G or 512M.\n"
            "Empty: what the computer leaves free (now %1). A file claiming more is refused "
-           "with a message rather than filling the memory.")
+           "with a message rather than filling the memory.\n"
+           "A pyramid (OME-Zarr) reads at most a quarter of it for what the views show, "
+           "and keeps as much again of its bricks.")
             .arg(QString::fromStdString(humanBytes(static_cast<double>(availableMemory())))));
     dialog.setTextValue(QSettings().value(kMemoryLimitKey).toString());
     if (dialog.exec() != QDialog::Accepted)

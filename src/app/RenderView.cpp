@@ -164,7 +164,7 @@ void RenderView::paintGL() {
   const auto fullW = static_cast<std::size_t>(std::max(1.0, std::round(width() * dpr)));
   const auto fullH = static_cast<std::size_t>(std::max(1.0, std::round(height() * dpr)));
   // Pyramids are read at the level with a voxel per pixel of the views.
-  session_.setViewPixels(std::max(fullW, fullH));
+  session_.setViewSize(view_, fullW, fullH);
   QColor background(Qt::black);
   const bool hasView = renderer_ && view_ < session_.scene().project.views.size();
   if (hasView) {

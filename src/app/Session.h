@@ -18,6 +18,10 @@
 #include "scene/MovieRender.h"
 #include "scene/ProjectScene.h"
 
+namespace fluxel {
+class BrickCache;
+}
+
 namespace fluxel::app {
 
 // A channel as a view shows it: in the view's order (the order layer_order
@@ -66,10 +70,11 @@ class Session : public QObject {
   void openProjectInBackground(const std::filesystem::path& path);
   bool loading() const { return loader_ != nullptr; }
   // Pyramids (OME-Zarr) open at their coarsest level, for a first picture
-  // at once; then the level with a voxel per pixel of the views (the
-  // coarsest whose larger xy side has `pixels` voxels, among those that fit
-  // the memory budget) is read in the background and replaces it.
-  void setViewPixels(std::size_t pixels);
+  // at once; then the detail the views need (scene/ViewDetail.h: the level
+  // whose voxels are about a pixel, all of it where it fits a quarter of
+  // the memory setting, else the part the views see) is read in the
+  // background and replaces it. Views say their size in pixels here.
+  void setViewSize(std::size_t view, std::size_t width, std::size_t height);
   // What the views show of pyramids, for the status bar: "s.ome.zarr:
   // level 5 of 0–5, reading level 2 (40%)", "s.ome.zarr: level 2 of 0–5";
   // empty without pyramids.
@@ -359,7 +364,9 @@ class Session : public QObject {
   struct Refining;
   Loader* refiner_ = nullptr;
   std::unique_ptr<Refining> refining_;
-  std::size_t viewPixels_ = 1024;
+  std::map<std::size_t, std::pair<std::size_t, std::size_t>> viewSizes_;  // by view
+  // Bricks of the pyramids read in parts, by path (SessionDetail.cpp).
+  std::map<std::string, std::shared_ptr<BrickCache>> brickCaches_;
   // The display range and luminance auto levels gave each channel of a
   // dataset opened here (by its files): while a channel keeps them, a finer
   // level of a pyramid brings its own.

@@ -1,9 +1,12 @@
 // Pyramids in the viewer: opened at their coarsest level (a first picture
-// at once), then read at the level the views need in the background, which
-// replaces the coarse one when it is in: a voxel per pixel of the views, as
-// many more across as a view is zoomed in, among the levels that fit the
-// memory setting. A finer level, once read, stays when the view zooms out. The status bar says
-// which level each shows and what is being read.
+// at once), then read in the background at the detail the views need
+// (scene/ViewDetail.h), which replaces the coarse one when it is in: the
+// level whose voxels are about a pixel of the views where they look, all
+// of it where it fits a quarter of the memory setting, else the part they
+// see, read brick by brick through the dataset's brick cache (so that a
+// small move reads only the bricks it lacks). A finer level, once read,
+// stays while it holds what the views see. The status bar says which
+// level each shows and what is being read.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -18,6 +21,9 @@
 #include "io/MemoryBudget.h"
 #include "io/Reader.h"
 #include "io/ReaderRegistry.h"
+#include "scene/BrickCache.h"
+#include "scene/BrickView.h"
+#include "scene/ViewDetail.h"
 
 namespace fluxel::app {
 
@@ -65,6 +71,30 @@ std::optional<Levels> pyramidLevels(const DataSource& source) {
   return levels;
 }
 
+std::string cacheKey(const DataSource& source) {
+  return source.paths[0] + "#" + std::to_string(source.series.value_or(0));
+}
+
+// The brick cache of a pyramid (one per path and series), its budget the
+// largest part read and the coarsest level, which stands in first.
+std::shared_ptr<BrickCache> cacheFor(std::map<std::string, std::shared_ptr<BrickCache>>& caches,
+                                     const DataSource& source, std::size_t partBytes) {
+  std::shared_ptr<BrickCache>& cache = caches[cacheKey(source)];
+  if (!cache) {
+    ReadOptions read;
+    read.series = source.series;
+    std::shared_ptr<const BrickSource> bricks = openBrickSource(source.paths[0], read);
+    if (!bricks)
+      return nullptr;
+    cache = std::make_shared<BrickCache>(std::move(bricks), 0);
+  }
+  const BrickLevel& coarsest = cache->source().levels().back();
+  const std::size_t coarse = coarsest.bricks().voxelCount() * coarsest.brick.voxelCount() *
+                             cache->source().channels() * bytesPerVoxel(cache->source().type());
+  cache->setBudget(partBytes + coarse);
+  return cache;
+}
+
 }  // namespace
 
 std::vector<Session::AutoLook> Session::looksOf(const std::vector<ChannelSettings>& channels) {
@@ -74,13 +104,14 @@ std::vector<Session::AutoLook> Session::looksOf(const std::vector<ChannelSetting
   return looks;
 }
 
-void Session::setViewPixels(std::size_t pixels) {
-  if (pixels == 0 || pixels <= viewPixels_) {
-    viewPixels_ = pixels == 0 ? viewPixels_ : pixels;
-    return;  // a smaller view needs no other level
-  }
-  viewPixels_ = pixels;
-  refineLater();
+void Session::setViewSize(std::size_t view, std::size_t width, std::size_t height) {
+  if (width == 0 || height == 0)
+    return;
+  auto& size = viewSizes_[view];
+  const bool grew = width > size.first || height > size.second;
+  size = {width, height};
+  if (grew)
+    refineLater();  // a smaller view needs no other detail
 }
 
 void Session::refineLater() {
@@ -111,66 +142,117 @@ void Session::refineNext() {
     updateDetailStatus();
     return;
   }
+  // The bricks of pyramids no longer open go.
+  for (auto it = brickCaches_.begin(); it != brickCaches_.end();) {
+    const auto& datasets = scene_.project.datasets;
+    const bool open = std::any_of(datasets.begin(), datasets.end(), [&](const ProjectDataset& ds) {
+      return ds.source.paths.size() == 1 && it->first == cacheKey(ds.source);
+    });
+    it = open ? std::next(it) : brickCaches_.erase(it);
+  }
   for (std::size_t d = 0; d < scene_.datasets.size(); ++d) {
     const SceneDataset& loaded = scene_.datasets[d];
     const ProjectDataset& ds = scene_.project.datasets[d];
     if (!loaded.data)
       continue;
     std::optional<Levels> levels;
+    std::optional<DetailPlan> wanted;
+    std::shared_ptr<BrickCache> cache;
     std::size_t target = 0;
+    const Dataset& data = *loaded.data;
     try {
       levels = pyramidLevels(ds.source);
       if (!levels)
         continue;
-      // Zoomed in, a view shows a part of the data over its pixels: it
-      // needs as many more voxels across as it is zoomed.
-      float zoom = 1.0f;
-      for (const ProjectView& view : scene_.project.views) {
-        if (std::find(view.datasets.begin(), view.datasets.end(), d) != view.datasets.end())
+      const auto shown =
+          std::find(levels->extents.begin(), levels->extents.end(), data.wholeExtent());
+      if (shown == levels->extents.end())
+        continue;
+      const auto shownLevel = static_cast<std::size_t>(shown - levels->extents.begin());
+      // The memory setting, else what is free now; a quarter of it for a
+      // part, as much again for its bricks, and the renderers' copies.
+      const std::size_t limit = defaultMemoryLimit() ? defaultMemoryLimit() : availableMemory();
+      if (data.frameCount() == 1)
+        cache = cacheFor(brickCaches_, ds.source, limit / 4);
+      if (cache) {
+        // What the views see, and the detail their pixels need there.
+        std::vector<VisiblePart> parts;
+        for (std::size_t v = 0; v < scene_.project.views.size(); ++v) {
+          const auto size = viewSizes_.find(v);
+          const auto [w, h] = size != viewSizes_.end()
+                                  ? size->second
+                                  : std::pair<std::size_t, std::size_t>{1024, 1024};
+          if (const auto part = visiblePart(scene_, v, d, w, h))
+            parts.push_back(*part);
+        }
+        if (parts.empty())
+          continue;
+        const auto& box = data.levelBox();
+        DetailPlan now{shownLevel, wholeLevel(cache->source(), shownLevel), !box};
+        if (box) {
+          now.box = {box->origin.x,
+                     box->origin.y,
+                     box->origin.z,
+                     box->origin.x + data.extent().x,
+                     box->origin.y + data.extent().y,
+                     box->origin.z + data.extent().z};
+        }
+        wanted = planDetail(cache->source(), shownLevel, parts, limit / 4);
+        if (covers(now, *wanted, cache->source()))
+          continue;  // as fine as the views need where they look, or finer
+        target = wanted->level;
+        if (wanted->whole)
+          wanted.reset();  // all of a level: read as the dataset is
+      } else {
+        // A time series: a whole level, with a voxel per pixel of the
+        // views, as many more across as a view is zoomed in.
+        float zoom = 1.0f;
+        std::size_t pixels = 0;
+        for (std::size_t v = 0; v < scene_.project.views.size(); ++v) {
+          const ProjectView& view = scene_.project.views[v];
+          if (std::find(view.datasets.begin(), view.datasets.end(), d) == view.datasets.end())
+            continue;
           zoom = std::max(zoom, view.settings.camera.zoom);
+          const auto size = viewSizes_.find(v);
+          pixels = std::max(pixels, size != viewSizes_.end()
+                                        ? std::max(size->second.first, size->second.second)
+                                        : std::size_t{1024});
+        }
+        ReadOptions read;
+        read.detailPixels = static_cast<std::size_t>(std::ceil(static_cast<double>(pixels) * zoom));
+        read.memoryLimit = defaultMemoryLimit();
+        target = chooseLevel(ds.source.paths[0], read, levels->bytes, levels->sides);
+        if (target >= shownLevel)
+          continue;
       }
-      ReadOptions wanted;
-      wanted.detailPixels =
-          static_cast<std::size_t>(std::ceil(static_cast<double>(viewPixels_) * zoom));
-      wanted.memoryLimit = defaultMemoryLimit();
-      target = chooseLevel(ds.source.paths[0], wanted, levels->bytes, levels->sides);
+      refining_ = std::make_unique<Refining>();
+      refining_->shownLevel = shownLevel;
     } catch (const Error&) {
       continue;  // not readable now: it shows what it has
     }
-    const auto shown =
-        std::find(levels->extents.begin(), levels->extents.end(), loaded.data->extent());
-    if (shown == levels->extents.end())
-      continue;
-    const auto shownLevel = static_cast<std::size_t>(shown - levels->extents.begin());
-    if (target >= shownLevel)
-      continue;  // as fine as the views need, or finer
-    refining_ = std::make_unique<Refining>();
     refining_->dataset = d;
     refining_->source = ds.source;
-    refining_->shown = loaded.data->extent();
-    refining_->shownLevel = shownLevel;
+    refining_->shown = data.extent();
+    refining_->shownBox = data.levelBox();
     refining_->target = target;
+    refining_->part = wanted;
     refining_->levels = levels->extents.size();
     Refining* job = refining_.get();
     refining_->defaults = readViewerDefaults();
-    refiner_ = new Loader([job, frame = ds.frame](const std::function<bool(double)>& progress) {
-      ReadOptions read;
-      read.level = job->target;
-      read.progress = progress;
-      job->result = openSource(job->source, read, frame);
-      job->starting = startingChannelSettings(*job->result, job->defaults, frame);
-    });
-    refiner_->onProgress = [this, job](double f) {
-      QMetaObject::invokeMethod(
-          this,
-          [this, job, f] {
-            if (refining_.get() != job)
-              return;
-            job->fraction = f;
-            updateDetailStatus();
-          },
-          Qt::QueuedConnection);
-    };
+    if (wanted) {
+      refiner_ = new Loader([job, cache, like = DetailLike(data),
+                             frame = ds.frame](const std::function<bool(double)>& progress) {
+        job->result = readDetail(*cache, *job->part, like, frame, progress);
+      });
+    } else {
+      refiner_ = new Loader([job, frame = ds.frame](const std::function<bool(double)>& progress) {
+        ReadOptions read;
+        read.level = job->target;
+        read.progress = progress;
+        job->result = openSource(job->source, read, frame);
+        job->starting = startingChannelSettings(*job->result, job->defaults, frame);
+      });
+    }
     Loader* started = refiner_;
     connect(refiner_, &QThread::finished, this, [this, started] {
       if (refiner_ != started)
@@ -183,7 +265,8 @@ void Session::refineNext() {
       // replaces it; its settings stay.
       const bool same = index < scene_.datasets.size() && scene_.datasets[index].data &&
                         scene_.project.datasets[index].source.paths == done->source.paths &&
-                        scene_.datasets[index].data->extent() == done->shown;
+                        scene_.datasets[index].data->extent() == done->shown &&
+                        scene_.datasets[index].data->levelBox() == done->shownBox;
       if (started->error.isEmpty() && done->result && same) {
         emit dataAboutToChange();
         scene_.datasets[index].data = std::move(*done->result);
@@ -191,7 +274,7 @@ void Session::refineNext() {
         // a coarse level's means have a narrower range.
         std::vector<ChannelSettings>& channels = scene_.project.datasets[index].channels;
         const auto looks = autoLooks_.find(done->source.paths);
-        if (looks != autoLooks_.end() && looks->second == looksOf(channels) &&
+        if (!done->part && looks != autoLooks_.end() && looks->second == looksOf(channels) &&
             done->starting.size() == channels.size()) {
           for (std::size_t c = 0; c < channels.size(); ++c) {
             channels[c].rangeMin = done->starting[c].rangeMin;
@@ -228,11 +311,13 @@ void Session::updateDetailStatus() {
       continue;
     const QString name = QString::fromStdString(scene_.project.datasets[d].name);
     if (refining_ && refining_->dataset == d) {
-      parts << tr("%1: level %2 of 0–%3, reading level %4 (%5%)")
+      parts << tr("%1: level %2%3 of 0–%4, reading level %5%6 (%7%)")
                    .arg(name)
                    .arg(refining_->shownLevel)
+                   .arg(refining_->shownBox ? tr(" (the part in view)") : QString())
                    .arg(refining_->levels - 1)
                    .arg(refining_->target)
+                   .arg(refining_->part ? tr(" for the part in view") : QString())
                    .arg(static_cast<int>(refining_->fraction * 100.0));
       continue;
     }
@@ -241,11 +326,12 @@ void Session::updateDetailStatus() {
       if (!levels)
         continue;
       const auto shown =
-          std::find(levels->extents.begin(), levels->extents.end(), loaded.data->extent());
+          std::find(levels->extents.begin(), levels->extents.end(), loaded.data->wholeExtent());
       if (shown != levels->extents.end())
-        parts << tr("%1: level %2 of 0–%3")
+        parts << tr("%1: level %2%3 of 0–%4")
                      .arg(name)
                      .arg(shown - levels->extents.begin())
+                     .arg(loaded.data->levelBox() ? tr(" (the part in view)") : QString())
                      .arg(levels->extents.size() - 1);
     } catch (const Error&) {
     }

@@ -13,6 +13,7 @@
 
 #include "app/Session.h"
 #include "core/Error.h"
+#include "scene/ViewDetail.h"
 
 namespace fluxel::app {
 
@@ -56,9 +57,13 @@ struct Session::Refining {
   std::size_t dataset = 0;
   DataSource source;  // the dataset's, to know it again when the level is in
   Extent shown{};     // the extent of the level shown while it is read
+  std::optional<Dataset::LevelBox> shownBox;  // and its part of the level
   std::size_t shownLevel = 0, target = 0, levels = 0;
   double fraction = 0.0;
   UserDefaults defaults;  // the viewer's, for the finer level's auto levels
+  // A part of a level (Dataset::levelBox) rather than all of one: read
+  // through the dataset's brick cache; the channels keep their looks.
+  std::optional<DetailPlan> part;
   std::optional<Dataset> result;
   std::vector<ChannelSettings> starting;  // what the finer level suggests
 };

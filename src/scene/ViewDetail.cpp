@@ -214,7 +214,15 @@ bool covers(const DetailPlan& shown, const DetailPlan& wanted, const BrickSource
          shown.box.x1 >= at.x1 && shown.box.y1 >= at.y1 && shown.box.z1 >= at.z1;
 }
 
-Dataset readDetail(BrickCache& cache, const DetailPlan& plan, const Dataset& like,
+DetailLike::DetailLike(const Dataset& data)
+    : channels(data.channels()),
+      source(data.source()),
+      reader(data.reader()),
+      series(data.series()),
+      unit(data.unit()),
+      finestSpacing(data.finestSpacing().value_or(data.spacing())) {}
+
+Dataset readDetail(BrickCache& cache, const DetailPlan& plan, const DetailLike& like,
                    std::size_t frame, const std::function<bool(double)>& progress) {
   const BrickSource& source = cache.source();
   const BrickRequest request{plan.level, frame, plan.box};
@@ -232,18 +240,18 @@ Dataset readDetail(BrickCache& cache, const DetailPlan& plan, const Dataset& lik
                     " the view needs do not fit in the brick cache's budget (" +
                     std::to_string(cache.budget() >> 20) + " MiB)");
   }
-  Dataset out(like.channels(), 1);
-  const glm::dvec3 finest = like.finestSpacing().value_or(like.spacing());
+  Dataset out(like.channels, 1);
+  const glm::dvec3 finest = like.finestSpacing;
   const glm::dvec3 spacing =
       finest * (source.levels()[plan.level].spacing / source.levels()[0].spacing);
   for (std::size_t c = 0; c < view.channels.size(); ++c) {
     view.channels[c].setSpacing(spacing);
-    view.channels[c].setUnit(like.unit());
+    view.channels[c].setUnit(like.unit);
     out.setVolume(c, 0, std::move(view.channels[c]));
   }
-  out.setSource(like.source());
-  out.setReader(like.reader());
-  out.setSeries(like.series());
+  out.setSource(like.source);
+  out.setReader(like.reader);
+  out.setSeries(like.series);
   if (plan.level > 0)
     out.setFinestSpacing(finest);
   if (!plan.whole)

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <functional>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "core/BrickSource.h"
@@ -47,13 +48,21 @@ DetailPlan planDetail(const BrickSource& source, std::size_t shownLevel,
 // `wanted` everywhere `wanted` covers.
 bool covers(const DetailPlan& shown, const DetailPlan& wanted, const BrickSource& source);
 
+// What a part of a dataset keeps of the dataset shown before it: its
+// channels, where it came from, its unit and its finest level's spacing.
+struct DetailLike {
+  std::vector<ChannelInfo> channels;
+  std::string source, reader, series, unit;
+  glm::dvec3 finestSpacing{1.0};
+  explicit DetailLike(const Dataset& data);
+};
+
 // The plan's box at time point `frame`, read through `cache` (which it asks
 // for those bricks, the coarsest level whole first): a dataset like `like`
-// (its channels, source and reader) of the box's voxels, with its level box
-// and its level's finest spacing. `progress` hears the share of bricks read;
-// returning false cancels (Error Cancelled). A brick that cannot be read is
-// an Error naming it.
-Dataset readDetail(BrickCache& cache, const DetailPlan& plan, const Dataset& like,
+// of the box's voxels, with its level box and its level's finest spacing.
+// `progress` hears the share of bricks read; returning false cancels
+// (Error Cancelled). A brick that cannot be read is an Error naming it.
+Dataset readDetail(BrickCache& cache, const DetailPlan& plan, const DetailLike& like,
                    std::size_t frame, const std::function<bool(double)>& progress = {});
 
 }  // namespace fluxel

@@ -9,10 +9,12 @@
 #include <vector>
 
 #include <QLabel>
+#include <QSettings>
 #include <nlohmann/json.hpp>
 
 #include "app/ViewerDefaults.h"
 #include "app/ViewerTestSupport.h"
+#include "io/MemoryBudget.h"
 #include "io/ReaderRegistry.h"
 #include "scene/Pyramid.h"
 #include "support/TestSupport.h"
@@ -113,7 +115,9 @@ class PyramidViewerTest : public ViewerTestBase {
   }
 
   // Levels 2048, 1024 and 512 voxels across (4 planes): the view, under
-  // 1024 pixels, needs level 1; zoomed in 2.5 times, level 0.
+  // 1024 pixels, needs level 1 or 2 (the bounding sphere fits the view, so
+  // the data's 1024 µm cover fewer pixels than the view has); zoomed in
+  // 3 times more, level 0.
   void zoomingInReadsAFinerLevel() {
     SampleOptions o;
     o.size = {2048, 2048, 4};
@@ -130,18 +134,76 @@ class PyramidViewerTest : public ViewerTestBase {
     const auto pixels =
         static_cast<std::size_t>(std::max(w->view().width(), w->view().height()) * dpr);
     QVERIFY2(pixels > 512 && pixels <= 1024, qPrintable(QString::number(pixels)));
-    QTRY_COMPARE_WITH_TIMEOUT(side(), std::size_t{1024}, 30000);
     QTRY_VERIFY_WITH_TIMEOUT(!w->session().refining(), 30000);
+    settle(*w);
+    QVERIFY2(side() == 512 || side() == 1024, qPrintable(QString::number(side())));
     // A range the user set stays when a finer level comes.
     w->session().setChannelSetting(0, 0, "range_max", SettingValue{700.0});
     CameraSettings camera = w->session().scene().project.views[0].settings.camera;
-    camera.zoom = 2.5f;
+    camera.zoom *= 3.0f;
     w->session().setCamera(0, camera);
     QTRY_COMPARE_WITH_TIMEOUT(side(), std::size_t{2048}, 30000);
     settle(*w);
     const auto* detail = w->findChild<QLabel*>("detailStatus");
     QVERIFY2(detail->text().contains("wide.ome.zarr: level 0 of 0–2"), qPrintable(detail->text()));
     QCOMPARE(w->session().scene().project.datasets[0].channels[0].rangeMax, 700.0f);
+  }
+
+  // Levels 2048, 1024 and 512 voxels across (12 planes of 8 bits) under a
+  // memory setting of 64 MiB, a quarter of it for what a view reads: all
+  // of level 1 (12 MiB) fits, all of level 0 (48 MiB) does not. Zoomed in
+  // 4 times, the view reads the part of level 0 it sees, placed where the
+  // whole has it; a pan reads the part it then sees.
+  void zoomedInOnALevelTooLargeReadsThePartInView() {
+    SampleOptions o;
+    o.size = {2048, 2048, 12};
+    o.channels = 1;
+    const QString store = dir_.filePath("tall.ome.zarr");
+    PyramidOptions p;
+    p.chunks = {4, 128, 128};
+    p.levels = 3;
+    writePyramid(slabsOf(generateSample(o)), store.toStdString(), p);
+    QSettings().setValue("loading/memoryLimit", "64M");  // File > Memory Limit for Opening…
+    struct Restore {
+      ~Restore() {
+        QSettings().remove("loading/memoryLimit");
+        setDefaultMemoryLimit(0);
+      }
+    } restore;
+    auto w = openWindow(store);
+    QVERIFY(w);
+    const auto data = [&]() -> const Dataset& { return *w->session().scene().datasets[0].data; };
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().refining(), 30000);
+    settle(*w);
+    QVERIFY2(data().extent().x <= 1024, qPrintable(QString::number(data().extent().x)));
+    QVERIFY(!data().levelBox());
+    CameraSettings camera = w->session().scene().project.views[0].settings.camera;
+    camera.zoom *= 4.0f;
+    w->session().setCamera(0, camera);
+    const auto* detail = w->findChild<QLabel*>("detailStatus");
+    QTRY_VERIFY2_WITH_TIMEOUT(data().levelBox().has_value(), qPrintable(detail->text()), 30000);
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().refining(), 30000);
+    settle(*w);
+    QCOMPARE(data().levelBox()->whole, (Extent{2048, 2048, 12}));
+    QVERIFY2(data().extent().x * data().extent().y < 2048 * 2048 / 4,
+             qPrintable(QString("%1 × %2").arg(data().extent().x).arg(data().extent().y)));
+    const std::size_t middle = data().levelBox()->origin.x + data().extent().x / 2;
+    QVERIFY2(middle > 900 && middle < 1150, qPrintable(QString::number(middle)));
+    QVERIFY2(detail->text().contains("tall.ome.zarr: level 0 (the part in view) of 0–2"),
+             qPrintable(detail->text()));
+    const Image fine = frame(*w);
+    std::size_t lit = 0;
+    for (std::size_t i = 0; i < fine.rgba.size(); i += 4)
+      lit += fine.rgba[i] + fine.rgba[i + 1] + fine.rgba[i + 2] > 60 ? 1 : 0;
+    QVERIFY2(lit > fine.width * fine.height / 20, qPrintable(QString::number(lit)));
+    // Panned by a third of the view (the camera to the right): the part
+    // that is then in view.
+    const std::size_t before = data().levelBox()->origin.x;
+    camera.panX = 0.35f;
+    w->session().setCamera(0, camera);
+    QTRY_VERIFY_WITH_TIMEOUT(data().levelBox() && data().levelBox()->origin.x != before, 30000);
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().refining(), 30000);
+    QVERIFY(data().levelBox()->origin.x > before);  // the part to the right
   }
 };
 

@@ -130,7 +130,7 @@ TEST(ViewDetail, AZoomedViewOfABoxOfLevelZeroEqualsTheViewOfAllOfIt) {
   ASSERT_EQ(plan.level, 0u);
   ASSERT_FALSE(plan.whole);
   BrickCache cache(source, 1 << 20);
-  boxed.datasets[0].data = readDetail(cache, plan, *boxed.datasets[0].data, 0);
+  boxed.datasets[0].data = readDetail(cache, plan, DetailLike(*boxed.datasets[0].data), 0);
   const Dataset& box = *boxed.datasets[0].data;
   ASSERT_TRUE(box.levelBox().has_value());
   EXPECT_EQ(box.levelBox()->whole, (Extent{128, 96, 24}));
@@ -161,7 +161,7 @@ TEST(ViewDetail, ABoxWhoseBricksDoNotFitTheCacheIsAnErrorNamingTheStore) {
   const DetailPlan plan{0, {0, 0, 0, 128, 96, 24}, true};
   BrickCache cache(source, 64 << 10);
   try {
-    readDetail(cache, plan, *scene.datasets[0].data, 0);
+    readDetail(cache, plan, DetailLike(*scene.datasets[0].data), 0);
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::TooLarge);
