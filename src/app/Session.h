@@ -79,7 +79,7 @@ class Session : public QObject {
   // level 5 of 0–5, reading level 2 (40%)", "s.ome.zarr: level 2 of 0–5";
   // empty without pyramids.
   QString detailStatus() const { return detailStatus_; }
-  bool refining() const { return refiner_ != nullptr; }
+  bool refining() const { return refiner_ != nullptr || refineScheduled_; }  // or about to
   // Datasets of other grids being resampled onto a view's world grid (in
   // the background, with progress and cancel like a load), or about to be.
   bool placing() const { return placing_ || placeScheduled_; }

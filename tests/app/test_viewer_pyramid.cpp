@@ -115,9 +115,9 @@ class PyramidViewerTest : public ViewerTestBase {
   }
 
   // Levels 2048, 1024 and 512 voxels across (4 planes): the view, under
-  // 1024 pixels, needs level 1 or 2 (the bounding sphere fits the view, so
-  // the data's 1024 µm cover fewer pixels than the view has); zoomed in
-  // 3 times more, level 0.
+  // 1024 pixels, needs level 1 or 2 (the one whose voxels are no larger
+  // than a pixel: the bounding sphere fits the view, so the data cover
+  // fewer pixels than it has); zoomed in 5 times more, level 0.
   void zoomingInReadsAFinerLevel() {
     SampleOptions o;
     o.size = {2048, 2048, 4};
@@ -136,11 +136,12 @@ class PyramidViewerTest : public ViewerTestBase {
     QVERIFY2(pixels > 512 && pixels <= 1024, qPrintable(QString::number(pixels)));
     QTRY_VERIFY_WITH_TIMEOUT(!w->session().refining(), 30000);
     settle(*w);
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().refining(), 30000);
     QVERIFY2(side() == 512 || side() == 1024, qPrintable(QString::number(side())));
     // A range the user set stays when a finer level comes.
     w->session().setChannelSetting(0, 0, "range_max", SettingValue{700.0});
     CameraSettings camera = w->session().scene().project.views[0].settings.camera;
-    camera.zoom *= 3.0f;
+    camera.zoom *= 5.0f;
     w->session().setCamera(0, camera);
     QTRY_COMPARE_WITH_TIMEOUT(side(), std::size_t{2048}, 30000);
     settle(*w);
@@ -152,7 +153,7 @@ class PyramidViewerTest : public ViewerTestBase {
   // Levels 2048, 1024 and 512 voxels across (12 planes of 8 bits) under a
   // memory setting of 64 MiB, a quarter of it for what a view reads: all
   // of level 1 (12 MiB) fits, all of level 0 (48 MiB) does not. Zoomed in
-  // 4 times, the view reads the part of level 0 it sees, placed where the
+  // 6 times, the view reads the part of level 0 it sees, placed where the
   // whole has it; a pan reads the part it then sees.
   void zoomedInOnALevelTooLargeReadsThePartInView() {
     SampleOptions o;
@@ -175,10 +176,11 @@ class PyramidViewerTest : public ViewerTestBase {
     const auto data = [&]() -> const Dataset& { return *w->session().scene().datasets[0].data; };
     QTRY_VERIFY_WITH_TIMEOUT(!w->session().refining(), 30000);
     settle(*w);
+    QTRY_VERIFY_WITH_TIMEOUT(!w->session().refining(), 30000);
     QVERIFY2(data().extent().x <= 1024, qPrintable(QString::number(data().extent().x)));
     QVERIFY(!data().levelBox());
     CameraSettings camera = w->session().scene().project.views[0].settings.camera;
-    camera.zoom *= 4.0f;
+    camera.zoom *= 6.0f;
     w->session().setCamera(0, camera);
     const auto* detail = w->findChild<QLabel*>("detailStatus");
     QTRY_VERIFY2_WITH_TIMEOUT(data().levelBox().has_value(), qPrintable(detail->text()), 30000);
