@@ -33,6 +33,7 @@ fluxel_layer_tests(render fluxel_render fluxel_io)
 fluxel_layer_tests(scene fluxel_scene nlohmann_json::nlohmann_json)
 target_sources(fluxel_scene_tests PRIVATE render/ImageCompare.cpp)
 fluxel_layer_tests(cli fluxel_io fluxel_process fluxel_render nlohmann_json::nlohmann_json)
+target_sources(fluxel_cli_tests PRIVATE render/ImageCompare.cpp)
 add_dependencies(fluxel_cli_tests fluxel)
 add_dependencies(fluxel_io_tests fluxel)  # the memory tests run it under ulimit
 

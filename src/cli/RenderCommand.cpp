@@ -4,11 +4,14 @@
 #include <string>
 
 #include "cli/Commands.h"
+#include "cli/Progress.h"
 #include "cli/RenderSetup.h"
 #include "core/Error.h"
+#include "io/MemoryBudget.h"
 #include "io/PngFile.h"
 #include "io/ProjectFile.h"
 #include "render/RenderEngine.h"
+#include "scene/ViewDetail.h"
 
 namespace fluxel::cli {
 
@@ -36,7 +39,15 @@ Image draw(Renderer& renderer, const ProjectScene& scene, const RenderCliOptions
 }
 
 void runRender(const RenderCliOptions& o) {
-  const ProjectScene scene = buildScene(o.scene);
+  ProjectScene scene = buildScene(o.scene);
+  {
+    // A pyramid seen zoomed in: the part in view at the level its pixels need.
+    TerminalProgress bar("reading the detail in view");
+    const std::size_t limit = defaultMemoryLimit() ? defaultMemoryLimit() : availableMemory();
+    for (const std::string& note :
+         readViewDetail(scene, o.scene.width, o.scene.height, limit, bar.callback()))
+      std::fprintf(stderr, "%s\n", note.c_str());
+  }
   if (!o.saveProject.empty()) {
     writeProject(scene.project, o.saveProject);
     std::printf("wrote %s\n", o.saveProject.c_str());

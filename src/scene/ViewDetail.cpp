@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <string>
 
@@ -10,6 +11,7 @@
 #include <glm/matrix.hpp>
 
 #include "core/Error.h"
+#include "io/ReaderRegistry.h"
 #include "render/MeshScene.h"
 #include "render/RayGeometry.h"
 #include "scene/BrickView.h"
@@ -257,6 +259,51 @@ Dataset readDetail(BrickCache& cache, const DetailPlan& plan, const DetailLike& 
   if (!plan.whole)
     out.setLevelBox({source.levels()[plan.level].extent, {plan.box.x0, plan.box.y0, plan.box.z0}});
   return out;
+}
+
+std::vector<std::string> readViewDetail(ProjectScene& scene, std::size_t width, std::size_t height,
+                                        std::size_t memoryLimit,
+                                        const std::function<bool(double)>& progress) {
+  std::vector<std::string> done;
+  for (std::size_t d = 0; d < scene.datasets.size(); ++d) {
+    const DataSource& ds = scene.project.datasets[d].source;
+    if (!scene.datasets[d].data || ds.level || ds.paths.size() != 1)
+      continue;
+    const Dataset& data = *scene.datasets[d].data;
+    if (data.frameCount() != 1)
+      continue;
+    ReadOptions read;
+    read.series = ds.series;
+    std::shared_ptr<const BrickSource> source = openBrickSource(ds.paths[0], read);
+    if (!source || source->levels().size() < 2)
+      continue;
+    const auto& levels = source->levels();
+    const auto shown = std::find_if(levels.begin(), levels.end(), [&](const BrickLevel& l) {
+      return l.extent == data.wholeExtent();
+    });
+    if (shown == levels.end())
+      continue;
+    const auto shownLevel = static_cast<std::size_t>(shown - levels.begin());
+    std::vector<VisiblePart> parts;
+    for (std::size_t v = 0; v < scene.project.views.size(); ++v) {
+      if (const auto part = visiblePart(scene, v, d, width, height))
+        parts.push_back(*part);
+    }
+    if (parts.empty())
+      continue;
+    const DetailPlan plan = planDetail(*source, shownLevel, parts, memoryLimit / 4);
+    const DetailPlan now{shownLevel, wholeLevel(*source, shownLevel), true};
+    if (covers(now, plan, *source))
+      continue;
+    BrickCache cache(source, memoryLimit / 4 + brickBytes(*source, levels.size() - 1,
+                                                          wholeLevel(*source, levels.size() - 1)));
+    scene.datasets[d].data = readDetail(cache, plan, DetailLike(data), 0, progress);
+    const Extent e = plan.box.extent();
+    done.push_back(std::filesystem::path(ds.paths[0]).filename().string() + ": level " +
+                   std::to_string(plan.level) + (plan.whole ? "" : ", the part in view") + ", " +
+                   std::to_string(e.x) + " × " + std::to_string(e.y) + " × " + std::to_string(e.z));
+  }
+  return done;
 }
 
 }  // namespace fluxel

@@ -65,4 +65,14 @@ struct DetailLike {
 Dataset readDetail(BrickCache& cache, const DetailPlan& plan, const DetailLike& like,
                    std::size_t frame, const std::function<bool(double)>& progress = {});
 
+// For a picture at rest of width × height pixels a view (the CLI's): each
+// dataset of one time point opened from a pyramid at no level of its own
+// is replaced by the detail its views need (planDetail, a quarter of
+// `memoryLimit` for it), read through a brick cache of its own, where
+// what it holds does not cover that. Returns what was read, for the
+// user ("sample.ome.zarr: level 0, the part in view, 1024 × 768 × 96").
+std::vector<std::string> readViewDetail(ProjectScene& scene, std::size_t width, std::size_t height,
+                                        std::size_t memoryLimit,
+                                        const std::function<bool(double)>& progress = {});
+
 }  // namespace fluxel

@@ -1,6 +1,7 @@
 // A pyramid opens at the level the picture needs: the coarsest whose larger
 // xy side has a voxel per pixel of the output, among the levels that fit in
-// memory (ReadOptions::detailPixels, setDefaultDetailPixels).
+// memory (ReadOptions::detailPixels, setDefaultDetailPixels); zoomed in,
+// the part in view at the level its pixels need (scene/ViewDetail.h).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -8,7 +9,9 @@
 #include <iterator>
 #include <string>
 
+#include "io/PngFile.h"
 #include "io/ReaderRegistry.h"
+#include "render/ImageCompare.h"
 #include "support/TestSupport.h"
 
 namespace fluxel {
@@ -90,6 +93,41 @@ TEST_F(PyramidDetail, RenderOpensTheLevelForItsOutputSize) {
   EXPECT_NE(automatic, render("--width 100 --height 90 --level 0", "level0.png"));
   EXPECT_EQ(render("--width 300 --height 200", "large.png"),
             render("--width 300 --height 200 --level 0", "large0.png"));
+}
+
+// Zoomed in 6 times under a memory limit whose quarter (3 MiB) does not
+// hold all of level 0 (its 2 channels of 256 × 256 × 32 voxels): the
+// render reads the part of level 0 in view, and draws what a render of all
+// of level 0 draws.
+TEST_F(PyramidDetail, AZoomedInRenderReadsThePartInViewAtItsPixelsLevel) {
+  std::string out;
+  // One look on every side (auto levels differ from level to level).
+  std::string view = "--width 120 --height 120 --set camera.zoom=6 --set camera.pan_x=0.1";
+  for (const char* c : {"0", "1"}) {
+    for (const char* setting : {"range_min=10", "range_max=200", "luminance=3", "alpha=0.03"})
+      view += std::string(" --set channel.") + c + "." + setting;
+  }
+  const fs::path part = dir_ / "part.png", whole = dir_ / "whole.png", coarse = dir_ / "coarse.png";
+  ASSERT_EQ(
+      fluxel("render " + quoted(store_) + " " + view + " --memory-limit 12M -o " + quoted(part),
+             &out),
+      0)
+      << out;
+  EXPECT_NE(out.find("s.ome.zarr: level 0, the part in view"), std::string::npos) << out;
+  ASSERT_EQ(
+      fluxel("render " + quoted(store_) + " " + view + " --level 0 -o " + quoted(whole), &out), 0)
+      << out;
+  ASSERT_EQ(
+      fluxel("render " + quoted(store_) + " " + view + " --level 1 -o " + quoted(coarse), &out), 0)
+      << out;
+  const Image a = readPng(whole), b = readPng(part);
+  const test::ImageDiff d = test::compareImages(a, b);
+  EXPECT_TRUE(test::withinRenderTolerance(d))
+      << "mean " << d.mean << ", p99 " << d.p99 << ", max " << d.max << " in "
+      << test::writeFailureImages("pyramid_part_cli", a, b);
+  EXPECT_GT(test::coverage(b), 0.1);
+  // Level 1, which it was opened at for 120 pixels, looks otherwise.
+  EXPECT_FALSE(test::withinRenderTolerance(test::compareImages(a, readPng(coarse))));
 }
 
 }  // namespace FLUXEL_UNITY_ID
