@@ -11,12 +11,15 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <vector>
 
 #include "app/MainWindow.h"
 #include "app/RenderView.h"
 #include "core/Error.h"
+#include "core/ProcessInfo.h"
+#include "io/MemoryBudget.h"
 
 namespace {
 
@@ -26,8 +29,19 @@ namespace {
 // (two side by side, four in a 2 × 2 grid), the drag in the first.
 // Times a full-quality frame at rest, then FRAMES updates while the camera
 // turns as under a drag (every view at interactive quality), and prints JSON.
+// A pyramid opens coarse: the time to a first picture, and to the detail the
+// view needs (under FLUXEL_MEMORY_LIMIT, the viewer's memory setting), and
+// the peak resident memory, are printed too; FLUXEL_BENCH_ZOOM zooms in.
 int bench(int views, int frames, const QString& file, const QStringList& meshes = {}) {
+  // The memory setting of the viewer (File > Memory Limit for Opening…) as
+  // FLUXEL_MEMORY_LIMIT ("8G"), for measurements under a budget.
+  if (const char* limit = std::getenv("FLUXEL_MEMORY_LIMIT")) {
+    if (const auto bytes = fluxel::parseByteSize(limit))
+      fluxel::setDefaultMemoryLimit(*bytes);
+  }
   fluxel::app::Session session;
+  QElapsedTimer opened;  // from opening to a first picture, and to the detail the view needs
+  opened.start();
   try {
     session.openData({file.toStdString()});
     if (!meshes.isEmpty()) {
@@ -51,6 +65,12 @@ int bench(int views, int frames, const QString& file, const QStringList& meshes 
   } catch (const fluxel::Error& e) {
     std::fprintf(stderr, "fluxel-viewer: %s\n", e.what());
     return 1;
+  }
+  // FLUXEL_BENCH_ZOOM: the view zoomed in this many times on its middle.
+  if (const char* zoom = std::getenv("FLUXEL_BENCH_ZOOM")) {
+    fluxel::CameraSettings camera = session.scene().project.views[0].settings.camera;
+    camera.zoom *= static_cast<float>(std::max(0.01, std::atof(zoom)));
+    session.setCamera(0, camera);
   }
   QWidget window;
   auto* grid = new QGridLayout(&window);
@@ -94,6 +114,13 @@ int bench(int views, int frames, const QString& file, const QStringList& meshes 
     return std::pair(rendering, static_cast<double>(wall.nsecsElapsed()) / 1e6);
   };
   refine();  // shaders and textures
+  const double firstPicture = static_cast<double>(opened.nsecsElapsed()) / 1e6;
+  // A pyramid opens coarse and reads the detail the view needs meanwhile:
+  // until that is in, and its picture complete.
+  while (session.refining())
+    QApplication::processEvents(QEventLoop::AllEvents, 20);
+  refine();
+  const double detailWall = static_cast<double>(opened.nsecsElapsed()) / 1e6;
   std::vector<double> full, fullWall;
   for (int i = 0; i < 3; ++i) {
     const auto [rendering, wall] = refine();
@@ -134,9 +161,13 @@ int bench(int views, int frames, const QString& file, const QStringList& meshes 
       "\"frames\": %d, \"interactive_fps\": %.2f, \"interactive_ms\": %.1f, "
       "\"interactive_render_ms\": %.1f, \"interactive_scale\": %.3f, "
       "\"all_views_interactive\": %s, \"full_quality_ms\": %.1f, "
-      "\"full_quality_wall_ms\": %.1f, \"renderer\": \"%s\"}\n",
+      "\"full_quality_wall_ms\": %.1f, \"renderer\": \"%s\", \"first_picture_ms\": %.1f, "
+      "\"detail_wall_ms\": %.1f, \"peak_rss_mb\": %.0f, \"detail\": \"%s\"}\n",
       views, frames, 1000.0 / ms, ms, renderMs[renderMs.size() / 2], scales[scales.size() / 2],
-      allInteractive ? "true" : "false", full[1], fullWall[1], shown[0]->rendererName().c_str());
+      allInteractive ? "true" : "false", full[1], fullWall[1], shown[0]->rendererName().c_str(),
+      firstPicture, detailWall,
+      static_cast<double>(fluxel::processStatusBytes("VmHWM:")) / (1024.0 * 1024.0),
+      session.detailStatus().toStdString().c_str());
   return 0;
 }
 
