@@ -239,10 +239,37 @@ void Session::refineNext() {
     refining_->levels = levels->extents.size();
     Refining* job = refining_.get();
     refining_->defaults = readViewerDefaults();
+    // The dataset still shows what it showed when the job started (or the
+    // job's last partial part): what the job's result replaces.
+    auto unchanged = [this](const Refining& r) {
+      const std::size_t i = r.dataset;
+      return i < scene_.datasets.size() && scene_.datasets[i].data &&
+             scene_.project.datasets[i].source.paths == r.source.paths &&
+             scene_.datasets[i].data->extent() == r.shown &&
+             scene_.datasets[i].data->levelBox() == r.shownBox;
+    };
     if (wanted) {
-      refiner_ = new Loader([job, cache, like = DetailLike(data),
-                             frame = ds.frame](const std::function<bool(double)>& progress) {
-        job->result = readDetail(*cache, *job->part, like, frame, progress);
+      // The part as it stands (coarser bricks standing in) goes in place at
+      // once and as bricks arrive, so that the view refines in place.
+      auto partial = [this, job, unchanged](Dataset part) {
+        auto shared = std::make_shared<Dataset>(std::move(part));
+        QMetaObject::invokeMethod(
+            this,
+            [this, job, shared, unchanged] {
+              if (refining_.get() != job || !unchanged(*job))
+                return;
+              emit dataAboutToChange();
+              job->shown = shared->extent();
+              job->shownBox = shared->levelBox();
+              job->shownLevel = job->target;
+              scene_.datasets[job->dataset].data = std::move(*shared);
+              emit structureChanged();
+            },
+            Qt::QueuedConnection);
+      };
+      refiner_ = new Loader([job, cache, like = DetailLike(data), frame = ds.frame,
+                             partial](const std::function<bool(double)>& progress) {
+        job->result = readDetail(*cache, *job->part, like, frame, progress, partial);
       });
     } else {
       refiner_ = new Loader([job, frame = ds.frame](const std::function<bool(double)>& progress) {
@@ -254,7 +281,7 @@ void Session::refineNext() {
       });
     }
     Loader* started = refiner_;
-    connect(refiner_, &QThread::finished, this, [this, started] {
+    connect(refiner_, &QThread::finished, this, [this, started, unchanged] {
       if (refiner_ != started)
         return;  // stopped
       refiner_ = nullptr;
@@ -263,10 +290,7 @@ void Session::refineNext() {
       const std::size_t index = done->dataset;
       // The same dataset, still at the level it showed: the finer one
       // replaces it; its settings stay.
-      const bool same = index < scene_.datasets.size() && scene_.datasets[index].data &&
-                        scene_.project.datasets[index].source.paths == done->source.paths &&
-                        scene_.datasets[index].data->extent() == done->shown &&
-                        scene_.datasets[index].data->levelBox() == done->shownBox;
+      const bool same = unchanged(*done);
       if (started->error.isEmpty() && done->result && same) {
         emit dataAboutToChange();
         scene_.datasets[index].data = std::move(*done->result);

@@ -1,6 +1,7 @@
 #include "scene/ViewDetail.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -224,24 +225,10 @@ DetailLike::DetailLike(const Dataset& data)
       unit(data.unit()),
       finestSpacing(data.finestSpacing().value_or(data.spacing())) {}
 
-Dataset readDetail(BrickCache& cache, const DetailPlan& plan, const DetailLike& like,
-                   std::size_t frame, const std::function<bool(double)>& progress) {
-  const BrickSource& source = cache.source();
-  const BrickRequest request{plan.level, frame, plan.box};
-  cache.want(wantedFor(source, request));
-  const bool done = cache.waitForWanted(progress);
-  if (progress && !progress(1.0))
-    throw Error(ErrorCode::Cancelled, source.source(), "reading was cancelled");
-  AssembledView view = assemble(cache, request);
-  if (view.failed > 0)
-    throw Error(ErrorCode::Corrupt, source.source(),
-                view.errors.empty() ? "a brick could not be read" : view.errors.front());
-  if (!done || !view.complete()) {
-    throw Error(ErrorCode::TooLarge, source.source(),
-                "the bricks of level " + std::to_string(plan.level) +
-                    " the view needs do not fit in the brick cache's budget (" +
-                    std::to_string(cache.budget() >> 20) + " MiB)");
-  }
+namespace {
+
+Dataset datasetOf(AssembledView&& view, const BrickSource& source, const DetailPlan& plan,
+                  const DetailLike& like) {
   Dataset out(like.channels, 1);
   const glm::dvec3 finest = like.finestSpacing;
   const glm::dvec3 spacing =
@@ -259,6 +246,64 @@ Dataset readDetail(BrickCache& cache, const DetailPlan& plan, const DetailLike& 
   if (!plan.whole)
     out.setLevelBox({source.levels()[plan.level].extent, {plan.box.x0, plan.box.y0, plan.box.z0}});
   return out;
+}
+
+}  // namespace
+
+Dataset readDetail(BrickCache& cache, const DetailPlan& plan, const DetailLike& like,
+                   std::size_t frame, const std::function<bool(double)>& progress,
+                   const std::function<void(Dataset)>& partial, double partialSeconds) {
+  using Clock = std::chrono::steady_clock;
+  const BrickSource& source = cache.source();
+  const BrickRequest request{plan.level, frame, plan.box};
+  cache.want(wantedFor(source, request));
+  // The part as it stands, coarser bricks standing in, once the coarsest
+  // level is in (it always is, after the first part): whole at once, then
+  // finer as bricks arrive, at most every `partialSeconds` and only for a
+  // tenth more of the bricks.
+  std::size_t shownFine = 0;
+  auto offer = [&] {
+    AssembledView view = assemble(cache, request);
+    if (view.missing > 0 || view.failed > 0 || view.complete() ||
+        (shownFine > 0 && view.fine < shownFine + view.bricks() / 10))
+      return;
+    shownFine = std::max<std::size_t>(view.fine, 1);
+    partial(datasetOf(std::move(view), source, plan, like));
+  };
+  if (partial)
+    offer();
+  bool done = false;
+  for (;;) {
+    bool cancelled = false, due = false;
+    const Clock::time_point start = Clock::now();
+    done = cache.waitForWanted([&](double f) {
+      if (progress && !progress(f)) {
+        cancelled = true;
+        return false;
+      }
+      if (partial && std::chrono::duration<double>(Clock::now() - start).count() > partialSeconds) {
+        due = true;
+        return false;
+      }
+      return true;
+    });
+    if (cancelled)
+      throw Error(ErrorCode::Cancelled, source.source(), "reading was cancelled");
+    if (!due)
+      break;
+    offer();  // outside the wait: assembling asks the cache for its bricks
+  }
+  AssembledView view = assemble(cache, request);
+  if (view.failed > 0)
+    throw Error(ErrorCode::Corrupt, source.source(),
+                view.errors.empty() ? "a brick could not be read" : view.errors.front());
+  if (!done || !view.complete()) {
+    throw Error(ErrorCode::TooLarge, source.source(),
+                "the bricks of level " + std::to_string(plan.level) +
+                    " the view needs do not fit in the brick cache's budget (" +
+                    std::to_string(cache.budget() >> 20) + " MiB)");
+  }
+  return datasetOf(std::move(view), source, plan, like);
 }
 
 std::vector<std::string> readViewDetail(ProjectScene& scene, std::size_t width, std::size_t height,

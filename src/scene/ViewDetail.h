@@ -62,8 +62,13 @@ struct DetailLike {
 // of the box's voxels, with its level box and its level's finest spacing.
 // `progress` hears the share of bricks read; returning false cancels
 // (Error Cancelled). A brick that cannot be read is an Error naming it.
+// `partial`, when given, hears the part as it stands while it is read:
+// at once where the coarsest level is in (each finer brick not read yet
+// stood in for by the coarser one), then every `partialSeconds` while a
+// tenth more of the bricks has arrived, so that a view refines in place.
 Dataset readDetail(BrickCache& cache, const DetailPlan& plan, const DetailLike& like,
-                   std::size_t frame, const std::function<bool(double)>& progress = {});
+                   std::size_t frame, const std::function<bool(double)>& progress = {},
+                   const std::function<void(Dataset)>& partial = {}, double partialSeconds = 2.0);
 
 // For a picture at rest of width × height pixels a view (the CLI's): each
 // dataset of one time point opened from a pyramid at no level of its own

@@ -4,8 +4,10 @@
 // view of the box equals the same view of the whole level.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <memory>
+#include <thread>
 
 #include <glm/geometric.hpp>
 
@@ -168,6 +170,67 @@ TEST(ViewDetail, ABoxWhoseBricksDoNotFitTheCacheIsAnErrorNamingTheStore) {
     EXPECT_NE(std::string(e.what()).find("sample.ome.zarr"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("budget"), std::string::npos) << e.what();
   }
+}
+
+// While a part is read, it is offered as it stands: at once where the
+// coarsest level is in, each finer brick not read yet stood in for by the
+// coarsest (its voxels repeated), of the final part's extent and place.
+// A pyramid whose level-0 bricks take 50 ms each to read, as from a slow disk.
+class SlowFinest final : public BrickSource {
+ public:
+  explicit SlowFinest(std::shared_ptr<const BrickSource> inner) : inner_(std::move(inner)) {}
+  const std::vector<BrickLevel>& levels() const override { return inner_->levels(); }
+  std::size_t channels() const override { return inner_->channels(); }
+  std::size_t frames() const override { return inner_->frames(); }
+  VoxelType type() const override { return inner_->type(); }
+  const std::string& unit() const override { return inner_->unit(); }
+  const std::string& source() const override { return inner_->source(); }
+  std::vector<std::byte> readBrick(const BrickKey& key) const override {
+    if (key.level == 0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    return inner_->readBrick(key);
+  }
+
+ private:
+  std::shared_ptr<const BrickSource> inner_;
+};
+
+TEST(ViewDetail, APartIsOfferedAtOnceWithCoarserBricksStandingIn) {
+  const fs::path store = pyramid("partial");
+  const auto source = std::make_shared<SlowFinest>(openBrickSource(store));
+  ProjectScene scene = sceneAt(store, 2);
+  const DetailLike like(*scene.datasets[0].data);
+  BrickCache cache(source, 4 << 20);
+  const DetailPlan coarsest{2, wholeLevel(*source, 2), true};
+  const Dataset level2 = readDetail(cache, coarsest, like, 0);
+  const DetailPlan part{0, {32, 16, 0, 96, 80, 24}, false};
+  std::vector<Dataset> offered;
+  const Dataset final =
+      readDetail(cache, part, like, 0, {}, [&](Dataset d) { offered.push_back(std::move(d)); });
+  ASSERT_FALSE(offered.empty());
+  const Dataset& first = offered.front();
+  EXPECT_EQ(first.extent(), final.extent());
+  EXPECT_EQ(first.levelBox(), final.levelBox());
+  EXPECT_EQ(first.spacing(), final.spacing());
+  const Extent e = final.extent();
+  const auto whole2 = source->levels()[2].extent, whole0 = source->levels()[0].extent;
+  bool differs = false;
+  for (std::size_t c = 0; c < 2; ++c) {
+    const Volume &stand = first.volume(c), &fine = final.volume(c), &coarse = level2.volume(c);
+    for (std::size_t z = 0; z < e.z; z += 5)
+      for (std::size_t y = 0; y < e.y; y += 7)
+        for (std::size_t x = 0; x < e.x; x += 3) {
+          const std::size_t cx = (x + 32) * whole2.x / whole0.x,
+                            cy = (y + 16) * whole2.y / whole0.y, cz = z * whole2.z / whole0.z;
+          // The coarse voxel, or the fine one where its brick came first.
+          const std::uint8_t v = stand.voxels<std::uint8_t>()[stand.index(x, y, z)],
+                             f = fine.voxels<std::uint8_t>()[fine.index(x, y, z)];
+          ASSERT_TRUE(v == coarse.voxels<std::uint8_t>()[coarse.index(cx, cy, cz)] || v == f)
+              << x << "," << y << "," << z;
+          differs = differs || v != f;
+        }
+  }
+  EXPECT_TRUE(differs);
 }
 
 }  // namespace FLUXEL_UNITY_ID
