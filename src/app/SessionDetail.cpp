@@ -18,6 +18,7 @@
 #include "app/SessionLoader.h"
 #include "app/ViewerDefaults.h"
 #include "core/Error.h"
+#include "core/ProcessInfo.h"
 #include "io/MemoryBudget.h"
 #include "io/Reader.h"
 #include "io/ReaderRegistry.h"
@@ -249,30 +250,37 @@ void Session::refineNext() {
              scene_.datasets[i].data->levelBox() == r.shownBox;
     };
     if (wanted) {
-      // The part as it stands (coarser bricks standing in) goes in place at
-      // once and as bricks arrive, so that the view refines in place.
-      auto partial = [this, job, unchanged](Dataset part) {
-        auto shared = std::make_shared<Dataset>(std::move(part));
-        QMetaObject::invokeMethod(
-            this,
-            [this, job, shared, unchanged] {
-              if (refining_.get() != job || !unchanged(*job))
-                return;
-              emit dataAboutToChange();
-              job->shown = shared->extent();
-              job->shownBox = shared->levelBox();
-              job->shownLevel = job->target;
-              scene_.datasets[job->dataset].data = std::move(*shared);
-              emit structureChanged();
-            },
-            Qt::QueuedConnection);
-      };
+      // Where a part is shown, which a move has left, the new part as it
+      // stands (coarser bricks standing in) goes in place at once and as
+      // bricks arrive: the view has no holes and refines in place. A whole
+      // level shown already covers all the view, and each swap costs the
+      // renderers a copy, so it stays until the part is in.
+      std::function<void(Dataset)> partial;
+      if (data.levelBox())
+        partial = [this, job, unchanged](Dataset part) {
+          auto shared = std::make_shared<Dataset>(std::move(part));
+          QMetaObject::invokeMethod(
+              this,
+              [this, job, shared, unchanged] {
+                if (refining_.get() != job || !unchanged(*job))
+                  return;
+                emit dataAboutToChange();
+                job->shown = shared->extent();
+                job->shownBox = shared->levelBox();
+                job->shownLevel = job->target;
+                scene_.datasets[job->dataset].data = std::move(*shared);
+                emit structureChanged();
+              },
+              Qt::QueuedConnection);
+        };
       refiner_ = new Loader([job, cache, like = DetailLike(data), frame = ds.frame,
                              partial](const std::function<bool(double)>& progress) {
-        job->result = readDetail(*cache, *job->part, like, frame, progress, partial);
+        lowerThreadPriority();  // the views drawn come first
+        job->result = readDetail(*cache, *job->part, like, frame, progress, partial, 4.0);
       });
     } else {
       refiner_ = new Loader([job, frame = ds.frame](const std::function<bool(double)>& progress) {
+        lowerThreadPriority();  // the views drawn come first; the reader's threads inherit it
         ReadOptions read;
         read.level = job->target;
         read.progress = progress;

@@ -17,4 +17,10 @@ std::optional<std::size_t> procField(const char* file, std::string_view key);
 // VmData:), in bytes; 0 when it is absent.
 std::size_t processStatusBytes(std::string_view key);
 
+// Lowers the calling thread's scheduling priority (nice 10 on Linux, where
+// it is per thread; threads it starts inherit it): for work in the
+// background, such as reading a pyramid's detail, which should not slow
+// the views the user drags. Does nothing where it cannot.
+void lowerThreadPriority();
+
 }  // namespace fluxel

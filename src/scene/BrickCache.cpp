@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "core/Error.h"
+#include "core/ProcessInfo.h"
 
 namespace fluxel {
 
@@ -127,6 +128,7 @@ bool BrickCache::reserve(std::size_t bytes, std::size_t rank) {
 }
 
 void BrickCache::loaderLoop() {
+  lowerThreadPriority();  // the views drawn come first
   std::unique_lock lock(mutex_);
   while (!stop_) {
     const std::size_t i = refusedAt_ == kNone ? nextToRead() : kNone;
