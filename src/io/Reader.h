@@ -108,7 +108,9 @@ std::size_t chooseSeries(const std::filesystem::path& file, const ReadOptions& o
 // for a level past the last, Error(TooLarge) when not even the coarsest fits.
 // With `levelSides` (each level's larger xy side, in voxels) and a detail
 // to draw at (ReadOptions::detailPixels, else defaultDetailPixels()), the
-// coarsest level that fits and still has a side of that many voxels.
+// coarsest level that fits and still has a side of that many voxels; a
+// level to draw fits in a quarter of the limit where one does (the
+// renderers' copies take the rest), else in all of it.
 std::size_t chooseLevel(const std::filesystem::path& file, const ReadOptions& options,
                         const std::vector<std::size_t>& levelBytes,
                         const std::vector<std::size_t>& levelSides = {});

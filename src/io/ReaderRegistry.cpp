@@ -303,18 +303,29 @@ std::size_t chooseLevel(const std::filesystem::path& file, const ReadOptions& op
     return *options.level;
   }
   const std::size_t limit = options.memoryLimit ? options.memoryLimit : availableMemory();
-  for (std::size_t l = 0; l < levelBytes.size(); ++l) {
-    if (levelBytes[l] > limit)
-      continue;
-    // The finest that fits; with a detail to draw at, coarser while the
-    // next level still has it.
-    const std::size_t detail = options.detailPixels ? options.detailPixels : defaultDetailPixels();
-    if (detail > 0 && levelSides.size() == levelBytes.size()) {
-      while (l + 1 < levelSides.size() && levelSides[l + 1] >= detail)
-        ++l;
+  const std::size_t detail = options.detailPixels ? options.detailPixels : defaultDetailPixels();
+  auto pick = [&](std::size_t bound) -> std::optional<std::size_t> {
+    for (std::size_t l = 0; l < levelBytes.size(); ++l) {
+      if (levelBytes[l] > bound)
+        continue;
+      // The finest that fits; with a detail to draw at, coarser while the
+      // next level still has it.
+      if (detail > 0 && levelSides.size() == levelBytes.size()) {
+        while (l + 1 < levelSides.size() && levelSides[l + 1] >= detail)
+          ++l;
+      }
+      return l;
     }
-    return l;
+    return std::nullopt;
+  };
+  // A level to draw takes about 3.5 times its voxels with the renderers'
+  // copies: of a quarter of the limit where one fits, else of all of it.
+  if (detail > 0) {
+    if (const auto l = pick(limit / 4))
+      return *l;
   }
+  if (const auto l = pick(limit))
+    return *l;
   throw Error(ErrorCode::TooLarge, file,
               "not even its coarsest level (" + humanBytes(static_cast<double>(levelBytes.back())) +
                   ") fits the memory limit of " + humanBytes(static_cast<double>(limit)));

@@ -72,12 +72,16 @@ TEST_F(PyramidDetail, TheCoarsestLevelWithAVoxelPerPixelIsRead) {
   ReadOptions asked;
   asked.level = 0;
   EXPECT_EQ(side(asked), 256u);
-  // A memory limit below a level takes a coarser one.
+  // A memory limit whose quarter is below a level takes a coarser one:
+  // level 1 (2 channels of 128 × 128 × 32) fits a quarter, level 0 not.
   setDefaultDetailPixels(200);
   ReadOptions small;
-  small.memoryLimit =
-      2 * 128 * 128 * 32;  // level 1 fits (2 channels of 128 × 128 × 32), level 0 not
+  small.memoryLimit = 4 * 2 * 128 * 128 * 32;
   EXPECT_EQ(side(small), 128u);
+  // Not even the coarsest (2 × 64 × 64 × 32) fits a quarter: the levels
+  // that fit all of it.
+  small.memoryLimit = 2 * 2 * 64 * 64 * 32;
+  EXPECT_EQ(side(small), 64u);
 }
 
 TEST_F(PyramidDetail, RenderOpensTheLevelForItsOutputSize) {
