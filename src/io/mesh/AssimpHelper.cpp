@@ -11,15 +11,18 @@
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <fstream>
 #include <iterator>
+#include <mutex>
 #include <new>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include <assimp/postprocess.h>
@@ -58,9 +61,43 @@ constexpr bool kSanitized = false;
 // allocations are watched here (operator new below).
 std::atomic<bool> outOfMemory{false};
 
+// Under a sanitizer, whose shadow memory rules out an address-space limit,
+// a watchdog holds the limit instead: while a file is imported, resident
+// memory past `rssCeiling` ends the helper after a "too large" answer
+// (the reader replaces a helper that is gone). `sending` keeps its answer
+// and the main thread's messages apart.
+std::mutex sending;
+bool importing = false;  // under `sending`
+std::atomic<std::uint64_t> rssCeiling{0};
+
+bool sendFailure(ErrorCode code, const std::string& reason);
+
+void watchResidentMemory() {
+  static std::once_flag started;
+  std::call_once(started, [] {
+    std::thread([] {
+      for (;;) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        const std::uint64_t ceiling = rssCeiling.load();
+        if (ceiling == 0 || processStatusBytes("VmRSS:") <= ceiling)
+          continue;
+        std::lock_guard lock(sending);
+        if (!importing)
+          continue;
+        sendFailure(ErrorCode::TooLarge, {});
+        std::_Exit(0);
+      }
+    }).detach();
+  });
+}
+
 // Lets this process allocate `bytes` more than it holds now: an allocation
 // past that fails (std::bad_alloc) rather than growing without bound.
 void limitMemory(std::uint64_t bytes) {
+  if (kSanitized && bytes > 0) {
+    rssCeiling = processStatusBytes("VmRSS:") + bytes;
+    watchResidentMemory();
+  }
   if (kSanitized || bytes == 0)
     return;
   rlimit limit{};
@@ -84,6 +121,7 @@ class ProgressBridge : public Assimp::ProgressHandler {
     MeshMessage message;
     message.fraction = last_;
     // A reader gone away stops the read.
+    std::lock_guard lock(sending);
     return helper::sendAll(STDOUT_FILENO, &message, sizeof message);
   }
 
@@ -300,14 +338,28 @@ int main() {
     limitMemory(request.memoryLimit);
     outOfMemory = false;
     bool sent = false;
+    // The import's end: the watchdog (sanitized builds) answers no more.
+    auto imported = [] {
+      std::lock_guard lock(sending);
+      importing = false;
+    };
     try {
-      sent = sendScene(importHere(path, hint));
+      {
+        std::lock_guard lock(sending);
+        importing = true;
+      }
+      ImportedScene scene = importHere(path, hint);
+      imported();
+      sent = sendScene(scene);
     } catch (const Error& e) {
+      imported();
       sent = sendFailure(e.code(), e.reason());
     } catch (const std::bad_alloc&) {
+      imported();
       // The reader says what the limit was.
       sent = sendFailure(ErrorCode::TooLarge, {});
     } catch (const std::exception& e) {
+      imported();
       sent = sendFailure(ErrorCode::Corrupt,
                          std::string("the mesh cannot be read (") + e.what() + ")");
     }
