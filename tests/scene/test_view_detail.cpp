@@ -233,5 +233,45 @@ TEST(ViewDetail, APartIsOfferedAtOnceWithCoarserBricksStandingIn) {
   EXPECT_TRUE(differs);
 }
 
+// A time series of a pyramid streams at the level its picture needs: one
+// time point at a time, each the level's voxels of that time point.
+TEST(ViewDetail, ATimeSeriesOfAPyramidStreamsAtTheLevelForThePicture) {
+  const fs::path store = test::scratchDir("detail-series") / "series.ome.zarr";
+  Dataset series({ChannelInfo{"a"}, ChannelInfo{"b"}}, 3);
+  for (std::size_t t = 0; t < 3; ++t) {
+    SampleOptions s;
+    s.size = {128, 96, 24};
+    s.channels = 2;
+    s.seed = 10 + static_cast<std::uint32_t>(t);
+    Dataset frame = generateSample(s);
+    for (std::size_t c = 0; c < 2; ++c)
+      series.setVolume(c, t, std::move(frame.volume(c)));
+  }
+  PyramidOptions o;
+  o.chunks = {8, 16, 16};
+  o.levels = 3;
+  writePyramid(slabsOf(std::move(series)), store, o);
+  DataSource source;
+  source.paths = {store.string()};
+  ReadOptions read;
+  read.detailPixels = 60;  // level 1 (64 × 48) has a voxel per pixel, level 2 not
+  Dataset streamed = openSource(source, read, 0);
+  ASSERT_TRUE(streamed.isStreamed());
+  EXPECT_EQ(streamed.frameCount(), 3u);
+  EXPECT_EQ(streamed.extent(), (Extent{64, 48, 24}));
+  streamed.showFrame(2);
+  ASSERT_TRUE(streamed.isResident(2));
+  ReadOptions whole;
+  whole.level = 1;
+  const Dataset level1 = openDataset(store, whole);
+  ASSERT_EQ(level1.frameCount(), 3u);
+  for (std::size_t c = 0; c < 2; ++c) {
+    const Volume& a = streamed.volume(c, 2);
+    const Volume& b = level1.volume(c, 2);
+    ASSERT_EQ(a.extent(), b.extent());
+    EXPECT_TRUE(std::equal(a.bytes().begin(), a.bytes().end(), b.bytes().begin())) << c;
+  }
+}
+
 }  // namespace FLUXEL_UNITY_ID
 }  // namespace fluxel
