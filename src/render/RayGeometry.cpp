@@ -79,17 +79,27 @@ glm::vec3 trackballRotation(const glm::vec3& degrees, float dx, float dy, float 
   return rotationAngles(turn * cameraRotation(degrees));
 }
 
+namespace {
+
+// A box of world coordinates in the ray world (whose axes are the world's,
+// y and z reversed).
+void worldBoxToRay(const FrameRequest& request, const MeshBounds& box, glm::vec3& lo,
+                   glm::vec3& hi) {
+  const glm::mat4 toRay = worldToRay(request);
+  const glm::vec3 a = glm::vec3(toRay * glm::vec4(box.min, 1.0f));
+  const glm::vec3 b = glm::vec3(toRay * glm::vec4(box.max, 1.0f));
+  lo = glm::min(a, b);
+  hi = glm::max(a, b);
+}
+
+}  // namespace
+
 void dataRayBox(const FrameRequest& request, glm::vec3& lo, glm::vec3& hi) {
   const Volume& v = *request.channels.at(0).volume;
   hi = 0.5f * glm::vec3(v.extent().x, v.extent().y, v.extent().z) * glm::vec3(v.spacing());
   lo = -hi;
-  if (request.dataBox) {
-    const glm::mat4 toRay = worldToRay(request);
-    const glm::vec3 a = glm::vec3(toRay * glm::vec4(request.dataBox->min, 1.0f));
-    const glm::vec3 b = glm::vec3(toRay * glm::vec4(request.dataBox->max, 1.0f));
-    lo = glm::min(a, b);
-    hi = glm::max(a, b);
-  }
+  if (request.dataBox)
+    worldBoxToRay(request, *request.dataBox, lo, hi);
 }
 
 RayGeometry makeRayGeometry(const FrameRequest& request) {
@@ -106,11 +116,7 @@ RayGeometry makeRayGeometry(const FrameRequest& request) {
   glm::vec3 lo, hi, meshLo, meshHi;
   dataRayBox(request, lo, hi);
   if (request.framing) {
-    const glm::mat4 toRay = worldToRay(request);
-    const glm::vec3 a = glm::vec3(toRay * glm::vec4(request.framing->min, 1.0f));
-    const glm::vec3 b = glm::vec3(toRay * glm::vec4(request.framing->max, 1.0f));
-    lo = glm::min(a, b);
-    hi = glm::max(a, b);
+    worldBoxToRay(request, *request.framing, lo, hi);
   } else if (meshRayBounds(request, meshLo, meshHi)) {
     lo = glm::min(lo, meshLo);
     hi = glm::max(hi, meshHi);

@@ -3,6 +3,7 @@
 // the background and replaces it, the status bar saying which level shows
 // and what is being read. The project keeps no level, so that it opens the
 // same way again.
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -24,6 +25,20 @@ namespace fluxel::app {
 class PyramidViewerTest : public ViewerTestBase {
   Q_OBJECT
   QString store_;
+
+  // A one-channel sample of 2048 × 2048 × `planes` in chunks of `chunks`
+  // (z, y, x), three levels: 2048, 1024 and 512 voxels across.
+  QString wideStore(const QString& name, std::size_t planes, std::array<std::uint64_t, 3> chunks) {
+    SampleOptions o;
+    o.size = {2048, 2048, planes};
+    o.channels = 1;
+    const QString store = dir_.filePath(name);
+    PyramidOptions p;
+    p.chunks = chunks;
+    p.levels = 3;
+    writePyramid(slabsOf(generateSample(o)), store.toStdString(), p);
+    return store;
+  }
 
  private slots:
   void initTestCase() {
@@ -119,14 +134,7 @@ class PyramidViewerTest : public ViewerTestBase {
   // than a pixel: the bounding sphere fits the view, so the data cover
   // fewer pixels than it has); zoomed in 5 times more, level 0.
   void zoomingInReadsAFinerLevel() {
-    SampleOptions o;
-    o.size = {2048, 2048, 4};
-    o.channels = 1;
-    const QString store = dir_.filePath("wide.ome.zarr");
-    PyramidOptions p;
-    p.chunks = {4, 256, 256};
-    p.levels = 3;
-    writePyramid(slabsOf(generateSample(o)), store.toStdString(), p);
+    const QString store = wideStore("wide.ome.zarr", 4, {4, 256, 256});
     auto w = openWindow(store);
     QVERIFY(w);
     const auto side = [&] { return w->session().scene().datasets[0].data->extent().x; };
@@ -156,14 +164,7 @@ class PyramidViewerTest : public ViewerTestBase {
   // 6 times, the view reads the part of level 0 it sees, placed where the
   // whole has it; a pan reads the part it then sees.
   void zoomedInOnALevelTooLargeReadsThePartInView() {
-    SampleOptions o;
-    o.size = {2048, 2048, 12};
-    o.channels = 1;
-    const QString store = dir_.filePath("tall.ome.zarr");
-    PyramidOptions p;
-    p.chunks = {4, 128, 128};
-    p.levels = 3;
-    writePyramid(slabsOf(generateSample(o)), store.toStdString(), p);
+    const QString store = wideStore("tall.ome.zarr", 12, {4, 128, 128});
     QSettings().setValue("loading/memoryLimit", "64M");  // File > Memory Limit for Opening…
     struct Restore {
       ~Restore() {
