@@ -179,6 +179,10 @@ void Session::refineNext() {
         // What the views see, and the detail their pixels need there.
         std::vector<VisiblePart> parts;
         for (std::size_t v = 0; v < scene_.project.views.size(); ++v) {
+          // A view whose datasets are still being placed on its grid waits
+          // (asking for its frame now would resample them here).
+          if (viewNeedsPlacing(scene_, v) && !missingPlacements(scene_, v).empty())
+            continue;
           const auto size = viewSizes_.find(v);
           const auto [w, h] = size != viewSizes_.end()
                                   ? size->second
