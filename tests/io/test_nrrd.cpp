@@ -256,6 +256,19 @@ TEST(NrrdReader, ReadsAsciiEncodingThroughTeem) {
   expectVoxels<std::uint16_t>(read(dir / "out.nrrd"), shape);
 }
 
+// Text data far shorter than its values can be (a character and a
+// separator each) is refused before the volume is allocated: 40 million
+// values declared in a few bytes.
+TEST(NrrdReader, RefusesTextDataTooShortForItsValues) {
+  const fs::path dir = scratchDir("nrrd/ascii_short");
+  writeText(dir / "short.nrrd",
+            "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 3333333 4 3\nencoding: ascii\n\n211 8\n");
+  expectError(dir / "short.nrrd", ErrorCode::Truncated);
+  writeText(dir / "hex.nrrd",
+            "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 3333333 4 3\nencoding: hex\n\nd308\n");
+  expectError(dir / "hex.nrrd", ErrorCode::Truncated);
+}
+
 TEST(NrrdReader, SplitsInterleavedChannelsOfAnRgbAxisFirst) {
   REQUIRE_UNU();
   const fs::path dir = scratchDir("nrrd/rgb_first");

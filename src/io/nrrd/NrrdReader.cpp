@@ -1,5 +1,6 @@
 // NRRD reader (teem's own format): attached (.nrrd) and detached (.nhdr) headers, raw and
-// gzip data (other encodings teem reads, such as ascii, pass through without the size checks).
+// gzip data (ascii and hex data checked for a size that can hold the values; other encodings
+// teem reads pass through without the size checks).
 //
 // The file is opened twice with teem: once for the header only, so that the size it declares
 // is checked against the memory budget and against the data file before anything big is
@@ -9,6 +10,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -186,7 +188,9 @@ Header readHeader(const fs::path& path) {
     const std::string message = takeTeemMessage();
     throw Error(classify(message, false), path, message);
   }
-  h.encoding = nio->encoding ? nio->encoding->name : "";
+  h.encoding = nio->encoding ? nio->encoding->name : "";  // teem names ascii "ASCII"
+  std::transform(h.encoding.begin(), h.encoding.end(), h.encoding.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (nio->dataFNArr && nio->dataFNArr->len > 0)
     h.dataName = nio->dataFN[0];
   h.byteSkip = nio->byteSkip;
@@ -341,7 +345,8 @@ std::vector<ChannelInfo> channelInfos(const Nrrd& n, const Layout& l) {
 // fails; the trailer's uncompressed size (ISIZE) tells whether the stream is whole, and only
 // when it disagrees is the stream inflated here. With several data files teem keeps none
 // open; it then says "fread got only ..." itself.
-void checkDataFile(const fs::path& path, const Header& h, std::size_t needed) {
+void checkDataFile(const fs::path& path, const Header& h, std::size_t needed,
+                   std::size_t valueBytes) {
   FILE* f = h.dataFile.get();
   if (!f || std::fseek(f, 0, SEEK_END) != 0)
     return;
@@ -353,6 +358,20 @@ void checkDataFile(const fs::path& path, const Header& h, std::size_t needed) {
   if (h.encoding == "raw" && have < needed) {
     throw Error(ErrorCode::Truncated, path,
                 holds + " but the header declares " + std::to_string(needed));
+  }
+  // Text takes at least a character and a separator a value, hex two
+  // characters a byte: a file too short for that is refused before the
+  // data is allocated.
+  const std::size_t values = needed / std::max<std::size_t>(valueBytes, 1);
+  if (h.encoding == "ascii" && values > 0 && have < 2 * values - 1) {
+    throw Error(ErrorCode::Truncated, path,
+                holds + ", too few for the " + std::to_string(values) +
+                    " values the header declares as text");
+  }
+  if (h.encoding == "hex" && have < 2 * needed) {
+    throw Error(ErrorCode::Truncated, path,
+                holds + ", too few for the " + std::to_string(needed) +
+                    " bytes the header declares in hex");
   }
   if (h.encoding != "gzip")
     return;
@@ -600,7 +619,7 @@ class NrrdReader final : public Reader {
                      options);
     if (options.salvage && rawBytesPresent(header).value_or(bytes) < bytes)
       return std::nullopt;  // read() reads what is there
-    checkDataFile(path, header, bytes);
+    checkDataFile(path, header, bytes, bytesPerVoxel(layout.type));
     FrameShape shape{layout.type,
                      layout.extent,
                      {spacingOf(n, layout.spatial[0]), spacingOf(n, layout.spatial[1]),
@@ -631,7 +650,7 @@ class NrrdReader final : public Reader {
       if (std::optional<Dataset> salvaged = salvageRaw(path, header, layout, bytes))
         return std::move(*salvaged);
     }
-    checkDataFile(path, header, bytes);
+    checkDataFile(path, header, bytes, bytesPerVoxel(layout.type));
 
     NrrdPtr n = readData(path, header, bytes);
     bool same = n->dim == header.nrrd->dim && n->type == header.nrrd->type && n->data;
