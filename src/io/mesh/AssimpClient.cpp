@@ -132,6 +132,7 @@ ImportedScene importInHelper(const fs::path& path, const std::string& hint, cons
     pooled = false;
     h = startMeshHelper(path);
   }
+  bool given = false;  // back in the pool: no longer ours to end
   try {
     int silent = 0;
     for (;;) {
@@ -156,7 +157,13 @@ ImportedScene importInHelper(const fs::path& path, const std::string& hint, cons
         std::string reason(message.size, '\0');
         if (!helper::receiveAll(h.socket, reason.data(), reason.size()))
           throwHelperLost(path, label, false);
-        meshHelpers().give(h);
+        // The helper is ready for the next file, unless it ran out of
+        // memory (its heap then is what it is; a sanitized helper's
+        // watchdog even ends it): that one is ended below.
+        if (message.code != static_cast<std::uint32_t>(ErrorCode::TooLarge)) {
+          meshHelpers().give(h);
+          given = true;
+        }
         const bool known = message.code <= static_cast<std::uint32_t>(ErrorCode::Cancelled);
         const ErrorCode code = known ? static_cast<ErrorCode>(message.code) : ErrorCode::Corrupt;
         if (code == ErrorCode::TooLarge && reason.empty() && limit.bySize) {
@@ -191,15 +198,13 @@ ImportedScene importInHelper(const fs::path& path, const std::string& hint, cons
       meshHelpers().give(h);
       return scene;
     }
-  } catch (const Error& e) {
-    // An answer the helper gave leaves it ready for the next file; anything
-    // else (cancel, lost, a size refused mid-answer) ends it.
-    if (e.code() == ErrorCode::Cancelled || e.code() == ErrorCode::TooLarge ||
-        e.reason().find("importer (assimp)") != std::string::npos)
-      helper::retire(h);
-    throw;
   } catch (...) {
-    helper::retire(h);
+    // A helper given back answered and waits for the next file (ending it
+    // too would close a socket the pool holds, whose number the process
+    // may since have given to another file); anything else (cancel, lost,
+    // a size refused mid-answer, out of memory) ends it.
+    if (!given)
+      helper::retire(h);
     throw;
   }
 }
