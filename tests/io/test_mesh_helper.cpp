@@ -4,10 +4,15 @@
 // chunks are refused before assimp sees them.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "core/Error.h"
 #include "io/MeshReader.h"
@@ -110,11 +115,28 @@ TEST(MeshHelper, WhatAssimpAllocatesIsBoundedByTheMemoryLimit) {
   EXPECT_TRUE(contains(e.what(), "strip.obj")) << e.what();
   EXPECT_TRUE(contains(e.what(), "took more than the 64.0 MiB allowed by the memory limit"))
       << e.what();
+  // Files opened now take the lowest free descriptors, the one the ended
+  // helper's socket had among them. They stay open: the helper that ran
+  // out of memory is not also put back in the pool, to be ended again.
+  std::vector<int> others;
+  for (int i = 0; i < 32; ++i)
+    others.push_back(::open("/dev/null", O_RDONLY | O_CLOEXEC));
   // The same file reads with room, by a new helper.
   const MeshFile file = readMeshFile(dir / "strip.obj");
   ASSERT_EQ(file.parts.size(), 1u);
   EXPECT_EQ(file.parts[0].mesh.triangles.size(), 300000u);
   EXPECT_EQ(file.parts[0].mesh.positions.size(), 300002u);
+  // Each is still the /dev/null it was (a descriptor closed by mistake is
+  // soon taken by another file, such as a new helper's socket).
+  struct stat null {};
+  ASSERT_EQ(::stat("/dev/null", &null), 0);
+  for (const int other : others) {
+    struct stat st {};
+    EXPECT_TRUE(::fstat(other, &st) == 0 && S_ISCHR(st.st_mode) && st.st_rdev == null.st_rdev)
+        << "file descriptor " << other << " was closed";
+  }
+  for (const int other : others)
+    ::close(other);
 }
 
 }  // namespace FLUXEL_UNITY_ID
