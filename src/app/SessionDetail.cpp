@@ -89,10 +89,7 @@ std::shared_ptr<BrickCache> cacheFor(std::map<std::string, std::shared_ptr<Brick
       return nullptr;
     cache = std::make_shared<BrickCache>(std::move(bricks), 0);
   }
-  const BrickLevel& coarsest = cache->source().levels().back();
-  const std::size_t coarse = coarsest.bricks().voxelCount() * coarsest.brick.voxelCount() *
-                             cache->source().channels() * bytesPerVoxel(cache->source().type());
-  cache->setBudget(partBytes + coarse);
+  cache->setBudget(detailCacheBudget(cache->source(), partBytes));
   return cache;
 }
 
@@ -176,35 +173,21 @@ void Session::refineNext() {
       if (data.frameCount() == 1)
         cache = cacheFor(brickCaches_, ds.source, limit / 4);
       if (cache) {
-        // What the views see, and the detail their pixels need there.
-        std::vector<VisiblePart> parts;
-        for (std::size_t v = 0; v < scene_.project.views.size(); ++v) {
-          // A view whose datasets are still being placed on its grid waits
-          // (asking for its frame now would resample them here).
-          if (viewNeedsPlacing(scene_, v) && !missingPlacements(scene_, v).empty())
-            continue;
-          const auto size = viewSizes_.find(v);
-          const auto [w, h] = size != viewSizes_.end()
-                                  ? size->second
-                                  : std::pair<std::size_t, std::size_t>{1024, 1024};
-          if (const auto part = visiblePart(scene_, v, d, w, h))
-            parts.push_back(*part);
-        }
-        if (parts.empty())
+        // The detail the views need where they look, at their sizes. A view
+        // whose datasets are still being placed on its grid waits (asking
+        // for its frame now would resample them here).
+        wanted = wantedDetail(
+            scene_, d, cache->source(),
+            [this](std::size_t v) -> std::optional<std::pair<std::size_t, std::size_t>> {
+              if (viewNeedsPlacing(scene_, v) && !missingPlacements(scene_, v).empty())
+                return std::nullopt;
+              const auto size = viewSizes_.find(v);
+              return size != viewSizes_.end() ? size->second
+                                              : std::pair<std::size_t, std::size_t>{1024, 1024};
+            },
+            limit / 4);
+        if (!wanted)
           continue;
-        const auto& box = data.levelBox();
-        DetailPlan now{shownLevel, wholeLevel(cache->source(), shownLevel), !box};
-        if (box) {
-          now.box = {box->origin.x,
-                     box->origin.y,
-                     box->origin.z,
-                     box->origin.x + data.extent().x,
-                     box->origin.y + data.extent().y,
-                     box->origin.z + data.extent().z};
-        }
-        wanted = planDetail(cache->source(), shownLevel, parts, limit / 4);
-        if (covers(now, *wanted, cache->source()))
-          continue;  // as fine as the views need where they look, or finer
         target = wanted->level;
         if (wanted->whole)
           wanted.reset();  // all of a level: read as the dataset is

@@ -225,6 +225,45 @@ DetailLike::DetailLike(const Dataset& data)
       unit(data.unit()),
       finestSpacing(data.finestSpacing().value_or(data.spacing())) {}
 
+std::optional<DetailPlan> wantedDetail(const ProjectScene& scene, std::size_t dataset,
+                                       const BrickSource& source, const ViewSize& viewSize,
+                                       std::size_t maxBytes) {
+  const Dataset& data = *scene.datasets.at(dataset).data;
+  const auto& levels = source.levels();
+  const auto shown = std::find_if(levels.begin(), levels.end(), [&](const BrickLevel& l) {
+    return l.extent == data.wholeExtent();
+  });
+  if (shown == levels.end())
+    return std::nullopt;
+  const auto level = static_cast<std::size_t>(shown - levels.begin());
+  std::vector<VisiblePart> parts;
+  for (std::size_t v = 0; v < scene.project.views.size(); ++v) {
+    const auto size = viewSize(v);
+    if (!size)
+      continue;
+    if (const auto part = visiblePart(scene, v, dataset, size->first, size->second))
+      parts.push_back(*part);
+  }
+  if (parts.empty())
+    return std::nullopt;
+  DetailPlan now{level, wholeLevel(source, level), true};
+  if (const auto& box = data.levelBox()) {
+    const Extent e = data.extent();
+    now.box = {box->origin.x,       box->origin.y,       box->origin.z,
+               box->origin.x + e.x, box->origin.y + e.y, box->origin.z + e.z};
+    now.whole = false;
+  }
+  const DetailPlan plan = planDetail(source, level, parts, maxBytes);
+  if (covers(now, plan, source))
+    return std::nullopt;  // as fine as the views need where they look, or finer
+  return plan;
+}
+
+std::size_t detailCacheBudget(const BrickSource& source, std::size_t partBytes) {
+  const std::size_t coarsest = source.levels().size() - 1;
+  return partBytes + brickBytes(source, coarsest, wholeLevel(source, coarsest));
+}
+
 namespace {
 
 Dataset datasetOf(AssembledView&& view, const BrickSource& source, const DetailPlan& plan,
@@ -322,26 +361,13 @@ std::vector<std::string> readViewDetail(ProjectScene& scene, std::size_t width, 
     std::shared_ptr<const BrickSource> source = openBrickSource(ds.paths[0], read);
     if (!source || source->levels().size() < 2)
       continue;
-    const auto& levels = source->levels();
-    const auto shown = std::find_if(levels.begin(), levels.end(), [&](const BrickLevel& l) {
-      return l.extent == data.wholeExtent();
-    });
-    if (shown == levels.end())
+    const std::optional<DetailPlan> wanted = wantedDetail(
+        scene, d, *source, [&](std::size_t) { return std::optional(std::pair(width, height)); },
+        memoryLimit / 4);
+    if (!wanted)
       continue;
-    const auto shownLevel = static_cast<std::size_t>(shown - levels.begin());
-    std::vector<VisiblePart> parts;
-    for (std::size_t v = 0; v < scene.project.views.size(); ++v) {
-      if (const auto part = visiblePart(scene, v, d, width, height))
-        parts.push_back(*part);
-    }
-    if (parts.empty())
-      continue;
-    const DetailPlan plan = planDetail(*source, shownLevel, parts, memoryLimit / 4);
-    const DetailPlan now{shownLevel, wholeLevel(*source, shownLevel), true};
-    if (covers(now, plan, *source))
-      continue;
-    BrickCache cache(source, memoryLimit / 4 + brickBytes(*source, levels.size() - 1,
-                                                          wholeLevel(*source, levels.size() - 1)));
+    const DetailPlan& plan = *wanted;
+    BrickCache cache(source, detailCacheBudget(*source, memoryLimit / 4));
     scene.datasets[d].data = readDetail(cache, plan, DetailLike(data), 0, progress);
     const Extent e = plan.box.extent();
     done.push_back(std::filesystem::path(ds.paths[0]).filename().string() + ": level " +

@@ -9,6 +9,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/BrickSource.h"
@@ -47,6 +48,20 @@ DetailPlan planDetail(const BrickSource& source, std::size_t shownLevel,
 // True when data at `shown` (level and box) hold at least the detail of
 // `wanted` everywhere `wanted` covers.
 bool covers(const DetailPlan& shown, const DetailPlan& wanted, const BrickSource& source);
+
+// What the views need of dataset `dataset` (a level of `source`, all of it
+// or a part) beyond what it holds now: planDetail over the parts its views
+// see, each at the size `viewSize` gives (nullopt: that view is left out).
+// Nullopt when what it holds covers that, when no view sees it, or when it
+// holds no level of `source`.
+using ViewSize = std::function<std::optional<std::pair<std::size_t, std::size_t>>(std::size_t)>;
+std::optional<DetailPlan> wantedDetail(const ProjectScene& scene, std::size_t dataset,
+                                       const BrickSource& source, const ViewSize& viewSize,
+                                       std::size_t maxBytes);
+
+// A brick cache's budget for parts of `partBytes`: the part, and the
+// coarsest level, which is wanted first and stands in for everything.
+std::size_t detailCacheBudget(const BrickSource& source, std::size_t partBytes);
 
 // What a part of a dataset keeps of the dataset shown before it: its
 // channels, where it came from, its unit and its finest level's spacing.

@@ -22,6 +22,18 @@
 
 namespace fluxel::app {
 
+namespace {
+
+// Pixels whose R + G + B exceed 60: what a view lights.
+std::size_t litPixels(const Image& image) {
+  std::size_t lit = 0;
+  for (std::size_t i = 0; i < image.rgba.size(); i += 4)
+    lit += image.rgba[i] + image.rgba[i + 1] + image.rgba[i + 2] > 60 ? 1 : 0;
+  return lit;
+}
+
+}  // namespace
+
 class PyramidViewerTest : public ViewerTestBase {
   Q_OBJECT
   QString store_;
@@ -77,9 +89,7 @@ class PyramidViewerTest : public ViewerTestBase {
              qPrintable(detail->text()));
     // The view draws it: a good share of the picture is lit.
     const Image fine = frame(*w);
-    std::size_t lit = 0;
-    for (std::size_t i = 0; i < fine.rgba.size(); i += 4)
-      lit += fine.rgba[i] + fine.rgba[i + 1] + fine.rgba[i + 2] > 60 ? 1 : 0;
+    const std::size_t lit = litPixels(fine);
     QVERIFY2(lit > fine.width * fine.height / 20, qPrintable(QString::number(lit)));
     // Saved, the dataset names no level.
     const QString project = dir_.filePath("pyramid.fluxel");
@@ -195,9 +205,7 @@ class PyramidViewerTest : public ViewerTestBase {
     QVERIFY2(detail->text().contains("tall.ome.zarr: level 0 (the part in view) of 0–2"),
              qPrintable(detail->text()));
     const Image fine = frame(*w);
-    std::size_t lit = 0;
-    for (std::size_t i = 0; i < fine.rgba.size(); i += 4)
-      lit += fine.rgba[i] + fine.rgba[i + 1] + fine.rgba[i + 2] > 60 ? 1 : 0;
+    const std::size_t lit = litPixels(fine);
     QVERIFY2(lit > fine.width * fine.height / 20, qPrintable(QString::number(lit)));
     // Panned by a third of the view (the camera to the right): the part
     // that is then in view.
