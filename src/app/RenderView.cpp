@@ -140,9 +140,11 @@ void RenderView::makeRenderer() {
 
 namespace {
 
+// Rendered pictures are opaque (alpha 255): RGBX lets the painter draw them
+// without blending.
 QImage toQImage(const Image& image) {
   return QImage(image.rgba.data(), static_cast<int>(image.width), static_cast<int>(image.height),
-                static_cast<int>(image.width * 4), QImage::Format_RGBA8888)
+                static_cast<int>(image.width * 4), QImage::Format_RGBX8888)
       .copy();
 }
 
@@ -215,14 +217,18 @@ void RenderView::paintGL() {
     shown = QImage();
   }
   QPainter painter(this);
-  painter.fillRect(rect(), background);
   if (!shown.isNull() && problem_.isEmpty()) {
+    // The picture covers the view (no background fill first: on a software
+    // rasterizer that pass over every pixel is a third of the painting).
     painter.setRenderHint(QPainter::SmoothPixmapTransform, smooth);
     painter.drawImage(rect(), shown);
-  } else if (!problem_.isEmpty() || session_.scene().project.views.empty()) {
-    painter.setPen(Qt::lightGray);
-    painter.drawText(rect().adjusted(20, 20, -20, -20), Qt::AlignCenter | Qt::TextWordWrap,
-                     problem_.isEmpty() ? tr("Open a volume or a project to begin.") : problem_);
+  } else {
+    painter.fillRect(rect(), background);
+    if (!problem_.isEmpty() || session_.scene().project.views.empty()) {
+      painter.setPen(Qt::lightGray);
+      painter.drawText(rect().adjusted(20, 20, -20, -20), Qt::AlignCenter | Qt::TextWordWrap,
+                       problem_.isEmpty() ? tr("Open a volume or a project to begin.") : problem_);
+    }
   }
   if (session_.scene().project.views.size() > 1 && session_.activeView() == view_) {
     // The view the property panel and the shortcuts act on.
@@ -258,7 +264,7 @@ void RenderView::startRefinement(std::size_t width, std::size_t height) {
   if (!previewCurrent_ || preview_.isNull())
     renderPreview(width, height, frame_);
   full_ = preview_.scaled(w, h, Qt::IgnoreAspectRatio, Qt::SmoothTransformation)
-              .convertToFormat(QImage::Format_RGBA8888);
+              .convertToFormat(QImage::Format_RGBX8888);
   // Tiles from the centre out: what the user looks at sharpens first.
   tiles_.clear();
   for (int y = 0; y < h; y += kTile) {
