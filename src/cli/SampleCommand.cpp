@@ -133,6 +133,7 @@ void addSampleCommand(CLI::App& app) {
                   "Write a multiscale OME-Zarr store instead, drawn and written slab by slab, so "
                   "that it may be far larger than memory");
   addPyramidOptions(*cmd, options->pyramid);
+  addMemoryLimitOption(*cmd);
   cmd->callback([options] { runSample(*options); });
 }
 

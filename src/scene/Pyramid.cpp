@@ -5,7 +5,8 @@
 // at most one chunk's depth of planes for the chunks not yet full, and,
 // where it halves z, one plane awaiting its pair; a slab passes down the
 // levels as it comes, each level made from the one before. Memory is then
-// about three level-0 slabs, whatever the depth of the series.
+// about two and a half level-0 slabs (1.75 without reading ahead),
+// whatever the depth of the series.
 
 #include "scene/Pyramid.h"
 
@@ -18,6 +19,7 @@
 #include <memory>
 
 #include "core/Error.h"
+#include "io/MemoryBudget.h"
 #include "render/DefaultSettings.h"
 
 namespace fluxel {
@@ -192,6 +194,44 @@ void checkSlab(const SlabSeries& series, const std::vector<Volume>& slab, std::s
                 "a slab read does not have the series' channels, type or size");
 }
 
+// Whether the next slab is read while one is written, from what a slab of
+// `depth` planes takes; Error(TooLarge) where even one slab at a time does
+// not fit the memory limit.
+bool readAheadFits(const SlabSeries& series, std::uint64_t depth, const PyramidOptions& options) {
+  const FrameShape& s = series.shape;
+  const double plane = static_cast<double>(s.extent.x) * static_cast<double>(s.extent.y) *
+                       static_cast<double>(s.channels) * static_cast<double>(bytesPerVoxel(s.type));
+  const double slab = plane * static_cast<double>(std::min<std::uint64_t>(depth, s.extent.z));
+  std::size_t limit = options.memoryLimit ? options.memoryLimit : defaultMemoryLimit();
+  std::string limitedBy = "the memory limit";
+  if (limit == 0) {
+    const MemoryAvailable available = memoryAvailable();
+    limit = available.bytes;
+    limitedBy = humanBytes(static_cast<double>(limit)) + " " + available.limitedBy;
+  } else {
+    limitedBy += " of " + humanBytes(static_cast<double>(limit));
+  }
+  // The slab being written (with what the levels below make of it and the
+  // chunks being compressed), and the next one read meanwhile.
+  constexpr double kWriting = 1.75, kReadingAhead = 2.5;
+  if (slab * kWriting > static_cast<double>(limit)) {
+    const auto fits = static_cast<std::uint64_t>(static_cast<double>(limit) / (kWriting * plane));
+    std::uint64_t shallower = 1;
+    while (shallower * 2 <= fits)
+      shallower *= 2;
+    throw Error(ErrorCode::TooLarge, series.source,
+                "written a chunk's depth at a time, " + std::to_string(depth) + " planes of " +
+                    std::to_string(s.extent.x) + " × " + std::to_string(s.extent.y) + " × " +
+                    std::to_string(s.channels) + " channels take " + humanBytes(slab) + ", about " +
+                    humanBytes(slab * kWriting) + " while written: more than " + limitedBy +
+                    (fits >= 1 ? "; chunks " + std::to_string(shallower) +
+                                     " planes deep would fit (--chunks " +
+                                     std::to_string(shallower) + ",Y,X)"
+                               : ""));
+  }
+  return slab * kReadingAhead <= 0.5 * static_cast<double>(limit);
+}
+
 }  // namespace
 
 std::vector<PyramidLevel> planPyramid(const Extent& extent, const glm::dvec3& spacing,
@@ -236,6 +276,7 @@ PyramidReport writePyramid(const SlabSeries& series, const fs::path& out,
     throw Error(ErrorCode::WriteFailed, out, "already exists (--overwrite replaces it)");
 
   PyramidReport report;
+  report.readAhead = readAheadFits(series, options.chunks[0], options);
   report.levels = planPyramid(shape.extent, shape.spacing, options);
   const bool timeAxis = series.frames > 1;
   const fs::path partial = out.parent_path() / (out.filename().string() + ".partial");
@@ -284,11 +325,12 @@ PyramidReport writePyramid(const SlabSeries& series, const fs::path& out,
     auto read = [&](std::size_t s) {
       const std::size_t t = s / slabsPerFrame, z0 = (s % slabsPerFrame) * depth;
       const std::size_t z1 = std::min(nz, z0 + depth);
-      return std::async(std::launch::async, [&series, t, z0, z1] {
-        std::vector<Volume> slab = series.slabs->readSlab(t, z0, z1);
-        checkSlab(series, slab, z1 - z0);
-        return slab;
-      });
+      return std::async(report.readAhead ? std::launch::async : std::launch::deferred,
+                        [&series, t, z0, z1] {
+                          std::vector<Volume> slab = series.slabs->readSlab(t, z0, z1);
+                          checkSlab(series, slab, z1 - z0);
+                          return slab;
+                        });
     };
     std::future<std::vector<Volume>> next = read(0);
     for (std::size_t s = 0; s < totalSlabs; ++s) {

@@ -24,6 +24,9 @@ struct PyramidOptions {
   std::optional<std::size_t> levels;
   unsigned threads = 0;  // 0: one per core
   bool overwrite = false;
+  // The memory the slabs may take: 0 for defaultMemoryLimit() (--memory-
+  // limit), else the memory available.
+  std::size_t memoryLimit = 0;
 };
 
 // One level of a pyramid: its size and spacing, and whether z was halved
@@ -47,6 +50,7 @@ struct PyramidReport {
   std::uint64_t bytesIn = 0;   // the series' voxels, uncompressed
   std::uint64_t bytesOut = 0;  // the chunks, as stored
   double seconds = 0.0;
+  bool readAhead = false;  // the next slab was read while one was written
 };
 
 // Writes `series` to `out` as an NGFF 0.4 image (Zarr v2): axes (t,) c, z,
@@ -54,7 +58,11 @@ struct PyramidReport {
 // as omero metadata; spacing as each level's scale. The series is read slab
 // by slab (a chunk's depth at a time) and each level is made from the one
 // before as the slabs pass, so memory stays at a few slabs whatever the
-// series' size. The store is built beside `out` ("NAME.partial") and
+// series' size: about 2.5 slabs of level 0 with the next slab read while
+// one is written, which is done where that takes at most half the memory
+// limit, else 1.75 slabs; a series whose slabs need more than the limit is
+// refused (Error TooLarge, naming a chunk depth that fits) before anything
+// is read. The store is built beside `out` ("NAME.partial") and
 // renamed when complete, so an interrupted conversion leaves nothing that
 // looks like one; `out` must not exist unless `overwrite`. Reports
 // progress to `task` and throws Cancelled when it is cancelled (the partial

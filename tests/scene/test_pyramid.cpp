@@ -3,9 +3,12 @@
 // and what cancelling, a failing source and an existing store leave.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <memory>
+#include <mutex>
+#include <thread>
 
 #include "core/Error.h"
 #include "io/ReaderRegistry.h"
@@ -201,6 +204,84 @@ TEST(Pyramid, ACancelledOrFailedConversionLeavesNoStore) {
   s.size = {20, 30, 24};
   writePyramid(sampleSeries(s), out, o);
   EXPECT_EQ(openDataset(out).extent(), (Extent{20, 30, 24}));
+}
+
+// A source that notes the threads its slabs are read on.
+class ThreadNotingSlabs final : public SlabSource {
+ public:
+  explicit ThreadNotingSlabs(std::shared_ptr<const SlabSource> inner) : inner_(std::move(inner)) {}
+  std::vector<Volume> readSlab(std::size_t frame, std::size_t z0, std::size_t z1) const override {
+    {
+      const std::lock_guard lock(mutex_);
+      threads_.push_back(std::this_thread::get_id());
+    }
+    return inner_->readSlab(frame, z0, z1);
+  }
+  // Whether every slab was read on `thread`.
+  bool allOn(std::thread::id thread) const {
+    const std::lock_guard lock(mutex_);
+    return !threads_.empty() &&
+           std::all_of(threads_.begin(), threads_.end(), [&](auto t) { return t == thread; });
+  }
+
+ private:
+  std::shared_ptr<const SlabSource> inner_;
+  mutable std::mutex mutex_;
+  mutable std::vector<std::thread::id> threads_;
+};
+
+// A slab of the small sample, 5 planes deep, is 45 × 38 × 2 × 5 = 17,100
+// bytes: reading ahead wants 2.5 of them within half the limit, writing
+// 1.75 within the limit.
+TEST(Pyramid, SlabsAreReadAheadOnlyWhereTheMemoryLimitLeavesRoomAndRefusedWhereNoneFits) {
+  const fs::path dir = test::scratchDir("pyramid-memory");
+  const fs::path out = dir / "m.ome.zarr";
+  const Dataset sample = smallSample();
+  PyramidOptions o;
+  o.chunks = {5, 16, 12};
+  o.levels = 2;
+  o.overwrite = true;
+  auto write = [&](std::size_t limit) {
+    Dataset copy(sample.channels(), 1);
+    for (std::size_t c = 0; c < 2; ++c)
+      copy.setVolume(c, 0, sample.volume(c).clone());
+    SlabSeries series = slabsOf(std::move(copy));
+    auto noting = std::make_shared<ThreadNotingSlabs>(series.slabs);
+    series.slabs = noting;
+    o.memoryLimit = limit;
+    const PyramidReport report = writePyramid(series, out, o);
+    return std::pair(report, noting->allOn(std::this_thread::get_id()));
+  };
+  const auto [ample, ampleHere] = write(100'000);
+  EXPECT_TRUE(ample.readAhead);
+  EXPECT_FALSE(ampleHere);  // the next slab read on another thread
+  const auto [tight, tightHere] = write(40'000);
+  EXPECT_FALSE(tight.readAhead);
+  EXPECT_TRUE(tightHere);  // each slab read when it is written, on this thread
+  for (std::size_t l = 0; l < 2; ++l) {
+    ReadOptions r;
+    r.level = l;
+    const Dataset level = openDataset(out, r);
+    for (std::size_t c = 0; c < 2; ++c) {
+      const Volume expected =
+          l == 0 ? sample.volume(c).clone()
+                 : downsample(sample.volume(c), Reduction::Mean, tight.levels[1].halvedZ);
+      expectSameVoxels(level.volume(c), expected,
+                       "level " + std::to_string(l) + " channel " + std::to_string(c));
+    }
+  }
+  fs::remove_all(out);
+  try {
+    write(20'000);
+    FAIL() << "slabs larger than the limit must be refused";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::TooLarge);
+    const std::string what = e.what();
+    EXPECT_NE(what.find("5 planes of 45 × 38 × 2 channels"), std::string::npos) << what;
+    EXPECT_NE(what.find("--chunks 2,Y,X"), std::string::npos) << what;
+  }
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(dir / "m.ome.zarr.partial"));
 }
 
 }  // namespace FLUXEL_UNITY_ID
