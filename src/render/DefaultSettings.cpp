@@ -203,6 +203,10 @@ void exposeChannels(const Dataset& dataset, std::vector<ChannelSettings>& channe
     r.width = r.height = kPreview;
     r.jitter = false;
     r.channels.push_back({&dataset.volume(c, frame), s});
+    // A coarser level of a pyramid is metered as the views draw it: opacity
+    // per step of the finest level's spacing (ProjectScene does the same).
+    if (const auto& finest = dataset.finestSpacing())
+      r.opacitySpacing = static_cast<float>(std::min({finest->x, finest->y, finest->z}));
     const Image preview = renderer.render(r);
     std::vector<std::uint8_t> lit;
     for (std::size_t i = 0; i < kPreview * kPreview; ++i) {

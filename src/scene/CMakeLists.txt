@@ -6,6 +6,7 @@ add_library(fluxel_scene
   Regions.cpp
   Movie.cpp
   Pyramid.cpp
+  FinestSample.cpp
   BrickCache.cpp
   BrickView.cpp
   ViewDetail.cpp

@@ -12,6 +12,7 @@
 #include "io/ReaderRegistry.h"
 #include "process/Resample.h"
 #include "render/DefaultSettings.h"
+#include "scene/FinestSample.h"
 
 namespace fluxel {
 
@@ -43,15 +44,38 @@ Dataset openSource(const DataSource& source, ReadOptions read, std::size_t frame
 std::vector<ChannelSettings> startingChannelSettings(const Dataset& data,
                                                      const UserDefaults& defaults,
                                                      std::size_t frame) {
-  std::vector<ChannelSettings> channels = allChannelDefaults(data, frame);
+  // A pyramid opened at a coarser level starts with the looks of its finest
+  // (the auto levels and opacities measured on a sample of its voxels),
+  // metered as the level is drawn.
+  const std::optional<Dataset> finest = finestSample(data, frame);
+  std::vector<ChannelSettings> channels =
+      finest ? allChannelDefaults(*finest) : allChannelDefaults(data, frame);
   for (ChannelSettings& s : channels)
     apply(defaults.channel, s);
   // Metered with the user's look in place; a saved luminance is the user's.
   bool userLuminance = false;
   for (const auto& kv : defaults.channel.values)
     userLuminance = userLuminance || kv.first == "luminance";
-  if (!userLuminance)
+  if (!userLuminance && finest) {
+    // The level's means dim the brightest structures: it is metered with its
+    // display range narrowed as far, so that its light is the finest's.
+    std::vector<ChannelSettings> metered = channels;
+    const std::vector<AutoLevels> fine = seriesLevels(*finest), coarse = seriesLevels(data, frame);
+    for (std::size_t c = 0; c < metered.size(); ++c) {
+      ChannelSettings& m = metered[c];
+      const double reach = fine[c].high - fine[c].background;
+      if (reach > 0.0) {
+        const double dimmed =
+            std::clamp((coarse[c].high - coarse[c].background) / reach, 0.05, 1.0);
+        m.rangeMax = m.rangeMin + static_cast<float>(dimmed) * (m.rangeMax - m.rangeMin);
+      }
+    }
+    exposeChannels(data, metered, frame);
+    for (std::size_t c = 0; c < channels.size(); ++c)
+      channels[c].luminance = metered[c].luminance;
+  } else if (!userLuminance) {
     exposeChannels(data, channels, frame);
+  }
   return channels;
 }
 

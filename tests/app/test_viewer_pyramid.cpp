@@ -4,6 +4,7 @@
 // and what is being read. The project keeps no level, so that it opens the
 // same way again.
 #include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -17,6 +18,7 @@
 #include "app/ViewerTestSupport.h"
 #include "io/MemoryBudget.h"
 #include "io/ReaderRegistry.h"
+#include "render/DefaultSettings.h"
 #include "scene/Pyramid.h"
 #include "support/TestSupport.h"
 
@@ -100,9 +102,10 @@ class PyramidViewerTest : public ViewerTestBase {
   }
 
   // Bright points, one voxel each, on a dim ground: a coarse level's means
-  // have a far narrower range. Auto levels set the coarse level's; once
-  // the finest level is in, the channel has the finest level's, as if it
-  // had been opened directly.
+  // have a far narrower range. The coarse level starts with the auto levels
+  // of a sample of the finest level's voxels; once the finest level is in,
+  // the channel has the finest level's own, as if it had been opened
+  // directly.
   void aFinerLevelBringsItsOwnAutoLevels() {
     Volume v = Volume::allocate(VoxelType::UInt8, {128, 128, 16});
     auto voxels = v.voxels<std::uint8_t>();
@@ -128,7 +131,14 @@ class PyramidViewerTest : public ViewerTestBase {
       return startingChannelSettings(openDataset(store.toStdString(), r), readViewerDefaults());
     };
     const std::vector<ChannelSettings> fine = starting(0), coarse = starting(2);
-    QVERIFY(coarse[0].rangeMax < fine[0].rangeMax - 50.0f);
+    QVERIFY2(std::abs(coarse[0].rangeMax - fine[0].rangeMax) < 5.0f,
+             qPrintable(QString("%1 against %2").arg(coarse[0].rangeMax).arg(fine[0].rangeMax)));
+    const Dataset level2 = [&] {
+      ReadOptions r;
+      r.level = 2;
+      return openDataset(store.toStdString(), r);
+    }();
+    QVERIFY(seriesLevels(level2)[0].high < fine[0].rangeMax - 50.0f);  // its own
     auto w = openWindow(store);
     QVERIFY(w);
     QTRY_VERIFY_WITH_TIMEOUT(!w->session().refining(), 30000);

@@ -15,6 +15,7 @@
 #include "process/Downsample.h"
 #include "process/SampleGenerator.h"
 #include "process/Task.h"
+#include "scene/ProjectScene.h"
 #include "scene/Pyramid.h"
 #include "support/TestSupport.h"
 
@@ -282,6 +283,41 @@ TEST(Pyramid, SlabsAreReadAheadOnlyWhereTheMemoryLimitLeavesRoomAndRefusedWhereN
   }
   EXPECT_FALSE(fs::exists(out));
   EXPECT_FALSE(fs::exists(dir / "m.ome.zarr.partial"));
+}
+
+// The sample's levels are means of its voxels: on their own, the finer
+// levels' fibres (channel 0) come out at opacity 0.03 against 0.068 at
+// level 0, with 2.4 times the light, and the coarsest at 0.245; channel 2
+// gets no light at levels 1 to 3 (10 at level 0). Started from a sample of
+// the finest voxels and metered with the range their means narrow to, the
+// levels start close to level 0.
+TEST(Pyramid, ACoarserLevelStartsWithTheLooksOfItsFinest) {
+  SampleOptions s;
+  s.size = {256, 256, 80};
+  const fs::path out = test::scratchDir("pyramid-looks") / "l.ome.zarr";
+  PyramidOptions o;
+  o.chunks = {32, 32, 32};
+  o.overwrite = true;
+  const PyramidReport report = writePyramid(sampleSeries(s), out, o);
+  ASSERT_EQ(report.levels.size(), 4u);
+  const auto starting = [&](std::size_t level) {
+    ReadOptions r;
+    r.level = level;
+    return startingChannelSettings(openDataset(out, r), UserDefaults{});
+  };
+  const std::vector<ChannelSettings> finest = starting(0);
+  for (std::size_t l = 1; l < 4; ++l) {
+    const std::vector<ChannelSettings> level = starting(l);
+    ASSERT_EQ(level.size(), 3u);
+    for (std::size_t c = 0; c < 3; ++c) {
+      const std::string what = "level " + std::to_string(l) + " channel " + std::to_string(c);
+      EXPECT_NEAR(level[c].alpha, finest[c].alpha, 0.25 * finest[c].alpha) << what;
+      if (l < 3) {  // the coarsest, 8 times finer voxels' means, is metered further off
+        EXPECT_LT(level[c].luminance, 1.3f * finest[c].luminance) << what;
+        EXPECT_GT(level[c].luminance, finest[c].luminance / 1.3f) << what;
+      }
+    }
+  }
 }
 
 }  // namespace FLUXEL_UNITY_ID
