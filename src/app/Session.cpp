@@ -116,8 +116,15 @@ class RemoveDatasetCommand : public QUndoCommand {
       : session_(session), dataset_(dataset) {
     setText(Session::tr("remove dataset"));
   }
-  void redo() override { removed_ = session_.takeDataset(dataset_); }
-  void undo() override { session_.putDataset(dataset_, std::move(removed_)); }
+  ~RemoveDatasetCommand() override { session_.unpark(removed_); }
+  void redo() override {
+    removed_ = session_.takeDataset(dataset_);
+    session_.park(removed_);
+  }
+  void undo() override {
+    session_.unpark(removed_);
+    session_.putDataset(dataset_, std::move(removed_));
+  }
 
  private:
   Session& session_;
@@ -135,16 +142,19 @@ class AddDatasetCommand : public QUndoCommand {
       : session_(session), dataset_(dataset), before_(std::move(before)), after_(std::move(after)) {
     setText(Session::tr("open %1").arg(name));
   }
+  ~AddDatasetCommand() override { session_.unpark(removed_); }
   void redo() override {
     if (first_) {  // the session has just added it
       first_ = false;
       return;
     }
+    session_.unpark(removed_);
     session_.putDataset(dataset_, std::move(removed_));
     session_.applyViews(after_);
   }
   void undo() override {
     removed_ = session_.takeDataset(dataset_);
+    session_.park(removed_);
     session_.applyViews(before_);
   }
 

@@ -263,9 +263,18 @@ class Session : public QObject {
     ProjectDataset project;
     SceneDataset loaded;
     std::vector<ProjectView> viewsBefore;
+    bool letGo = false;  // its voxels were let go: put back, it is read again
   };
   RemovedDataset takeDataset(std::size_t index);
   void putDataset(std::size_t index, RemovedDataset removed);
+  // A dataset an undo step holds taken out (for undo or redo), and no more.
+  // Past a quarter of the memory setting (else of the memory available),
+  // the voxels of the oldest are let go; they are read again from their
+  // files when a step puts the dataset back.
+  void park(RemovedDataset& removed);
+  void unpark(RemovedDataset& removed);
+  // The voxels the undo history holds of datasets taken out.
+  std::size_t undoHeldBytes() const;
   void applyDatasetName(std::size_t dataset, const std::string& name);
   void applyMeshSetting(std::size_t mesh, const std::string& key, const SettingValue& value);
   void applyMeshSettings(std::size_t mesh, const MeshSettings& settings);
@@ -322,7 +331,13 @@ class Session : public QObject {
  private:
   ProjectScene scene_;
   std::filesystem::path projectPath_;
+  std::vector<RemovedDataset*> parked_;  // oldest first; outlives undo_, whose steps unpark
   QUndoStack undo_;
+  // Datasets put back without their voxels are read again, one at a time
+  // on the loader thread.
+  bool rereadScheduled_ = false;
+  void rereadLater();
+  void rereadNext();
   std::size_t dataset_ = 0, channel_ = 0;
   std::optional<std::size_t> mesh_;
   std::optional<std::size_t> region_;  // of the selected channel's dataset

@@ -13,6 +13,7 @@
 
 #include "app/ViewerDefaults.h"
 #include "core/Error.h"
+#include "io/MemoryBudget.h"
 #include "io/ProjectFile.h"
 #include "io/ReaderRegistry.h"
 #include "process/Resample.h"
@@ -90,6 +91,7 @@ bool Session::startLoading(std::function<void(const std::function<bool(double)>&
       placeLater();   // what the new data need, if anything
       refineLater();  // pyramids opened coarse: the level the views need
     }
+    rereadLater();  // datasets put back while the loader was busy
   });
   loader_->start();
   return true;
@@ -252,7 +254,124 @@ Session::RemovedDataset Session::takeDataset(std::size_t index) {
   return removed;
 }
 
+namespace {
+
+// What a view shows for a dataset put back without its voxels: waiting to
+// be read again, and being read.
+std::string rereadingProblem(bool started) {
+  return (started ? Session::tr("reading the dataset again from its files (the undo history let "
+                                "its voxels go to bound its memory)…")
+                  : Session::tr("waiting to read the dataset again from its files (the undo "
+                                "history let its voxels go to bound its memory)…"))
+      .toStdString();
+}
+
+}  // namespace
+
+void Session::park(RemovedDataset& removed) {
+  parked_.push_back(&removed);
+  std::size_t limit = defaultMemoryLimit();
+  if (limit == 0)
+    limit = availableMemory();
+  const std::size_t budget = limit / 4;
+  std::size_t held = undoHeldBytes();
+  // The oldest first; the dataset just taken out stays whole.
+  for (std::size_t i = 0; i + 1 < parked_.size() && held > budget; ++i) {
+    RemovedDataset& old = *parked_[i];
+    if (!old.loaded.data || old.project.source.paths.empty())
+      continue;
+    held -= old.loaded.data->byteSize();
+    old.loaded.data.reset();
+    old.loaded.problem = rereadingProblem(false);
+    old.letGo = true;
+  }
+}
+
+void Session::unpark(RemovedDataset& removed) {
+  std::erase(parked_, &removed);
+}
+
+std::size_t Session::undoHeldBytes() const {
+  std::size_t bytes = 0;
+  for (const RemovedDataset* r : parked_) {
+    if (r->loaded.data)
+      bytes += r->loaded.data->byteSize();
+  }
+  return bytes;
+}
+
+void Session::rereadLater() {
+  if (rereadScheduled_)
+    return;
+  rereadScheduled_ = true;
+  QMetaObject::invokeMethod(
+      this,
+      [this] {
+        rereadScheduled_ = false;
+        rereadNext();
+      },
+      Qt::QueuedConnection);
+}
+
+void Session::rereadNext() {
+  if (loader_)
+    return;  // again when it is done
+  const std::string waiting = rereadingProblem(false), reading = rereadingProblem(true);
+  // One being read when no load runs was cancelled.
+  for (SceneDataset& sd : scene_.datasets) {
+    if (!sd.data && sd.problem == reading) {
+      sd.problem = tr("its voxels were let go from the undo history, and reading them again was "
+                      "cancelled: Locate… reads the dataset again")
+                       .toStdString();
+      emit settingsChanged();
+    }
+  }
+  std::size_t index = 0;
+  while (index < scene_.datasets.size() &&
+         (scene_.datasets[index].data || scene_.datasets[index].problem != waiting))
+    ++index;
+  if (index == scene_.datasets.size())
+    return;
+  const DataSource source = scene_.project.datasets[index].source;
+  const std::size_t frame = scene_.project.datasets[index].frame;
+  struct Reread {
+    std::optional<Dataset> data;
+    std::string error;
+  };
+  auto result = std::make_shared<Reread>();
+  const bool started = startLoading(
+      [source, frame, result](const std::function<bool(double)>& progress) {
+        ReadOptions read;
+        read.progress = progress;
+        try {
+          result->data = openSource(source, read, frame);
+        } catch (const Error& e) {
+          result->error = e.what();  // the dataset says why, as a missing file does
+        }
+      },
+      [this, source, reading, result] {
+        // Where it is now (steps may have moved it meanwhile).
+        for (std::size_t d = 0; d < scene_.datasets.size(); ++d) {
+          SceneDataset& sd = scene_.datasets[d];
+          if (!sd.data && sd.problem == reading &&
+              scene_.project.datasets[d].source.paths == source.paths) {
+            sd.data = std::move(result->data);
+            sd.problem = sd.data ? std::string() : result->error;
+            emit structureChanged();
+            emit settingsChanged();
+            break;
+          }
+        }
+      });
+  if (started) {
+    scene_.datasets[index].problem = reading;
+    emit settingsChanged();
+  }
+}
+
 void Session::putDataset(std::size_t index, RemovedDataset removed) {
+  if (removed.letGo)
+    rereadLater();
   Project& p = scene_.project;
   p.datasets.insert(p.datasets.begin() + static_cast<std::ptrdiff_t>(index),
                     std::move(removed.project));

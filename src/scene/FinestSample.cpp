@@ -38,7 +38,8 @@ std::optional<Dataset> finestSample(const Dataset& level, std::size_t frame, std
     auto positions = [](std::size_t n) {
       std::vector<std::uint32_t> p;
       for (std::size_t i = 0; i < std::min<std::size_t>(n, 3); ++i)
-        p.push_back(static_cast<std::uint32_t>((2 * i + 1) * n / (2 * std::min<std::size_t>(n, 3))));
+        p.push_back(
+            static_cast<std::uint32_t>((2 * i + 1) * n / (2 * std::min<std::size_t>(n, 3))));
       return p;
     };
     for (std::uint32_t z : positions(grid.z))

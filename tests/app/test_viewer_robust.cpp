@@ -35,11 +35,14 @@
 #include <QAction>
 #include <QInputDialog>
 #include <QMessageBox>
+#include <QSettings>
 #include <QStatusBar>
 
 #include "app/SettingsForm.h"
 #include "app/ViewerTestSupport.h"
 #include "core/Dataset.h"
+#include "io/MemoryBudget.h"
+#include "io/ReaderRegistry.h"
 #include "support/Sanitizers.h"
 #include "support/TestSupport.h"
 
@@ -350,6 +353,54 @@ class RobustViewerTest : public ViewerTestBase {
     QTRY_VERIFY_WITH_TIMEOUT(!w.session().loading(), 30000);
     QCOMPARE(w.session().scene().datasets.size(), std::size_t{1});
     w.session().undoStack().setClean();
+  }
+
+  // Datasets taken out stay in the undo history for undo. Under a memory
+  // setting of 1200 KiB, a quarter (300 KiB) holds one of these 180 KiB
+  // datasets: removing three lets the voxels of the two oldest go, and undo
+  // reads them again from their files, voxel for voxel.
+  void removedDatasetsHeldForUndoStayWithinAQuarterOfTheMemorySetting() {
+    QSettings().setValue("loading/memoryLimit", "1200K");
+    struct Restore {
+      ~Restore() {
+        QSettings().remove("loading/memoryLimit");
+        setDefaultMemoryLimit(0);
+      }
+    } restore;
+    auto w = openWindow(second_);
+    QVERIFY(w);
+    Session& s = w->session();
+    for (int i = 0; i < 2; ++i) {
+      QVERIFY(w->openPaths({second_}));
+      QTRY_VERIFY_WITH_TIMEOUT(!s.loading(), 30000);
+    }
+    QCOMPARE(s.scene().datasets.size(), std::size_t{3});
+    const std::size_t each = s.scene().datasets[0].data->byteSize();
+    QCOMPARE(each, std::size_t{64 * 60 * 24 * 2});
+    for (int i = 0; i < 3; ++i) {
+      s.removeDataset(0);
+      QVERIFY(s.undoHeldBytes() <= std::size_t{1200 * 1024 / 4});
+    }
+    QCOMPARE(s.undoHeldBytes(), each);  // the last taken out stays whole
+    for (int i = 0; i < 3; ++i)
+      s.undoStack().undo();
+    QCOMPARE(s.scene().datasets.size(), std::size_t{3});
+    QTRY_VERIFY_WITH_TIMEOUT(std::all_of(s.scene().datasets.begin(), s.scene().datasets.end(),
+                                         [](const SceneDataset& d) { return d.data.has_value(); }),
+                             30000);
+    const Dataset file = openDataset(second_.toStdString());
+    for (const SceneDataset& d : s.scene().datasets) {
+      QVERIFY(d.problem.empty());
+      for (std::size_t c = 0; c < 2; ++c) {
+        const auto a = d.data->volume(c).bytes(), b = file.volume(c).bytes();
+        QVERIFY(std::equal(a.begin(), a.end(), b.begin(), b.end()));
+      }
+    }
+    // Redone, the history holds them again within its quarter.
+    for (int i = 0; i < 3; ++i)
+      s.undoStack().redo();
+    QVERIFY(s.undoHeldBytes() <= std::size_t{1200 * 1024 / 4});
+    s.undoStack().setClean();
   }
 
   void theDisplayRangeNeverEmptiesSoTheSavedProjectOpens() {
