@@ -556,6 +556,7 @@ void MainWindow::buildActions() {
       },
       true);
   addMemoryLimitAction(file);
+  addGpuMemoryAction(file);
   file->addSeparator();
   add(
       file, tr("&Quit"), QKeySequence::Quit, [this] { close(); }, false);

@@ -132,6 +132,9 @@ class MainWindow : public QMainWindow {
   // File ▸ Memory Limit for Opening…: the most one load may take (kept in
   // the settings, applied at start).
   void addMemoryLimitAction(QMenu* file);
+  void addGpuMemoryAction(QMenu* file);
+  std::optional<std::size_t> askSizeSetting(const char* key, const QString& name,
+                                            const QString& title, const QString& label);
   bool save();
   void captureDialog();
   void dataPanelMenu(const QPoint& at);

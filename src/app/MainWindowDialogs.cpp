@@ -36,6 +36,7 @@
 #include "io/Libraries.h"
 #include "io/MemoryBudget.h"
 #include "io/ReaderRegistry.h"
+#include "render/gl/GlRenderer.h"
 
 namespace fluxel::app {
 
@@ -524,6 +525,7 @@ void MainWindow::showDataNotes() {
 namespace {
 
 constexpr const char* kMemoryLimitKey = "loading/memoryLimit";
+constexpr const char* kGpuMemoryKey = "rendering/gpuMemory";
 
 // The setting as a byte count: 0 for none (the memory available).
 std::size_t memoryLimitSetting() {
@@ -534,36 +536,73 @@ std::size_t memoryLimitSetting() {
 
 }  // namespace
 
+// Asks for the size setting `key` (empty: none) in a dialog named `name`;
+// the size given (0 for none), or nullopt when cancelled or not a size.
+std::optional<std::size_t> MainWindow::askSizeSetting(const char* key, const QString& name,
+                                                      const QString& title, const QString& label) {
+  QInputDialog dialog(this);
+  dialog.setObjectName(name);
+  dialog.setWindowTitle(title);
+  dialog.setLabelText(label);
+  dialog.setTextValue(QSettings().value(key).toString());
+  if (dialog.exec() != QDialog::Accepted)
+    return std::nullopt;
+  const QString text = dialog.textValue().trimmed();
+  const std::optional<std::size_t> bytes = parseByteSize(text.toStdString());
+  if (!text.isEmpty() && (!bytes || *bytes == 0)) {
+    showError(title, tr("Give a size such as 8G or 512M, not '%1'.").arg(text));
+    return std::nullopt;
+  }
+  QSettings().setValue(key, text);
+  return text.isEmpty() ? 0 : *bytes;
+}
+
 void MainWindow::addMemoryLimitAction(QMenu* file) {
   setDefaultMemoryLimit(memoryLimitSetting());
   QAction* action = file->addAction(tr("Memory Limit for Opening…"));
   action->setObjectName("memoryLimitAction");
   connect(action, &QAction::triggered, this, [this] {
-    QInputDialog dialog(this);
-    dialog.setObjectName("memoryLimitDialog");
-    dialog.setWindowTitle(tr("Memory Limit for Opening"));
-    dialog.setLabelText(
+    const std::optional<std::size_t> bytes = askSizeSetting(
+        kMemoryLimitKey, "memoryLimitDialog", tr("Memory Limit for Opening"),
         tr("The most memory opening one dataset may take, such as 8G or 512M.\n"
            "Empty: what the computer leaves free (now %1). A file claiming more is refused "
            "with a message rather than filling the memory.\n"
            "A pyramid (OME-Zarr) reads at most a quarter of it for what the views show, "
-           "and keeps as much again of its bricks.")
+           "and keeps as much again of its bricks; the undo history keeps datasets taken out "
+           "within a quarter of it.")
             .arg(QString::fromStdString(humanBytes(static_cast<double>(availableMemory())))));
-    dialog.setTextValue(QSettings().value(kMemoryLimitKey).toString());
-    if (dialog.exec() != QDialog::Accepted)
+    if (!bytes)
       return;
-    const QString text = dialog.textValue().trimmed();
-    const std::optional<std::size_t> bytes = parseByteSize(text.toStdString());
-    if (!text.isEmpty() && (!bytes || *bytes == 0)) {
-      showError(tr("Memory limit"), tr("Give a size such as 8G or 512M, not '%1'.").arg(text));
-      return;
-    }
-    QSettings().setValue(kMemoryLimitKey, text);
-    setDefaultMemoryLimit(text.isEmpty() ? 0 : *bytes);
+    setDefaultMemoryLimit(*bytes);
     statusBar()->showMessage(
-        text.isEmpty() ? tr("Opening may take the memory available.")
-                       : tr("Opening one dataset may take at most %1.")
-                             .arg(QString::fromStdString(humanBytes(static_cast<double>(*bytes)))),
+        *bytes == 0 ? tr("Opening may take the memory available.")
+                    : tr("Opening one dataset may take at most %1.")
+                          .arg(QString::fromStdString(humanBytes(static_cast<double>(*bytes)))),
+        5000);
+  });
+}
+
+void MainWindow::addGpuMemoryAction(QMenu* file) {
+  const auto setting = [] {
+    const QString text = QSettings().value(kGpuMemoryKey).toString().trimmed();
+    const std::optional<std::size_t> bytes = parseByteSize(text.toStdString());
+    return text.isEmpty() || !bytes ? std::size_t{0} : *bytes;
+  };
+  setDefaultGpuBudget(setting());
+  QAction* action = file->addAction(tr("GPU Memory for Volumes…"));
+  action->setObjectName("gpuMemoryAction");
+  connect(action, &QAction::triggered, this, [this] {
+    const std::optional<std::size_t> bytes = askSizeSetting(
+        kGpuMemoryKey, "gpuMemoryDialog", tr("GPU Memory for Volumes"),
+        tr("The GPU memory the views may keep volumes in between frames, such as 2G.\n"
+           "Empty: 3G. The volumes drawn longest ago go first to make room; a picture "
+           "needing more than this draws its bricks one at a time (slower)."));
+    if (!bytes)
+      return;
+    setDefaultGpuBudget(*bytes);
+    statusBar()->showMessage(
+        tr("The views keep at most %1 of volumes on the GPU.")
+            .arg(QString::fromStdString(humanBytes(static_cast<double>(defaultGpuBudget())))),
         5000);
   });
 }

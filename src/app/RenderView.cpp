@@ -175,6 +175,9 @@ void RenderView::paintGL() {
   }
   QImage shown;
   bool smooth = false;
+  // The GPU memory setting, as it is now.
+  if (auto* gl = dynamic_cast<GlRenderer*>(renderer_.get()))
+    gl->setGpuBudget(defaultGpuBudget());
   try {
     if (!hasView) {
       canvas_ = Canvas::Done;

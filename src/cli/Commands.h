@@ -37,6 +37,8 @@ void addBenchMaskCommand(CLI::App& bench);
 // reads may take (io/MemoryBudget.h, setDefaultMemoryLimit), in place of
 // the memory available; set as the option is parsed.
 void addMemoryLimitOption(CLI::App& cmd);
+// --gpu-memory SIZE: the GL renderer's budget for volume textures.
+void addGpuMemoryOption(CLI::App& cmd);
 
 // The median of the values (0 for none): the benchmarks' summary.
 double medianOf(std::vector<double> values);

@@ -5,6 +5,7 @@
 
 #include "cli/Commands.h"
 #include "io/MemoryBudget.h"
+#include "render/gl/GlRenderer.h"
 
 namespace fluxel::cli {
 
@@ -21,6 +22,23 @@ void addMemoryLimitOption(CLI::App& cmd) {
          },
          "The most memory reading the data may take, e.g. 4G (default: what the computer, "
          "ulimit and the control group leave free); a file claiming more is refused")
+      ->type_name("SIZE");
+}
+
+void addGpuMemoryOption(CLI::App& cmd) {
+  cmd.add_option_function<std::string>(
+         "--gpu-memory",
+         [](const std::string& text) {
+           const auto bytes = parseByteSize(text);
+           if (!bytes || *bytes == 0) {
+             throw CLI::ValidationError("--gpu-memory",
+                                        "give a size such as 2G or 512M, not '" + text + "'");
+           }
+           setDefaultGpuBudget(*bytes);
+         },
+         "GPU memory the GL renderer may keep volume textures in between frames, e.g. 2G "
+         "(default 3G): those drawn longest ago go first; a picture needing more uploads its "
+         "bricks as it draws them")
       ->type_name("SIZE");
 }
 

@@ -79,6 +79,7 @@ void addSceneOptions(CLI::App& cmd, SceneOptions& o) {
                  "others are read as they are shown (default: FLUXEL_FRAME_MEMORY, else a "
                  "quarter of the memory available)");
   addMemoryLimitOption(cmd);
+  addGpuMemoryOption(cmd);
   cmd.add_option("--set", o.sets,
                  "KEY=VALUE: any rendering setting (see `fluxel settings`); channel keys apply "
                  "to every channel, or to one as channel.N.KEY, and inside region R as "

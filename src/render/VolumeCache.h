@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <iterator>
 #include <map>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "core/Volume.h"
@@ -30,6 +32,12 @@ class VolumeCache {
   // counts the renderer's frames.
   template <typename Make>
   Copy& get(const std::vector<const Volume*>& volumes, std::uint64_t frame, Make&& make) {
+    return get(volumes, frame, std::forward<Make>(make), [](const Copy&) { return true; });
+  }
+  // The same, made again also where keep(copy) says a copy no longer serves.
+  template <typename Make, typename Keep>
+  Copy& get(const std::vector<const Volume*>& volumes, std::uint64_t frame, Make&& make,
+            Keep&& keep) {
     std::vector<std::uint64_t> ids, versions;
     std::vector<std::weak_ptr<const void>> lives;
     bool shortLived = false;
@@ -41,7 +49,8 @@ class VolumeCache {
         lives.push_back(v->lifetime());
     }
     Entry& entry = entries_[ids];
-    if (!entry.copy || entry.versions != versions || entry.copy->volumes() != volumes) {
+    if (!entry.copy || entry.versions != versions || entry.copy->volumes() != volumes ||
+        !keep(*entry.copy)) {
       entry.copy.reset();  // free the old copy before making the new one
       entry.copy = make();
       entry.versions = versions;
@@ -66,6 +75,42 @@ class VolumeCache {
                        (unused > age && now - it->second.lastUse > keep);
       it = old ? entries_.erase(it) : std::next(it);
     }
+  }
+
+  // Makes room for a copy of `volumes` taking `bytes` within `budget` bytes
+  // (Copy::bytes() of those kept): drops the copies of other volumes, least
+  // recently drawn first, but none drawn in frame `frame` (the other
+  // textures of the same picture). What is left may still exceed the budget.
+  void makeRoom(const std::vector<const Volume*>& volumes, std::size_t bytes, std::size_t budget,
+                std::uint64_t frame) {
+    std::vector<std::uint64_t> ids;
+    for (const Volume* v : volumes)
+      ids.push_back(v->id());
+    std::size_t held = 0;
+    std::vector<typename decltype(entries_)::iterator> others;
+    for (auto it = entries_.begin(); it != entries_.end(); ++it) {
+      if (it->first == ids || !it->second.copy)
+        continue;
+      held += it->second.copy->bytes();
+      if (it->second.lastFrame != frame)
+        others.push_back(it);
+    }
+    std::sort(others.begin(), others.end(),
+              [](auto a, auto b) { return a->second.lastUse < b->second.lastUse; });
+    for (auto it : others) {
+      if (held + bytes <= budget)
+        break;
+      held -= it->second.copy->bytes();
+      entries_.erase(it);
+    }
+  }
+
+  // Copy::bytes() of every copy held.
+  std::size_t bytes() const {
+    std::size_t sum = 0;
+    for (const auto& [ids, entry] : entries_)
+      sum += entry.copy ? entry.copy->bytes() : 0;
+    return sum;
   }
 
   std::size_t size() const { return entries_.size(); }

@@ -43,6 +43,7 @@
 #include "core/Dataset.h"
 #include "io/MemoryBudget.h"
 #include "io/ReaderRegistry.h"
+#include "render/gl/GlRenderer.h"
 #include "support/Sanitizers.h"
 #include "support/TestSupport.h"
 
@@ -401,6 +402,28 @@ class RobustViewerTest : public ViewerTestBase {
       s.undoStack().redo();
     QVERIFY(s.undoHeldBytes() <= std::size_t{1200 * 1024 / 4});
     s.undoStack().setClean();
+  }
+
+  void theGpuMemorySettingIsTheGlRenderersBudget() {
+    MainWindow w;
+    QAction* action = w.findChild<QAction*>("gpuMemoryAction");
+    QVERIFY(action);
+    auto setBudget = [&](const QString& text) {
+      whenModal([text](QWidget* m) {
+        auto* dialog = qobject_cast<QInputDialog*>(m);
+        QVERIFY(dialog);
+        QCOMPARE(dialog->objectName(), QString("gpuMemoryDialog"));
+        dialog->setTextValue(text);
+        dialog->accept();
+      });
+      action->trigger();
+    };
+    setBudget("512M");
+    QCOMPARE(defaultGpuBudget(), std::size_t{512} << 20);
+    QCOMPARE(GlRendererOptions{}.gpuBudgetBytes, std::size_t{512} << 20);
+    setBudget("");  // the default again, and the setting emptied
+    QCOMPARE(defaultGpuBudget(), std::size_t{3} << 30);
+    QVERIFY(QSettings().value("rendering/gpuMemory").toString().isEmpty());
   }
 
   void theDisplayRangeNeverEmptiesSoTheSavedProjectOpens() {

@@ -13,6 +13,7 @@
 #include "render/ImageCompare.h"
 #include "render/RenderTestSupport.h"
 #include "render/cpu/CpuRayCaster.h"
+#include "render/gl/VolumeBricks.h"
 #include "support/TestSupport.h"
 
 namespace fluxel {
@@ -267,6 +268,40 @@ TEST(GlRenderer, BricksGiveTheSamePictureAsOneTexture) {
   options.gpuBudgetBytes = 1000;
   GlRenderer streamed(options);
   EXPECT_LE(test::compareImages(whole, streamed.render(r)).max, 2);
+}
+
+// The budget holds the textures of the volumes drawn last: drawing others
+// lets those drawn longest ago go, and a picture whose textures exceed the
+// budget keeps none. The pictures stay the same.
+TEST(GlRenderer, TexturesPastTheGpuBudgetGoLeastRecentlyDrawnFirst) {
+  test::glContext();
+  const FrameRequest a = baseRequest();
+  std::vector<Volume> copies;
+  std::vector<const Volume*> volumes;
+  for (const RenderChannel& c : a.channels) {
+    copies.push_back(c.volume->clone());
+    volumes.push_back(c.volume);
+  }
+  FrameRequest b = a;  // the same voxels, other volumes
+  for (std::size_t c = 0; c < b.channels.size(); ++c)
+    b.channels[c].volume = &copies[c];
+  const std::size_t each = VolumeBricks::textureBytes(volumes);
+  GlRendererOptions options;
+  options.gpuBudgetBytes = each * 3 / 2;
+  GlRenderer budgeted(options);
+  const Image first = budgeted.render(a);
+  EXPECT_EQ(budgeted.residentBytes(), each);
+  EXPECT_LE(test::compareImages(first, budgeted.render(b)).max, 0);
+  EXPECT_EQ(budgeted.residentBytes(), each);  // a's went to make room
+  EXPECT_LE(test::compareImages(first, budgeted.render(a)).max, 0);
+  EXPECT_EQ(budgeted.residentBytes(), each);
+  GlRenderer roomy;  // 3 GiB: both stay
+  roomy.render(a);
+  roomy.render(b);
+  EXPECT_EQ(roomy.residentBytes(), 2 * each);
+  budgeted.setGpuBudget(each / 2);  // less than one picture's: bricks drawn one by one
+  EXPECT_LE(test::compareImages(first, budgeted.render(a)).max, 2);
+  EXPECT_EQ(budgeted.residentBytes(), 0u);
 }
 
 TEST(GlRenderer, EmptySpaceSkippingDoesNotChangeThePicture) {

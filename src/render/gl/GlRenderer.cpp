@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -315,10 +316,16 @@ struct GlRenderer::Impl {
   VolumeCache<VolumeBricks> cache;
   std::uint64_t frame = 0;
 
+  // The textures of `volumes`, kept between frames when all of the
+  // picture's (`totalBytes`) fit the budget; those of volumes drawn longest
+  // ago go to make room.
   VolumeBricks& bricksFor(const std::vector<const Volume*>& volumes, std::size_t totalBytes) {
-    return cache.get(volumes, frame, [&] {
-      return std::make_unique<VolumeBricks>(volumes, maxEdge, totalBytes <= options.gpuBudgetBytes);
-    });
+    const bool resident = totalBytes <= options.gpuBudgetBytes;
+    cache.makeRoom(volumes, resident ? VolumeBricks::textureBytes(volumes) : 0,
+                   options.gpuBudgetBytes, frame);
+    return cache.get(
+        volumes, frame, [&] { return std::make_unique<VolumeBricks>(volumes, maxEdge, resident); },
+        [&](const VolumeBricks& kept) { return kept.resident() == resident; });
   }
 
   // Bit i of a block: march channel i has a voxel in [low, high] there.
@@ -356,6 +363,19 @@ struct GlRenderer::Impl {
   }
 };
 
+namespace {
+std::atomic<std::size_t> gpuBudget{0};
+}  // namespace
+
+std::size_t defaultGpuBudget() {
+  const std::size_t set = gpuBudget.load();
+  return set ? set : std::size_t{3} << 30;
+}
+
+void setDefaultGpuBudget(std::size_t bytes) {
+  gpuBudget.store(bytes);
+}
+
 GlRenderer::GlRenderer(GlRendererOptions options) : impl_(std::make_unique<Impl>()) {
   impl_->options = options;
   impl_->blend = std::make_unique<GlProgram>(shaders::blend_comp);
@@ -371,6 +391,14 @@ GlRenderer::~GlRenderer() {
     glDeleteTextures(1, &impl_->occupancy);
   if (impl_->peelFramebuffer)
     glDeleteFramebuffers(1, &impl_->peelFramebuffer);
+}
+
+void GlRenderer::setGpuBudget(std::size_t bytes) {
+  impl_->options.gpuBudgetBytes = bytes;
+}
+
+std::size_t GlRenderer::residentBytes() const {
+  return impl_->cache.bytes();
 }
 
 void GlRenderer::clearCache() {

@@ -7,12 +7,19 @@
 
 namespace fluxel {
 
+// The GPU memory budget new GL renderers take (--gpu-memory, the viewer's
+// GPU memory setting): 3 GiB unless set; 0 sets it back.
+std::size_t defaultGpuBudget();
+void setDefaultGpuBudget(std::size_t bytes);
+
 struct GlRendererOptions {
   // Longest brick edge in voxels; 0 = the driver's GL_MAX_3D_TEXTURE_SIZE.
   std::size_t maxBrickEdge = 0;
-  // Bytes of volume textures kept on the GPU between frames; past it, bricks
-  // are uploaded as they are drawn and freed after.
-  std::size_t gpuBudgetBytes = std::size_t{3} << 30;
+  // Bytes of volume textures kept on the GPU between frames: those of the
+  // volumes drawn longest ago go to make room for others; a picture whose
+  // textures exceed it uploads its bricks as they are drawn and frees them
+  // after.
+  std::size_t gpuBudgetBytes = defaultGpuBudget();
   bool emptySpaceSkipping = true;
 };
 
@@ -26,6 +33,10 @@ class GlRenderer final : public Renderer {
 
   // Drops the textures of volumes that are no longer drawn.
   void clearCache();
+  // Bytes of volume textures kept between frames.
+  std::size_t residentBytes() const;
+  // A new budget (GlRendererOptions::gpuBudgetBytes), from the next frame.
+  void setGpuBudget(std::size_t bytes);
 
  protected:
   Image draw(const FrameRequest& request) override;

@@ -40,6 +40,10 @@ class VolumeBricks {
   std::size_t components() const { return volumes_.size(); }
   // Bytes of texture memory for the whole volume, aprons aside.
   static std::size_t textureBytes(const std::vector<const Volume*>& volumes);
+  // What it keeps on the GPU between frames: all of it when resident, else
+  // nothing (each brick is freed once drawn).
+  std::size_t bytes() const { return resident_ ? textureBytes(volumes_) : 0; }
+  bool resident() const { return resident_; }
   const std::vector<Brick>& bricks() const { return bricks_; }
   GLuint bind(std::size_t brick);  // uploads if needed; returns the texture
   void unbind(std::size_t brick);  // frees the texture unless resident
