@@ -370,8 +370,8 @@ void Session::rereadNext() {
 }
 
 void Session::putDataset(std::size_t index, RemovedDataset removed) {
-  if (removed.letGo)
-    rereadLater();
+  if (removed.letGo || !removed.loaded.data)
+    rereadLater();  // where it waits to be read again
   Project& p = scene_.project;
   p.datasets.insert(p.datasets.begin() + static_cast<std::ptrdiff_t>(index),
                     std::move(removed.project));
