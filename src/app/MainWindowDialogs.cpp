@@ -527,9 +527,9 @@ namespace {
 constexpr const char* kMemoryLimitKey = "loading/memoryLimit";
 constexpr const char* kGpuMemoryKey = "rendering/gpuMemory";
 
-// The setting as a byte count: 0 for none (the memory available).
-std::size_t memoryLimitSetting() {
-  const QString text = QSettings().value(kMemoryLimitKey).toString().trimmed();
+// A size setting as a byte count: 0 for none (the default).
+std::size_t sizeSetting(const char* key) {
+  const QString text = QSettings().value(key).toString().trimmed();
   const std::optional<std::size_t> bytes = parseByteSize(text.toStdString());
   return text.isEmpty() || !bytes ? 0 : *bytes;
 }
@@ -558,7 +558,7 @@ std::optional<std::size_t> MainWindow::askSizeSetting(const char* key, const QSt
 }
 
 void MainWindow::addMemoryLimitAction(QMenu* file) {
-  setDefaultMemoryLimit(memoryLimitSetting());
+  setDefaultMemoryLimit(sizeSetting(kMemoryLimitKey));
   QAction* action = file->addAction(tr("Memory Limit for Opening…"));
   action->setObjectName("memoryLimitAction");
   connect(action, &QAction::triggered, this, [this] {
@@ -583,12 +583,7 @@ void MainWindow::addMemoryLimitAction(QMenu* file) {
 }
 
 void MainWindow::addGpuMemoryAction(QMenu* file) {
-  const auto setting = [] {
-    const QString text = QSettings().value(kGpuMemoryKey).toString().trimmed();
-    const std::optional<std::size_t> bytes = parseByteSize(text.toStdString());
-    return text.isEmpty() || !bytes ? std::size_t{0} : *bytes;
-  };
-  setDefaultGpuBudget(setting());
+  setDefaultGpuBudget(sizeSetting(kGpuMemoryKey));
   QAction* action = file->addAction(tr("GPU Memory for Volumes…"));
   action->setObjectName("gpuMemoryAction");
   connect(action, &QAction::triggered, this, [this] {

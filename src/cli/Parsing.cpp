@@ -9,37 +9,39 @@
 
 namespace fluxel::cli {
 
-void addMemoryLimitOption(CLI::App& cmd) {
+namespace {
+
+// --NAME SIZE ("4G", "512M"), handed to `set` as it is parsed.
+void addSizeOption(CLI::App& cmd, const std::string& name, void (*set)(std::size_t),
+                   const std::string& help) {
   cmd.add_option_function<std::string>(
-         "--memory-limit",
-         [](const std::string& text) {
+         "--" + name,
+         [name, set](const std::string& text) {
            const auto bytes = parseByteSize(text);
            if (!bytes || *bytes == 0) {
-             throw CLI::ValidationError("--memory-limit",
+             throw CLI::ValidationError("--" + name,
                                         "give a size such as 4G or 512M, not '" + text + "'");
            }
-           setDefaultMemoryLimit(*bytes);
+           set(*bytes);
          },
-         "The most memory reading the data may take, e.g. 4G (default: what the computer, "
-         "ulimit and the control group leave free); a file claiming more is refused")
+         help)
       ->type_name("SIZE");
 }
 
+}  // namespace
+
+void addMemoryLimitOption(CLI::App& cmd) {
+  addSizeOption(cmd, "memory-limit", &setDefaultMemoryLimit,
+                "The most memory reading the data may take, e.g. 4G (default: what the "
+                "computer, ulimit and the control group leave free); a file claiming more is "
+                "refused");
+}
+
 void addGpuMemoryOption(CLI::App& cmd) {
-  cmd.add_option_function<std::string>(
-         "--gpu-memory",
-         [](const std::string& text) {
-           const auto bytes = parseByteSize(text);
-           if (!bytes || *bytes == 0) {
-             throw CLI::ValidationError("--gpu-memory",
-                                        "give a size such as 2G or 512M, not '" + text + "'");
-           }
-           setDefaultGpuBudget(*bytes);
-         },
-         "GPU memory the GL renderer may keep volume textures in between frames, e.g. 2G "
-         "(default 3G): those drawn longest ago go first; a picture needing more uploads its "
-         "bricks as it draws them")
-      ->type_name("SIZE");
+  addSizeOption(cmd, "gpu-memory", &setDefaultGpuBudget,
+                "GPU memory the GL renderer may keep volume textures in between frames, e.g. 2G "
+                "(default 3G): those drawn longest ago go first; a picture needing more uploads "
+                "its bricks as it draws them");
 }
 
 double medianOf(std::vector<double> values) {

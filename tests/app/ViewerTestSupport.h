@@ -12,10 +12,12 @@
 #include <QApplication>
 #include <QElapsedTimer>
 #include <QImage>
+#include <QInputDialog>
 #include <QMessageBox>
 #include <QMouseEvent>
 #include <QObject>
 #include <QPushButton>
+#include <QSettings>
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
@@ -24,6 +26,7 @@
 #include "app/RenderView.h"
 #include "core/Image.h"
 #include "io/ImageJWriter.h"
+#include "io/MemoryBudget.h"
 #include "process/SampleGenerator.h"
 
 namespace fluxel::app {
@@ -118,6 +121,32 @@ class ViewerTestBase : public QObject {
     });
     poll->start();
   }
+
+  // Triggers `action`, whose size dialog (named `dialog`) is answered `text`.
+  static void answerSizeDialog(QAction* action, const QString& dialog, const QString& text) {
+    whenModal([dialog, text](QWidget* m) {
+      auto* input = qobject_cast<QInputDialog*>(m);
+      QVERIFY(input);
+      QCOMPARE(input->objectName(), dialog);
+      input->setTextValue(text);
+      input->accept();
+    });
+    action->trigger();
+  }
+
+  // File > Memory Limit for Opening… set to `size` while this lives (for the
+  // windows made meanwhile), then cleared.
+  struct MemorySetting {
+    explicit MemorySetting(const QString& size) {
+      QSettings().setValue("loading/memoryLimit", size);
+    }
+    ~MemorySetting() {
+      QSettings().remove("loading/memoryLimit");
+      setDefaultMemoryLimit(0);
+    }
+    MemorySetting(const MemorySetting&) = delete;
+    MemorySetting& operator=(const MemorySetting&) = delete;
+  };
 
   static void clickButton(QWidget* modal, QMessageBox::StandardButton which) {
     auto* box = qobject_cast<QMessageBox*>(modal);

@@ -185,13 +185,7 @@ class PyramidViewerTest : public ViewerTestBase {
   // whole has it; a pan reads the part it then sees.
   void zoomedInOnALevelTooLargeReadsThePartInView() {
     const QString store = wideStore("tall.ome.zarr", 12, {4, 128, 128});
-    QSettings().setValue("loading/memoryLimit", "64M");  // File > Memory Limit for Opening…
-    struct Restore {
-      ~Restore() {
-        QSettings().remove("loading/memoryLimit");
-        setDefaultMemoryLimit(0);
-      }
-    } restore;
+    const MemorySetting setting("64M");
     auto w = openWindow(store);
     QVERIFY(w);
     const auto data = [&]() -> const Dataset& { return *w->session().scene().datasets[0].data; };

@@ -333,14 +333,7 @@ class RobustViewerTest : public ViewerTestBase {
     QAction* action = w.findChild<QAction*>("memoryLimitAction");
     QVERIFY(action);
     auto setLimit = [&](const QString& text) {
-      whenModal([text](QWidget* m) {
-        auto* dialog = qobject_cast<QInputDialog*>(m);
-        QVERIFY(dialog);
-        QCOMPARE(dialog->objectName(), QString("memoryLimitDialog"));
-        dialog->setTextValue(text);
-        dialog->accept();
-      });
-      action->trigger();
+      answerSizeDialog(action, "memoryLimitDialog", text);
     };
     setLimit("64K");
     QVERIFY(w.openPaths({sample_}));
@@ -361,13 +354,7 @@ class RobustViewerTest : public ViewerTestBase {
   // datasets: removing three lets the voxels of the two oldest go, and undo
   // reads them again from their files, voxel for voxel.
   void removedDatasetsHeldForUndoStayWithinAQuarterOfTheMemorySetting() {
-    QSettings().setValue("loading/memoryLimit", "1200K");
-    struct Restore {
-      ~Restore() {
-        QSettings().remove("loading/memoryLimit");
-        setDefaultMemoryLimit(0);
-      }
-    } restore;
+    const MemorySetting setting("1200K");
     auto w = openWindow(second_);
     QVERIFY(w);
     Session& s = w->session();
@@ -409,14 +396,7 @@ class RobustViewerTest : public ViewerTestBase {
     QAction* action = w.findChild<QAction*>("gpuMemoryAction");
     QVERIFY(action);
     auto setBudget = [&](const QString& text) {
-      whenModal([text](QWidget* m) {
-        auto* dialog = qobject_cast<QInputDialog*>(m);
-        QVERIFY(dialog);
-        QCOMPARE(dialog->objectName(), QString("gpuMemoryDialog"));
-        dialog->setTextValue(text);
-        dialog->accept();
-      });
-      action->trigger();
+      answerSizeDialog(action, "gpuMemoryDialog", text);
     };
     setBudget("512M");
     QCOMPARE(defaultGpuBudget(), std::size_t{512} << 20);
