@@ -120,7 +120,12 @@ ChannelSettings defaultChannelSettings(const Dataset& dataset, std::size_t chann
 }
 
 std::vector<ChannelSettings> allChannelDefaults(const Dataset& dataset, std::size_t frame) {
-  const std::vector<AutoLevels> levels = seriesLevels(dataset, frame);
+  return allChannelDefaults(dataset, seriesLevels(dataset, frame), frame);
+}
+
+std::vector<ChannelSettings> allChannelDefaults(const Dataset& dataset,
+                                                const std::vector<AutoLevels>& levels,
+                                                std::size_t frame) {
   std::vector<ChannelSettings> all;
   for (std::size_t c = 0; c < dataset.channelCount(); ++c)
     all.push_back(channelDefaults(dataset, c, frame, levels[c]));

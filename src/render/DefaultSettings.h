@@ -23,6 +23,10 @@ glm::vec3 defaultChannelColor(std::size_t index, std::size_t count);
 ChannelSettings defaultChannelSettings(const Dataset& dataset, std::size_t channel,
                                        std::size_t frame = 0);
 std::vector<ChannelSettings> allChannelDefaults(const Dataset& dataset, std::size_t frame = 0);
+// The same from auto levels already measured (seriesLevels).
+std::vector<ChannelSettings> allChannelDefaults(const Dataset& dataset,
+                                                const std::vector<AutoLevels>& levels,
+                                                std::size_t frame = 0);
 
 // Each channel's auto levels over a time series: from up to five time
 // points spread over it (the first and last among them), the median of

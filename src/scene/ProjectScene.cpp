@@ -48,8 +48,9 @@ std::vector<ChannelSettings> startingChannelSettings(const Dataset& data,
   // (the auto levels and opacities measured on a sample of its voxels),
   // metered as the level is drawn.
   const std::optional<Dataset> finest = finestSample(data, frame);
+  const std::vector<AutoLevels> fine = finest ? seriesLevels(*finest) : std::vector<AutoLevels>{};
   std::vector<ChannelSettings> channels =
-      finest ? allChannelDefaults(*finest) : allChannelDefaults(data, frame);
+      finest ? allChannelDefaults(*finest, fine) : allChannelDefaults(data, frame);
   for (ChannelSettings& s : channels)
     apply(defaults.channel, s);
   // Metered with the user's look in place; a saved luminance is the user's.
@@ -60,7 +61,7 @@ std::vector<ChannelSettings> startingChannelSettings(const Dataset& data,
     // The level's means dim the brightest structures: it is metered with its
     // display range narrowed as far, so that its light is the finest's.
     std::vector<ChannelSettings> metered = channels;
-    const std::vector<AutoLevels> fine = seriesLevels(*finest), coarse = seriesLevels(data, frame);
+    const std::vector<AutoLevels> coarse = seriesLevels(data, frame);
     for (std::size_t c = 0; c < metered.size(); ++c) {
       ChannelSettings& m = metered[c];
       const double reach = fine[c].high - fine[c].background;
