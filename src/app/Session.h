@@ -336,6 +336,9 @@ class Session : public QObject {
   // Datasets put back without their voxels are read again, one at a time
   // on the loader thread.
   bool rereadScheduled_ = false;
+  // Calls `work` once from the event loop, however often asked before it
+  // runs (`scheduled` says it is asked).
+  void soon(bool& scheduled, void (Session::*work)());
   void rereadLater();
   void rereadNext();
   std::size_t dataset_ = 0, channel_ = 0;

@@ -169,17 +169,21 @@ void Session::applyPlacement(std::size_t dataset, const Placement& placement) {
   emit settingsChanged();
 }
 
-void Session::placeLater() {
-  if (placeScheduled_)
+void Session::soon(bool& scheduled, void (Session::*work)()) {
+  if (scheduled)
     return;
-  placeScheduled_ = true;
+  scheduled = true;
   QMetaObject::invokeMethod(
       this,
-      [this] {
-        placeScheduled_ = false;
-        placeInBackground();
+      [this, &scheduled, work] {
+        scheduled = false;
+        (this->*work)();
       },
       Qt::QueuedConnection);
+}
+
+void Session::placeLater() {
+  soon(placeScheduled_, &Session::placeInBackground);
 }
 
 void Session::placeInBackground() {
@@ -301,16 +305,7 @@ std::size_t Session::undoHeldBytes() const {
 }
 
 void Session::rereadLater() {
-  if (rereadScheduled_)
-    return;
-  rereadScheduled_ = true;
-  QMetaObject::invokeMethod(
-      this,
-      [this] {
-        rereadScheduled_ = false;
-        rereadNext();
-      },
-      Qt::QueuedConnection);
+  soon(rereadScheduled_, &Session::rereadNext);
 }
 
 void Session::rereadNext() {

@@ -113,16 +113,7 @@ void Session::setViewSize(std::size_t view, std::size_t width, std::size_t heigh
 }
 
 void Session::refineLater() {
-  if (refineScheduled_)
-    return;
-  refineScheduled_ = true;
-  QMetaObject::invokeMethod(
-      this,
-      [this] {
-        refineScheduled_ = false;
-        refineNext();
-      },
-      Qt::QueuedConnection);
+  soon(refineScheduled_, &Session::refineNext);
 }
 
 void Session::stopRefining() {
