@@ -20,7 +20,10 @@ namespace {
 // together, then the pair along x. The value reads four pairs; the
 // gradient twelve more (the rows' neighbours a voxel away along x, and the
 // rows a voxel beyond the cell along y and z).
-template <typename T>
+// The instruction set a ray loop is compiled for.
+enum class Isa { baseline, avx2 };
+
+template <typename T, Isa isa>
 struct Neighbourhood {
   using f8 = simd::f8;
   const T* p;
@@ -40,7 +43,10 @@ struct Neighbourhood {
 
   // Voxels (x0 + dx, x0 + dx + 1) of row (y0 + dy, z0 + dz).
   FLUXEL_INLINE f8 pair(std::ptrdiff_t dx, std::ptrdiff_t dy, std::ptrdiff_t dz) const {
-    return simd::load8(p + dx * static_cast<std::ptrdiff_t>(kLanes) + dy * sy + dz * sz);
+    const T* at = p + dx * static_cast<std::ptrdiff_t>(kLanes) + dy * sy + dz * sz;
+    if constexpr (isa == Isa::avx2)
+      return simd::load8Avx2(at);
+    return simd::load8(at);
   }
   template <typename V>
   FLUXEL_INLINE static V lerp(V a, V b, V t) {
@@ -78,7 +84,7 @@ struct Neighbourhood {
 };
 
 // One ray of one march, as the GL shader's main() for a single brick.
-template <typename T>
+template <typename T, Isa isa>
 FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std::size_t px,
                                std::size_t py, float tBegin, float tEnd) {
   RayState st;
@@ -250,7 +256,7 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
       }
       const T* voxel = base + ix * static_cast<std::ptrdiff_t>(kLanes) + iy * sy + iz * sz;
       ++st.samples;
-      Neighbourhood<T> nb(voxel, sy, sz, u - fl);
+      Neighbourhood<T, isa> nb(voxel, sy, sz, u - fl);
       const f4 v = nb.value() * m.scale + m.bias;
       const i4 present = simd::laneMask(pairBits);
       const i4 inWindow = present & (v >= m.low) & (v <= m.high);
@@ -275,7 +281,7 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
       const bool needGradient = simd::any(visible & (m.shade | m.boundary));
       if (needGradient) {
         ++st.shaded;
-        Neighbourhood<T> nb(s.voxel, sy, sz, s.f);
+        Neighbourhood<T, isa> nb(s.voxel, sy, sz, s.f);
         nb.value();
         nb.gradient(gx, gy, gz);
         gx *= m.gradX;
@@ -359,7 +365,7 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
 template <typename T>
 RayState castRayBaseline(const MarchFrame& frame, const MarchSetup& m, std::size_t px,
                          std::size_t py, float tBegin, float tEnd) {
-  return castRay<T>(frame, m, px, py, tBegin, tEnd);
+  return castRay<T, Isa::baseline>(frame, m, px, py, tBegin, tEnd);
 }
 
 #if defined(__x86_64__)
@@ -368,7 +374,7 @@ __attribute__((target("arch=x86-64-v3"))) RayState castRayAvx2(const MarchFrame&
                                                                const MarchSetup& m, std::size_t px,
                                                                std::size_t py, float tBegin,
                                                                float tEnd) {
-  return castRay<T>(frame, m, px, py, tBegin, tEnd);
+  return castRay<T, Isa::avx2>(frame, m, px, py, tBegin, tEnd);
 }
 #endif
 

@@ -121,6 +121,38 @@ FLUXEL_INLINE f8 load8(const float* p) {
   return v;
 }
 
+// The same loads, for the ray loop compiled for AVX2 only: one
+// zero-extending load into a register, where GCC makes a chain of shuffles
+// of the shuffle above (Clang makes the one instruction itself). Written as
+// instructions, since intrinsics would need every inlined function between
+// here and the AVX2 function to be marked for AVX2.
+#if defined(__x86_64__) && !defined(__clang__)
+FLUXEL_INLINE f8 load8Avx2(const std::uint8_t* p) {
+  struct Bytes {
+    std::uint8_t b[8];
+  };
+  i8 wide;
+  asm("vpmovzxbd %1, %0" : "=x"(wide) : "m"(*reinterpret_cast<const Bytes*>(p)));
+  return __builtin_convertvector(wide, f8);
+}
+FLUXEL_INLINE f8 load8Avx2(const std::uint16_t* p) {
+  struct Halves {
+    std::uint16_t h[8];
+  };
+  i8 wide;
+  asm("vpmovzxwd %1, %0" : "=x"(wide) : "m"(*reinterpret_cast<const Halves*>(p)));
+  return __builtin_convertvector(wide, f8);
+}
+FLUXEL_INLINE f8 load8Avx2(const float* p) {
+  return load8(p);
+}
+#else
+template <typename T>
+FLUXEL_INLINE f8 load8Avx2(const T* p) {
+  return load8(p);
+}
+#endif
+
 // log2 and exp2 by range reduction and polynomials fitted on the reduced
 // ranges (relative error below 2e-6), for pow on [0, 1] bases: the opacity
 // correction, gamma and the specular highlight. F is f4 or f8, I its lane
