@@ -1,7 +1,9 @@
 #include "render/cpu/RayMarch.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "render/BlockRanges.h"
@@ -9,6 +11,10 @@
 namespace fluxel::march {
 
 namespace {
+
+using simd::f8;
+using simd::i8;
+using simd::splat8;
 
 // Trilinear interpolation of all lanes at voxel position u (voxel centres
 // at integers), and, when asked, the central differences there: the
@@ -117,7 +123,6 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
 
   const float step = shader::voxelStep(dir, g.spacing) / m.sampleRate;
   const float invStep = 1.0f / step;
-  const f4 exponent = splat(step / g.opacitySpacing);
   const float jitter = request.jitter
                            ? shader::pixelJitter(static_cast<shader::uint>(px),
                                                  static_cast<shader::uint>(py), request.frameIndex)
@@ -130,7 +135,6 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
   const glm::vec3 blockSize = glm::vec3(BlockRanges::kBlock) / n;
   const float depthScale = 1.0f / (g.depthBack - g.depthFront);
   const ViewSettings& view = request.view;
-  const f4 toEyeX = splat(-dir.x), toEyeY = splat(-dir.y), toEyeZ = splat(-dir.z);
 
   const MarchVolume& vol = *m.volume;
   const T* base = vol.data<T>();
@@ -150,6 +154,35 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
     f4 w;  // the tent (after gamma) per lane
   };
   Visible batch[kBatch];
+  constexpr int kGroup = 8;
+  const unsigned compositedBits = simd::bits(m.composited);
+  const f8 exponent = simd::splat8(step / g.opacitySpacing);
+  // The depth of the sample at t: a linear function of t.
+  const float depthAtOrigin = -glm::dot(frame.viewDepthRow, glm::vec4(origin, 1.0f));
+  const float depthPerT = -glm::dot(glm::vec3(frame.viewDepthRow), dir);
+  // Per lane: the colour composited into its own slot, eight samples a
+  // register, and what the slot lets through; the same for the mixed slot.
+  f8 red[kLanes], green[kLanes], blue[kLanes];
+  for (std::size_t k = 0; k < kLanes; ++k)
+    red[k] = green[k] = blue[k] = splat8(0.0f);
+  float keep[kLanes] = {1.0f, 1.0f, 1.0f, 1.0f};
+  f8 mixR = splat8(0.0f), mixG = splat8(0.0f), mixB = splat8(0.0f);
+  float mixTransparency = 1.0f;
+  // The ray's state from those sums.
+  auto settle = [&] {
+    for (std::size_t k = 0; k < kLanes; ++k) {
+      if (!m.independent[k])
+        continue;
+      st.r[k] = simd::sum(red[k]);
+      st.g[k] = simd::sum(green[k]);
+      st.b[k] = simd::sum(blue[k]);
+      st.a[k] = 1.0f - keep[k];
+    }
+    st.mixR = simd::sum(mixR);
+    st.mixG = simd::sum(mixG);
+    st.mixB = simd::sum(mixB);
+    st.mixA = 1.0f - mixTransparency;
+  };
   unsigned occupied = 0xfu;
   i4 live = m.liveLanes[0];
   float blockEndK = 0.0f;  // samples before it lie in the block last looked up
@@ -273,89 +306,119 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
       count += simd::any(w > splat(0.0f)) ? 1 : 0;
     }
 
-    for (int i = 0; i < count; ++i) {
-      const Visible& s = batch[i];
-      const f4 w = s.w;
-      const i4 visible = w > splat(0.0f);
-      f4 gx = splat(0.0f), gy = splat(0.0f), gz = splat(0.0f);
-      const bool needGradient = simd::any(visible & (m.shade | m.boundary));
-      if (needGradient) {
-        ++st.shaded;
-        Neighbourhood<T, isa> nb(s.voxel, sy, sz, s.f);
-        nb.value();
-        nb.gradient(gx, gy, gz);
-        gx *= m.gradX;
-        gy *= m.gradY;
-        gz *= m.gradZ;
-      }
-      const f4 len2 = gx * gx + gy * gy + gz * gz;
-      const f4 len = needGradient ? simd::sqrt(len2) : splat(0.0f);
-      f4 bw = splat(1.0f);
-      if (m.anyBoundary) {
-        const f4 e =
-            simd::clamp01((len * g.minSpacing - m.boundaryLo) / (m.boundaryHi - m.boundaryLo));
-        bw = simd::select(m.boundary, e * e * (3.0f - 2.0f * e), bw);
-      }
-      // The opacity correction and the highlight: two pows, in one go.
-      const f4 transmitted = splat(1.0f) - simd::clamp01(m.alpha * w * bw);
-      f4 kept = splat(1.0f), spec = splat(0.0f), ndl = splat(0.0f);
-      const i4 flat = len <= splat(1e-8f);
-      if (m.anyShade) {
-        const f4 safeLen = simd::select(flat, splat(1.0f), len);
-        ndl = gx * toEyeX + gy * toEyeY + gz * toEyeZ;
-        ndl = simd::select(ndl < splat(0.0f), -ndl, ndl) / safeLen;
-        simd::pow01(transmitted, exponent, simd::min(ndl, splat(1.0f)), m.shininess, kept, spec);
-      } else {
-        kept = simd::pow01(transmitted, exponent);
-      }
-      const f4 alpha = simd::select(visible, splat(1.0f) - kept, splat(0.0f));
-      f4 light = splat(1.0f);
-      if (m.anyShade) {
-        const f4 lit = simd::select(flat, m.ambient + m.diffuse,
-                                    m.ambient + m.diffuse * ndl + m.specular * spec);
-        light = simd::select(m.shade, lit, light);
-      }
-      const f4 tint = w * light;
-      f4 cr = m.red * tint, cg = m.green * tint, cb = m.blue * tint;
-      if (view.depthCue) {
-        const glm::vec3 pos = origin + s.t * dir;
-        const float depth = -glm::dot(frame.viewDepthRow, glm::vec4(pos, 1.0f));
-        const float f =
-            std::clamp((depth - g.depthFront) * depthScale, 0.0f, 1.0f) * view.depthCueScale;
-        cr += f * (view.background.r - cr);
-        cg += f * (view.background.g - cg);
-        cb += f * (view.background.b - cb);
-      }
-      const i4 contributes = alpha > splat(0.0f);
-      if (m.anyMixed) {
-        const i4 mix = m.mixed & contributes;
-        const f4 am = simd::select(mix, alpha, splat(0.0f));
-        const float opacitySum = simd::sum(am);
-        if (opacitySum > 0.0f && st.mixA <= 0.995f) {
-          const f4 keep = splat(1.0f) - am;
-          const float transparency = (keep[0] * keep[1]) * (keep[2] * keep[3]);
-          const float sampleAlpha = 1.0f - transparency;
-          const float weight = (1.0f - st.mixA) * sampleAlpha / opacitySum;
-          st.mixR += weight * simd::sum(cr * am);
-          st.mixG += weight * simd::sum(cg * am);
-          st.mixB += weight * simd::sum(cb * am);
-          st.mixA += (1.0f - st.mixA) * sampleAlpha;
+    // The visible samples shaded and composited eight at a time, lanes
+    // turned around: register k of a group holds channel k of its eight
+    // samples, so that the tent's opacity, the light and the colours take
+    // one instruction for eight samples of a channel rather than one for
+    // the four channels of a sample. Front to back order is kept by
+    // prefix products of the transparencies within the group.
+    for (int first = 0; first < count; first += kGroup) {
+      const int inGroup = std::min(kGroup, count - first);
+      f4 w4[kGroup], gx4[kGroup], gy4[kGroup], gz4[kGroup];
+      float tOf[kGroup];
+      for (int i = 0; i < kGroup; ++i) {
+        const Visible& s = batch[first + std::min(i, inGroup - 1)];
+        const bool real = i < inGroup;
+        w4[i] = real ? s.w : splat(0.0f);
+        tOf[i] = s.t;
+        gx4[i] = gy4[i] = gz4[i] = splat(0.0f);
+        if (real && simd::any((s.w > splat(0.0f)) & (m.shade | m.boundary))) {
+          ++st.shaded;
+          Neighbourhood<T, isa> nb(s.voxel, sy, sz, s.f);
+          nb.value();
+          nb.gradient(gx4[i], gy4[i], gz4[i]);
         }
       }
-      const i4 own = m.independent & contributes & (st.a <= splat(0.995f));
-      if (simd::any(own)) {
-        const f4 remaining = (splat(1.0f) - st.a) * alpha;
-        st.r = simd::select(own, st.r + remaining * cr, st.r);
-        st.g = simd::select(own, st.g + remaining * cg, st.g);
-        st.b = simd::select(own, st.b + remaining * cb, st.b);
-        st.a = simd::select(own, st.a + remaining, st.a);
+      f8 W[kLanes], GX[kLanes], GY[kLanes], GZ[kLanes];
+      simd::transpose(w4, W);
+      simd::transpose(gx4, GX);
+      simd::transpose(gy4, GY);
+      simd::transpose(gz4, GZ);
+      f8 cue = splat8(0.0f);
+      if (view.depthCue) {
+        f8 t8;
+        std::memcpy(&t8, tOf, sizeof t8);
+        cue = simd::clamp01((splat8(depthAtOrigin) + t8 * depthPerT - g.depthFront) * depthScale) *
+              view.depthCueScale;
       }
+      // The mixed slot's sums over its lanes, per sample.
+      f8 mixSum = splat8(0.0f), mixKeep = splat8(1.0f);
+      f8 mixRed = splat8(0.0f), mixGreen = splat8(0.0f), mixBlue = splat8(0.0f);
+      for (unsigned left = compositedBits; left != 0; left &= left - 1) {
+        const int c = std::countr_zero(left);
+        const f8 w = W[c];
+        const i8 visible = w > 0.0f;
+        const bool shaded = m.shade[c] != 0, bounded = m.boundary[c] != 0;
+        f8 gx = GX[c] * m.gradX[c], gy = GY[c] * m.gradY[c], gz = GZ[c] * m.gradZ[c];
+        const f8 len = shaded || bounded ? simd::sqrt(gx * gx + gy * gy + gz * gz) : splat8(0.0f);
+        f8 bw = splat8(1.0f);
+        if (bounded) {
+          const f8 e = simd::clamp01((len * g.minSpacing - m.boundaryLo[c]) /
+                                     (m.boundaryHi[c] - m.boundaryLo[c]));
+          bw = e * e * (3.0f - 2.0f * e);
+        }
+        const f8 transmitted = 1.0f - simd::clamp01(m.alpha[c] * w * bw);
+        f8 kept, light = splat8(1.0f);
+        if (shaded) {
+          // The opacity correction and the highlight: two pows, in one go.
+          const i8 flat = len <= 1e-8f;
+          const f8 safeLen = flat ? splat8(1.0f) : len;
+          f8 ndl = gx * -dir.x + gy * -dir.y + gz * -dir.z;
+          ndl = (ndl < 0.0f ? -ndl : ndl) / safeLen;
+          f8 spec;
+          simd::pow01(transmitted, exponent, simd::min(ndl, splat8(1.0f)), splat8(m.shininess[c]),
+                      kept, spec);
+          light = flat ? splat8(m.ambient[c] + m.diffuse[c])
+                       : m.ambient[c] + m.diffuse[c] * ndl + m.specular[c] * spec;
+        } else {
+          kept = simd::pow01(transmitted, exponent);
+        }
+        const f8 alpha = visible ? 1.0f - kept : splat8(0.0f);
+        const f8 tint = w * light;
+        f8 cr = m.red[c] * tint, cg = m.green[c] * tint, cb = m.blue[c] * tint;
+        if (view.depthCue) {
+          cr += cue * (view.background.r - cr);
+          cg += cue * (view.background.g - cg);
+          cb += cue * (view.background.b - cb);
+        }
+        if (m.mixed[c]) {
+          mixSum += alpha;
+          mixKeep *= 1.0f - alpha;
+          mixRed += cr * alpha;
+          mixGreen += cg * alpha;
+          mixBlue += cb * alpha;
+        } else {
+          // This lane's own slot: what reaches each sample is the lane's
+          // transparency times the group's before it, while the slot is
+          // not yet opaque.
+          const f8 reach = simd::productBefore(1.0f - alpha) * keep[c];
+          const i8 own = reach >= 0.005f;
+          const f8 add = own ? reach * alpha : splat8(0.0f);
+          red[c] += add * cr;
+          green[c] += add * cg;
+          blue[c] += add * cb;
+          keep[c] = std::min(keep[c], simd::minimum(own ? reach * (1.0f - alpha) : splat8(1.0f)));
+        }
+      }
+      if (m.anyMixed) {
+        const f8 sampleAlpha = 1.0f - mixKeep;
+        const f8 reach = simd::productBefore(mixKeep) * mixTransparency;
+        const i8 own = (reach >= 0.005f) & (mixSum > 0.0f);
+        const f8 weight = own ? reach * sampleAlpha / (own ? mixSum : splat8(1.0f)) : splat8(0.0f);
+        mixR += weight * mixRed;
+        mixG += weight * mixGreen;
+        mixB += weight * mixBlue;
+        mixTransparency =
+            std::min(mixTransparency, simd::minimum(own ? reach * mixKeep : splat8(1.0f)));
+      }
+      settle();
       const unsigned opaque = st.opaqueSlots(m);
       if (m.finished[opaque])
         return st;
       live = m.liveLanes[opaque];
     }
   }
+  settle();
   return st;
 }
 

@@ -3,6 +3,7 @@
 // Four floats processed together: the channels of one march on the CPU ray
 // caster, lane c holding channel c. GCC/Clang vector extensions compile to
 // SSE/AVX on x86 and NEON on ARM, with no intrinsics to port.
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <cstring>
@@ -203,6 +204,52 @@ template <typename F>
 FLUXEL_INLINE F pow01(F x, F y) {
   const F r = exp2(y * log2(x > 1e-30f ? x : F{} + 1e-30f));
   return x > 0.0f ? r : (y == 0.0f ? F{} + 1.0f : F{});
+}
+
+// Eight-lane counterparts of the four-lane helpers above.
+FLUXEL_INLINE f8 min(f8 a, f8 b) {
+  return a < b ? a : b;
+}
+FLUXEL_INLINE f8 clamp01(f8 x) {
+  x = x > 0.0f ? x : splat8(0.0f);
+  return x < 1.0f ? x : splat8(1.0f);
+}
+FLUXEL_INLINE f8 sqrt(f8 x) {
+  return join(sqrt(low(x)), sqrt(high(x)));
+}
+FLUXEL_INLINE float sum(f8 x) {
+  return sum(low(x) + high(x));
+}
+FLUXEL_INLINE float minimum(f8 x) {
+  const f4 m = min(low(x), high(x));
+  return std::min(std::min(m[0], m[1]), std::min(m[2], m[3]));
+}
+// Lane i: the product of lanes 0 to i - 1 (1 for lane 0).
+FLUXEL_INLINE f8 productBefore(f8 x) {
+  const f8 one = splat8(1.0f);
+  f8 p = x * __builtin_shufflevector(one, x, 0, 8, 9, 10, 11, 12, 13, 14);
+  p *= __builtin_shufflevector(one, p, 0, 1, 8, 9, 10, 11, 12, 13);
+  p *= __builtin_shufflevector(one, p, 0, 1, 2, 3, 8, 9, 10, 11);
+  return __builtin_shufflevector(one, p, 0, 8, 9, 10, 11, 12, 13, 14);
+}
+// Eight four-lane values turned around: out[k] lane i is in[i] lane k.
+FLUXEL_INLINE void transpose(const f4 (&in)[8], f8 (&out)[4]) {
+  const f8 r0 = join(in[0], in[4]), r1 = join(in[1], in[5]);
+  const f8 r2 = join(in[2], in[6]), r3 = join(in[3], in[7]);
+  const f8 t0 = __builtin_shufflevector(r0, r1, 0, 8, 1, 9, 4, 12, 5, 13);
+  const f8 t1 = __builtin_shufflevector(r0, r1, 2, 10, 3, 11, 6, 14, 7, 15);
+  const f8 t2 = __builtin_shufflevector(r2, r3, 0, 8, 1, 9, 4, 12, 5, 13);
+  const f8 t3 = __builtin_shufflevector(r2, r3, 2, 10, 3, 11, 6, 14, 7, 15);
+  out[0] = __builtin_shufflevector(t0, t2, 0, 1, 8, 9, 4, 5, 12, 13);
+  out[1] = __builtin_shufflevector(t0, t2, 2, 3, 10, 11, 6, 7, 14, 15);
+  out[2] = __builtin_shufflevector(t1, t3, 0, 1, 8, 9, 4, 5, 12, 13);
+  out[3] = __builtin_shufflevector(t1, t3, 2, 3, 10, 11, 6, 7, 14, 15);
+}
+
+// Two pows of eight lanes.
+FLUXEL_INLINE void pow01(f8 x1, f8 y1, f8 x2, f8 y2, f8& r1, f8& r2) {
+  r1 = pow01(x1, y1);
+  r2 = pow01(x2, y2);
 }
 
 // Two pows of four lanes at once.
