@@ -16,14 +16,19 @@ OUT=$(dirname "$SAMPLE")
 HERE=$(dirname "$0")
 SIZE=${RENDER_SIZE:-1024}
 FRAMES=${RENDER_FRAMES:-8}
-VTK_FRAMES=${RENDER_VTK_FRAMES:-4}
+# Both sides orbit through the same angles (360°/frames apart), so that
+# their medians are of the same views: a side view crosses 512 voxels, a
+# front view 160. VTK's GPU mapper, 20–100 times slower on llvmpipe, takes
+# fewer frames (RENDER_VTK_GPU_FRAMES; 2 are the front and back views, the
+# cheapest, which favours it).
+VTK_GPU_FRAMES=${RENDER_VTK_GPU_FRAMES:-2}
 
 # camera.zoom=1 frames the volume's bounding sphere in the 30° field of view,
 # as vtk_render.py frames VTK's camera; the colours are vtk_common.COLOURS.
 MATCHED=(--set range_min=0 range_max=255 low=0.0784 offset=1 high=1 alpha=0.5 luminance=1
   camera.zoom=1 channel.0.color=0,1,0 channel.1.color=1,0,1 channel.2.color=0,0.5,1)
 
-echo "== render: $SAMPLE at ${SIZE}², median of $FRAMES orbiting frames (VTK: $VTK_FRAMES)"
+echo "== render: $SAMPLE at ${SIZE}², median of $FRAMES orbiting frames (VTK's GPU mapper: $VTK_GPU_FRAMES)"
 run() {  # renderer mode [options...]: median ms, samples per second (M), renderer name
   local renderer=$1 mode=$2
   shift 2
@@ -46,8 +51,11 @@ for shade in true false; do
     "${MATCHED[@]}" --set shading=$shade camera.rotation=15,0,0 -o "$png" >/dev/null
   frames+=("fluxel-shading-$shade=$png")
   prefix=$OUT/render-vtk-shading-$shade
-  vtk=$(xvfb-run -a /usr/bin/python3 "$HERE/vtk_render.py" "$SAMPLE" "$SIZE" "$SIZE" \
-    "$VTK_FRAMES" "$([ $shade = true ] && echo 1 || echo 0)" "$prefix")
+  vtk=$(for key in fixed gpu; do
+    n=$([ $key = fixed ] && echo "$FRAMES" || echo "$VTK_GPU_FRAMES")
+    xvfb-run -a /usr/bin/python3 "$HERE/vtk_render.py" "$SAMPLE" "$SIZE" "$SIZE" \
+      "$n" "$([ $shade = true ] && echo 1 || echo 0)" "$prefix" $key
+  done)
   for key in fixed gpu; do
     t=$(echo "$vtk" | /usr/bin/python3 -c 'import json,sys
 for j in map(json.loads, sys.stdin):
