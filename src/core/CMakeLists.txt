@@ -3,6 +3,7 @@
 add_library(fluxel_core
   Error.cpp
   Volume.cpp
+  LargeBuffer.cpp
   Dataset.cpp
   FrameStream.cpp
   SlabSource.cpp

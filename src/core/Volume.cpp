@@ -1,7 +1,5 @@
 #include "core/Volume.h"
 
-#include <sys/mman.h>
-
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
@@ -19,39 +17,12 @@ std::uint64_t nextId() {
 }
 }  // namespace
 
-namespace {
-
-constexpr std::size_t kHugePage = std::size_t{2} << 20;
-
-// Large buffers are aligned to 2 MiB and asked for transparent huge pages:
-// the first write into a fresh 4 KiB-paged buffer takes one page fault per
-// 4 KiB, which costs more than reading the file that fills it.
-std::byte* allocateBytes(std::size_t bytes, bool& huge) {
-  huge = bytes >= 4 * kHugePage;
-  if (!huge)
-    return new std::byte[bytes];
-  const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
-  void* p = std::aligned_alloc(kHugePage, rounded);
-  if (!p)
-    throw std::bad_alloc();
-  ::madvise(p, rounded, MADV_HUGEPAGE);
-  return static_cast<std::byte*>(p);
-}
-
-void releaseAligned(std::byte* p) {
-  std::free(p);
-}
-
-}  // namespace
-
 Volume Volume::allocate(VoxelType type, Extent extent) {
   Volume v;
   v.type_ = type;
   v.extent_ = extent;
   // Not zeroed: readers and filters overwrite every voxel.
-  bool huge = false;
-  std::byte* bytes = allocateBytes(v.byteSize(), huge);
-  v.data_ = Buffer(bytes, huge ? &releaseAligned : &releaseNew);
+  v.data_ = allocateLarge(v.byteSize());
   v.id_ = nextId();
   v.life_ = std::make_shared<const char>('\0');
   return v;

@@ -8,6 +8,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "core/LargeBuffer.h"
 #include "core/VoxelType.h"
 
 namespace fluxel {
@@ -93,7 +94,7 @@ class Volume {
   double valueAt(std::size_t x, std::size_t y, std::size_t z) const;
 
  private:
-  using Buffer = std::unique_ptr<std::byte[], void (*)(std::byte*)>;
+  using Buffer = LargeBuffer;
   static void releaseNew(std::byte* p) { delete[] p; }
   void checkType(VoxelType wanted) const;
 

@@ -2,10 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <utility>
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
+
+#include "core/Parallel.h"
 
 namespace fluxel {
 
@@ -63,6 +67,15 @@ void copyFine(const Brick& brick, const VoxelBox& box, std::size_t bpv, Volume& 
       std::memcpy(dst.data() + out.index(part.x0 - box.x0, y - box.y0, z - box.z0) * bpv,
                   brick.voxels.data() + from, row);
     }
+}
+
+// Zeros `region` (inside `box`) of `out` (the box's voxels).
+void zeroRegion(const VoxelBox& region, const VoxelBox& box, std::size_t bpv, Volume& out) {
+  const std::size_t row = (region.x1 - region.x0) * bpv;
+  auto dst = out.bytes();
+  for (std::size_t z = region.z0; z < region.z1; ++z)
+    for (std::size_t y = region.y0; y < region.y1; ++y)
+      std::memset(dst.data() + out.index(region.x0 - box.x0, y - box.y0, z - box.z0) * bpv, 0, row);
 }
 
 // Fills `region` (voxels of the fine level, inside `box`) from the bricks
@@ -158,32 +171,67 @@ AssembledView assemble(BrickCache& cache, const BrickRequest& request) {
   const std::size_t level = request.level;
   const VoxelBox box = intersect(request.box, wholeLevel(source, level));
   const std::size_t bpv = bytesPerVoxel(source.type());
-  AssembledView out;
+  // The bricks meeting the box cut it into regions, each written once
+  // (copied, stood in for by a coarser level or left a hole of zeros): the
+  // channels are allocated without zeroing and filled region by region on
+  // every core, since touching a part of some GiB for the first time costs
+  // as much as the copy.
+  std::vector<Volume> channels;
+  std::vector<std::pair<std::size_t, BrickKey>> regions;
   for (std::size_t c = 0; c < source.channels(); ++c) {
-    Volume v = Volume::zeros(source.type(), box.extent());
+    Volume v = Volume::allocate(source.type(), box.extent());
     v.setSpacing(source.levels()[level].spacing);
     v.setUnit(source.unit());
-    for (const BrickKey& key : bricksMeeting(source, level, request.frame, c, box)) {
-      const std::shared_ptr<const Brick> brick = cache.find(key);
-      if (brick && !brick->failed()) {
-        copyFine(*brick, box, bpv, v);
+    channels.push_back(std::move(v));
+    for (const BrickKey& key : bricksMeeting(source, level, request.frame, c, box))
+      regions.emplace_back(c, key);
+  }
+  enum class Filled : std::uint8_t { fine, coarse, missing, failed };
+  std::vector<Filled> filled(regions.size());
+  std::vector<std::string> errors(regions.size());
+  parallelFor(0, regions.size(), 0, [&](std::size_t i) {
+    const auto& [c, key] = regions[i];
+    Volume& v = channels[c];
+    const std::shared_ptr<const Brick> brick = cache.find(key);
+    if (brick && !brick->failed()) {
+      copyFine(*brick, box, bpv, v);
+      filled[i] = Filled::fine;
+      return;
+    }
+    const VoxelBox region = intersect(source.brickBox(key), box);
+    if (brick) {  // failed: a hole, so that the damage shows
+      zeroRegion(region, box, bpv, v);
+      filled[i] = Filled::failed;
+      errors[i] = brick->error;
+      return;
+    }
+    bool stoodIn = false;
+    for (std::size_t m = level + 1; m < source.levels().size() && !stoodIn; ++m)
+      stoodIn = fillCoarse(cache, key, m, region, box, bpv, v);
+    if (!stoodIn)
+      zeroRegion(region, box, bpv, v);
+    filled[i] = stoodIn ? Filled::coarse : Filled::missing;
+  });
+  AssembledView out;
+  for (std::size_t i = 0; i < regions.size(); ++i) {
+    switch (filled[i]) {
+      case Filled::fine:
         ++out.fine;
-        continue;
-      }
-      if (brick) {  // failed: a hole, so that the damage shows
+        break;
+      case Filled::coarse:
+        ++out.coarse;
+        break;
+      case Filled::missing:
+        ++out.missing;
+        break;
+      case Filled::failed:
         ++out.failed;
         if (out.errors.size() < kMaxErrors)
-          out.errors.push_back(brick->error);
-        continue;
-      }
-      const VoxelBox region = intersect(source.brickBox(key), box);
-      bool stoodIn = false;
-      for (std::size_t m = level + 1; m < source.levels().size() && !stoodIn; ++m)
-        stoodIn = fillCoarse(cache, key, m, region, box, bpv, v);
-      ++(stoodIn ? out.coarse : out.missing);
+          out.errors.push_back(errors[i]);
+        break;
     }
-    out.channels.push_back(std::move(v));
   }
+  out.channels = std::move(channels);
   return out;
 }
 

@@ -68,13 +68,13 @@ class ZarrArray {
   void readBox(const std::vector<std::uint64_t>& start, const std::vector<std::uint64_t>& count,
                VoxelType type, std::byte* out, unsigned threads = 0,
                const std::function<bool(double)>& progress = {}) const;
+  // The elements of one chunk (chunk-shaped, in the stored element type,
+  // native byte order) or empty when it is not stored.
+  std::vector<std::byte> readChunk(const std::vector<std::uint64_t>& index) const;
 
  private:
   static ZarrArray openMetadata(const std::filesystem::path& folder);
   std::filesystem::path chunkPath(const std::vector<std::uint64_t>& index) const;
-  // The elements of one chunk (chunk-shaped, native byte order) or empty
-  // when it is not stored.
-  std::vector<std::byte> readChunk(const std::vector<std::uint64_t>& index) const;
   std::vector<std::byte> decodeChunk(const ChunkCodecs& codecs, std::vector<std::byte> stored,
                                      const std::vector<std::uint64_t>& shape,
                                      const std::string& what) const;

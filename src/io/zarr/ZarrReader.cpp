@@ -529,16 +529,54 @@ class ZarrBricks final : public BrickSource {
     const VoxelBox box = brickBox(key);
     if (box.empty())
       throw Error(ErrorCode::InvalidArgument, source_, describe(key) + " is not in the pyramid");
-    std::vector<std::byte> out(box.extent().voxelCount() * bytesPerVoxel(type()));
     try {
+      // A brick that is one whole stored chunk, in z, y, x order and in
+      // the type it is read as: the decoded chunk itself, not a copy.
+      if (std::optional<std::vector<std::byte>> chunk = wholeChunk(l, key, box))
+        return std::move(*chunk);
+      std::vector<std::byte> out(box.extent().voxelCount() * bytesPerVoxel(type()));
       readRegion(l, key.frame, key.channel, box, 1, {}, out.data());
+      return out;
     } catch (const Error& e) {
       throw Error(e.code(), e.path(), describe(key) + ": " + e.reason());
     }
-    return out;
   }
 
  private:
+  static std::optional<std::vector<std::byte>> wholeChunk(const Level& l, const BrickKey& key,
+                                                          const VoxelBox& box) {
+    const zarr::ZarrArray& a = l.array;
+    const zarr::Element e = a.element();
+    const bool sameType =
+        e == zarr::Element::UInt8 || e == zarr::Element::UInt16 || e == zarr::Element::Float32;
+    const bool zyx = (!l.axes.z || *l.axes.z < *l.axes.y) && *l.axes.y < *l.axes.x;
+    if (!sameType || !zyx)
+      return std::nullopt;
+    const auto& chunks = a.chunks();
+    const Extent extent = box.extent();
+    std::vector<std::uint64_t> index(chunks.size(), 0);
+    for (std::size_t d = 0; d < chunks.size(); ++d) {
+      std::size_t at = 0, size = 1;
+      if (l.axes.t && d == *l.axes.t)
+        at = key.frame;
+      else if (l.axes.c && d == *l.axes.c)
+        at = key.channel;
+      else if (d == *l.axes.x)
+        at = box.x0, size = extent.x;
+      else if (d == *l.axes.y)
+        at = box.y0, size = extent.y;
+      else if (l.axes.z && d == *l.axes.z)
+        at = box.z0, size = extent.z;
+      if (chunks[d] != size || at % size != 0)
+        return std::nullopt;
+      index[d] = at / size;
+    }
+    std::vector<std::byte> chunk = a.readChunk(index);
+    if (chunk.empty())  // not stored: the fill value, as the general path reads it
+      return std::nullopt;
+    return chunk;
+  }
+
   std::vector<Level> levels_;
   std::vector<BrickLevel> info_;
   std::string source_;

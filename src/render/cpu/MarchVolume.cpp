@@ -1,6 +1,7 @@
 #include "render/cpu/MarchVolume.h"
 
 #include <algorithm>
+#include <cstring>
 #include <limits>
 #include <new>
 #include <string>
@@ -20,7 +21,7 @@ MarchVolume::MarchVolume(std::vector<const Volume*> volumes) : volumes_(std::mov
   const std::size_t voxels = padded_[0] * padded_[1] * padded_[2];
   const std::size_t bytes = voxels * kLanes * bytesPerVoxel(type_);
   try {
-    storage_ = std::make_unique_for_overwrite<std::byte[]>(bytes);  // every value is written
+    storage_ = allocateLarge(bytes);  // every value is written
   } catch (const std::bad_alloc&) {
     throw Error(ErrorCode::TooLarge,
                 "not enough memory for the CPU ray caster's copy of the "
@@ -80,7 +81,7 @@ void MarchVolume::computePairMax() {
     pairGrid_[a] = padded_[a] / 2;
   const std::size_t pairs = pairGrid_[0] * pairGrid_[1] * pairGrid_[2];
   try {
-    pairMax_ = std::make_unique_for_overwrite<std::byte[]>(pairs * kLanes * bytesPerVoxel(type_));
+    pairMax_ = allocateLarge(pairs * kLanes * bytesPerVoxel(type_));
   } catch (const std::bad_alloc&) {
     throw Error(ErrorCode::TooLarge, "not enough memory for the CPU ray caster's skipping data");
   }

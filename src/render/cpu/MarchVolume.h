@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "core/LargeBuffer.h"
 #include "core/Volume.h"
 #include "render/BlockRanges.h"
 
@@ -60,10 +61,10 @@ class MarchVolume {
   std::vector<const Volume*> volumes_;
   VoxelType type_;
   std::array<std::size_t, 3> padded_{};
-  std::unique_ptr<std::byte[]> storage_;
+  LargeBuffer storage_{nullptr, nullptr};
   std::vector<BlockRanges> ranges_;
   std::array<std::size_t, 3> pairGrid_{};
-  std::unique_ptr<std::byte[]> pairMax_;
+  LargeBuffer pairMax_{nullptr, nullptr};
 };
 
 }  // namespace fluxel
