@@ -49,8 +49,8 @@ int bench(int views, int frames, const QString& file, const QStringList& meshes 
       for (const QString& m : meshes)
         paths.push_back(m.toStdString());
       session.openMeshesInBackground(paths);
-      while (session.loading())
-        QApplication::processEvents(QEventLoop::AllEvents, 50);
+      while (session.loading())  // waiting, not spinning: the loader needs the cores
+        QApplication::processEvents(QEventLoop::AllEvents | QEventLoop::WaitForMoreEvents);
       if (session.scene().project.meshes.empty()) {
         std::fprintf(stderr, "fluxel-viewer: the meshes could not be read\n");
         return 1;
@@ -117,8 +117,10 @@ int bench(int views, int frames, const QString& file, const QStringList& meshes 
   const double firstPicture = static_cast<double>(opened.nsecsElapsed()) / 1e6;
   // A pyramid opens coarse and reads the detail the view needs meanwhile:
   // until that is in, and its picture complete.
+  // Waiting for events rather than polling, which would take a core from the
+  // readers (they run at a lower priority).
   while (session.refining())
-    QApplication::processEvents(QEventLoop::AllEvents, 20);
+    QApplication::processEvents(QEventLoop::AllEvents | QEventLoop::WaitForMoreEvents);
   refine();
   const double detailWall = static_cast<double>(opened.nsecsElapsed()) / 1e6;
   std::vector<double> full, fullWall;
