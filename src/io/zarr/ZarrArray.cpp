@@ -50,6 +50,10 @@ VoxelType voxelTypeFor(Element element) {
   }
 }
 
+bool readAsStored(Element element) {
+  return element == Element::UInt8 || element == Element::UInt16 || element == Element::Float32;
+}
+
 std::string_view toString(Element element) {
   switch (element) {
     case Element::UInt8:
@@ -278,10 +282,7 @@ double elementAt(const std::byte* p, Element e) {
 
 // `n` elements of `e` from `in` written as `type` to `out`.
 void convertRow(const std::byte* in, Element e, std::size_t n, VoxelType type, std::byte* out) {
-  const bool same = (e == Element::UInt8 && type == VoxelType::UInt8) ||
-                    (e == Element::UInt16 && type == VoxelType::UInt16) ||
-                    (e == Element::Float32 && type == VoxelType::Float32);
-  if (same) {
+  if (readAsStored(e) && type == voxelTypeFor(e)) {
     std::memcpy(out, in, n * sizeOf(e));
     return;
   }

@@ -24,6 +24,9 @@ nlohmann::json readJson(const std::filesystem::path& file);
 // The voxel type an element is read as: uint8, uint16 and float32 as they
 // are; every other type as float32 (exact for integers below 2^24).
 VoxelType voxelTypeFor(Element element);
+// True when an element is read as it is stored (voxelTypeFor(element) is
+// the element's own type), with no conversion.
+bool readAsStored(Element element);
 std::string_view toString(Element element);
 
 // How a chunk's bytes become its elements, in order.

@@ -353,6 +353,8 @@ struct Level {
   std::size_t channels = 1, frames = 1;
   glm::dvec3 spacing{1.0};
   std::string unit;
+  // The array's axes run z, y, x (slowest to fastest), as voxels are held.
+  bool zyx() const { return (!axes.z || *axes.z < *axes.y) && *axes.y < *axes.x; }
 };
 
 Level openLevel(const Image& image, std::size_t level) {
@@ -419,8 +421,7 @@ void readRegion(const Level& l, std::size_t t, std::size_t c, const VoxelBox& bo
   }
   // The array's axis order need not be z, y, x: read the box in its own
   // order, then move the voxels to x fastest when it differs.
-  const bool zyx = (!l.axes.z || *l.axes.z < *l.axes.y) && *l.axes.y < *l.axes.x;
-  if (zyx) {
+  if (l.zyx()) {
     l.array.readBox(start, count, type, out, threads, step);
     return;
   }
@@ -546,11 +547,7 @@ class ZarrBricks final : public BrickSource {
   static std::optional<std::vector<std::byte>> wholeChunk(const Level& l, const BrickKey& key,
                                                           const VoxelBox& box) {
     const zarr::ZarrArray& a = l.array;
-    const zarr::Element e = a.element();
-    const bool sameType =
-        e == zarr::Element::UInt8 || e == zarr::Element::UInt16 || e == zarr::Element::Float32;
-    const bool zyx = (!l.axes.z || *l.axes.z < *l.axes.y) && *l.axes.y < *l.axes.x;
-    if (!sameType || !zyx)
+    if (!zarr::readAsStored(a.element()) || !l.zyx())
       return std::nullopt;
     const auto& chunks = a.chunks();
     const Extent extent = box.extent();

@@ -168,20 +168,26 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
   float keep[kLanes] = {1.0f, 1.0f, 1.0f, 1.0f};
   f8 mixR = splat8(0.0f), mixG = splat8(0.0f), mixB = splat8(0.0f);
   float mixTransparency = 1.0f;
-  // The ray's state from those sums.
+  // The ray's opacities from those, after each eight (for early
+  // termination), and its colours, once it ends.
+  auto settleOpacity = [&] {
+    for (std::size_t k = 0; k < kLanes; ++k)
+      if (m.independent[k])
+        st.a[k] = 1.0f - keep[k];
+    st.mixA = 1.0f - mixTransparency;
+  };
   auto settle = [&] {
+    settleOpacity();
     for (std::size_t k = 0; k < kLanes; ++k) {
       if (!m.independent[k])
         continue;
       st.r[k] = simd::sum(red[k]);
       st.g[k] = simd::sum(green[k]);
       st.b[k] = simd::sum(blue[k]);
-      st.a[k] = 1.0f - keep[k];
     }
     st.mixR = simd::sum(mixR);
     st.mixG = simd::sum(mixG);
     st.mixB = simd::sum(mixB);
-    st.mixA = 1.0f - mixTransparency;
   };
   unsigned occupied = 0xfu;
   i4 live = m.liveLanes[0];
@@ -411,10 +417,12 @@ FLUXEL_INLINE RayState castRay(const MarchFrame& frame, const MarchSetup& m, std
         mixTransparency =
             std::min(mixTransparency, simd::minimum(own ? reach * mixKeep : splat8(1.0f)));
       }
-      settle();
+      settleOpacity();
       const unsigned opaque = st.opaqueSlots(m);
-      if (m.finished[opaque])
+      if (m.finished[opaque]) {
+        settle();
         return st;
+      }
       live = m.liveLanes[opaque];
     }
   }

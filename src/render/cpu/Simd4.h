@@ -7,6 +7,7 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 #if defined(__SSE2__)
 #include <immintrin.h>
@@ -128,24 +129,22 @@ FLUXEL_INLINE f8 load8(const float* p) {
 // instructions, since intrinsics would need every inlined function between
 // here and the AVX2 function to be marked for AVX2.
 #if defined(__x86_64__) && !defined(__clang__)
-FLUXEL_INLINE f8 load8Avx2(const std::uint8_t* p) {
-  struct Bytes {
-    std::uint8_t b[8];
-  };
-  i8 wide;
-  asm("vpmovzxbd %1, %0" : "=x"(wide) : "m"(*reinterpret_cast<const Bytes*>(p)));
-  return __builtin_convertvector(wide, f8);
-}
-FLUXEL_INLINE f8 load8Avx2(const std::uint16_t* p) {
-  struct Halves {
-    std::uint16_t h[8];
-  };
-  i8 wide;
-  asm("vpmovzxwd %1, %0" : "=x"(wide) : "m"(*reinterpret_cast<const Halves*>(p)));
-  return __builtin_convertvector(wide, f8);
-}
-FLUXEL_INLINE f8 load8Avx2(const float* p) {
-  return load8(p);
+template <typename T>
+FLUXEL_INLINE f8 load8Avx2(const T* p) {
+  if constexpr (std::is_same_v<T, float>) {
+    return load8(p);
+  } else {
+    struct Eight {
+      T v[8];
+    };
+    const Eight& in = *reinterpret_cast<const Eight*>(p);
+    i8 wide;
+    if constexpr (sizeof(T) == 1)
+      asm("vpmovzxbd %1, %0" : "=x"(wide) : "m"(in));
+    else
+      asm("vpmovzxwd %1, %0" : "=x"(wide) : "m"(in));
+    return __builtin_convertvector(wide, f8);
+  }
 }
 #else
 template <typename T>
