@@ -9,11 +9,11 @@
 #include <QPainterPath>
 #include <QProgressBar>
 #include <QPushButton>
-#include <QThread>
 #include <QTimer>
 #include <QVBoxLayout>
 
 #include "app/Session.h"
+#include "app/WorkerThread.h"
 #include "process/HistogramImage.h"
 #include "render/PassPlan.h"
 #include "render/shared/ShaderMath.h"
@@ -23,7 +23,7 @@ namespace fluxel::app {
 
 // Computes one histogram off the UI thread; the result comes back as a
 // queued call, or nothing when cancelled.
-class HistogramPanel::Worker : public QThread {
+class HistogramPanel::Worker : public WorkerThread {
  public:
   // `keep`: the voxels culling leaves (a copy the worker owns), or none.
   // A time point of a streamed series may go while the worker counts (the
@@ -34,7 +34,7 @@ class HistogramPanel::Worker : public QThread {
       own_ = volume.clone();
     volume_ = own_ ? &*own_ : &volume;
   }
-  void run() override {
+  void work() override {
     try {
       result = histogram2D(*volume_, 0, task_, keep_ ? &*keep_ : nullptr);
     } catch (const Cancelled&) {
@@ -85,7 +85,7 @@ HistogramPanel::HistogramPanel(Session& session, QWidget* parent)
     if (!worker_)
       return;
     task_->cancel();
-    worker_->wait();
+    worker_->join();
     delete worker_;
     worker_ = nullptr;
     ++job_;  // its finished signal, if queued, is stale
@@ -99,7 +99,7 @@ HistogramPanel::HistogramPanel(Session& session, QWidget* parent)
 HistogramPanel::~HistogramPanel() {
   if (worker_) {
     task_->cancel();
-    worker_->wait();
+    worker_->join();
     delete worker_;
   }
 }
@@ -140,7 +140,7 @@ void HistogramPanel::compute() {
     return;
   if (worker_) {  // a histogram of another channel is on its way: drop it
     task_->cancel();
-    worker_->wait();
+    worker_->join();
     delete worker_;
     worker_ = nullptr;
   }
@@ -166,6 +166,7 @@ void HistogramPanel::compute() {
   ticker->start(50);
   const std::uint64_t job = ++job_;
   connect(worker_, &QThread::finished, this, [this, job] {
+    WorkerThread::received();
     if (job != job_)
       return;  // a worker replaced (and deleted) before its signal arrived
     Worker* done = worker_;

@@ -28,7 +28,7 @@ Session::~Session() {
   stopRefining();
   if (loader_) {
     loader_->cancelled = true;
-    loader_->wait();
+    loader_->join();
     delete loader_;
   }
 }
@@ -44,6 +44,7 @@ bool Session::startLoading(std::function<void(const std::function<bool(double)>&
   };
   const std::uint64_t job = ++loadJob_;
   connect(loader_, &QThread::finished, this, [this, job, adoptResult = std::move(adoptResult)] {
+    WorkerThread::received();
     if (job != loadJob_ || !loader_)
       return;
     Loader* done = loader_;
@@ -156,7 +157,7 @@ void Session::stopPlacing() {
   if (!placing_ || !loader_)
     return;
   loader_->cancelled = true;
-  loader_->wait();
+  loader_->join();
   ++loadJob_;  // what it made is not adopted
   loader_->deleteLater();
   loader_ = nullptr;

@@ -120,7 +120,7 @@ void Session::stopRefining() {
   if (!refiner_)
     return;
   refiner_->cancelled = true;
-  refiner_->wait();
+  refiner_->join();
   refiner_->deleteLater();
   refiner_ = nullptr;
   refining_.reset();
@@ -237,9 +237,11 @@ void Session::refineNext() {
       if (data.levelBox())
         partial = [this, job, unchanged](Dataset part) {
           auto shared = std::make_shared<Dataset>(std::move(part));
+          WorkerThread::sent();
           QMetaObject::invokeMethod(
               this,
               [this, job, shared, unchanged] {
+                WorkerThread::received();
                 if (refining_.get() != job || !unchanged(*job))
                   return;
                 emit dataAboutToChange();
@@ -268,6 +270,7 @@ void Session::refineNext() {
     }
     Loader* started = refiner_;
     connect(refiner_, &QThread::finished, this, [this, started, unchanged] {
+      WorkerThread::received();
       if (refiner_ != started)
         return;  // stopped
       refiner_ = nullptr;

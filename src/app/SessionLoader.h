@@ -9,9 +9,9 @@
 #include <optional>
 
 #include <QString>
-#include <QThread>
 
 #include "app/Session.h"
+#include "app/WorkerThread.h"
 #include "core/Error.h"
 #include "scene/ViewDetail.h"
 
@@ -19,11 +19,11 @@ namespace fluxel::app {
 
 // Reads data off the UI thread: `work` runs on the worker with a progress
 // callback; the session then adopts what it produced on the UI thread.
-class Session::Loader : public QThread {
+class Session::Loader : public WorkerThread {
  public:
   using Progress = std::function<bool(double)>;
   explicit Loader(std::function<void(const Progress&)> work) : work_(std::move(work)) {}
-  void run() override {
+  void work() override {
     try {
       work_([this](double f) {
         if (onProgress)
