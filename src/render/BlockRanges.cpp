@@ -36,30 +36,70 @@ BlockRanges blockRanges(const Volume& volume) {
     const std::size_t lo = b * kBlock;
     return std::pair<std::size_t, std::size_t>(lo ? lo - 1 : 0, std::min(lo + kBlock + 1, n));
   };
-  parallelFor(0, r.grid[2] * r.grid[1], 0, [&](std::size_t row) {
-    const std::size_t bz = row / r.grid[1], by = row % r.grid[1];
+  // Separably, a block plane (bz) at a time: each row's range per block
+  // column, the runs of 8 voxels first (a loop of fixed length, which the
+  // compiler unrolls) and the voxel either side then; those rows combined
+  // over each block's y span, and the planes over its z span.
+  const std::size_t gx = r.grid[0], gy = r.grid[1];
+  parallelFor(0, r.grid[2], 0, [&](std::size_t bz) {
     // Plain names rather than structured bindings, which clang 14 does not
     // let the lambda below capture.
-    const std::pair<std::size_t, std::size_t> zs = span(bz, e.z), ys = span(by, e.y);
-    const std::size_t z0 = zs.first, z1 = zs.second, y0 = ys.first, y1 = ys.second;
+    const std::pair<std::size_t, std::size_t> zs = span(bz, e.z);
+    const std::size_t z0 = zs.first, z1 = zs.second;
     visitVoxelType(volume.type(), [&](auto tag) {
       using T = decltype(tag);
       const T* data = reinterpret_cast<const T*>(volume.bytes().data());
-      for (std::size_t bx = 0; bx < r.grid[0]; ++bx) {
-        const auto [x0, x1] = span(bx, e.x);
-        T mn = std::numeric_limits<T>::max(), mx = std::numeric_limits<T>::lowest();
-        for (std::size_t z = z0; z < z1; ++z) {
+      std::vector<T> rowMin(e.y * gx), rowMax(e.y * gx);
+      std::vector<T> mn(gy * gx, std::numeric_limits<T>::max()),
+          mx(gy * gx, std::numeric_limits<T>::lowest());
+      for (std::size_t z = z0; z < z1; ++z) {
+        for (std::size_t y = 0; y < e.y; ++y) {
+          const T* line = data + (z * e.y + y) * e.x;
+          T* lo = rowMin.data() + y * gx;
+          T* hi = rowMax.data() + y * gx;
+          for (std::size_t bx = 0; bx < gx; ++bx) {
+            const std::size_t x0 = bx * kBlock;
+            T a = std::numeric_limits<T>::max(), b = std::numeric_limits<T>::lowest();
+            if (x0 + kBlock <= e.x) {
+              for (std::size_t k = 0; k < kBlock; ++k) {
+                a = std::min(a, line[x0 + k]);
+                b = std::max(b, line[x0 + k]);
+              }
+            } else {
+              for (std::size_t x = x0; x < e.x; ++x) {
+                a = std::min(a, line[x]);
+                b = std::max(b, line[x]);
+              }
+            }
+            if (x0 > 0) {
+              a = std::min(a, line[x0 - 1]);
+              b = std::max(b, line[x0 - 1]);
+            }
+            if (x0 + kBlock < e.x) {
+              a = std::min(a, line[x0 + kBlock]);
+              b = std::max(b, line[x0 + kBlock]);
+            }
+            lo[bx] = a;
+            hi[bx] = b;
+          }
+        }
+        for (std::size_t by = 0; by < gy; ++by) {
+          const auto [y0, y1] = span(by, e.y);
+          T* lo = mn.data() + by * gx;
+          T* hi = mx.data() + by * gx;
           for (std::size_t y = y0; y < y1; ++y) {
-            const T* line = data + (z * e.y + y) * e.x;
-            for (std::size_t x = x0; x < x1; ++x) {
-              mn = std::min(mn, line[x]);
-              mx = std::max(mx, line[x]);
+            const T* rlo = rowMin.data() + y * gx;
+            const T* rhi = rowMax.data() + y * gx;
+            for (std::size_t bx = 0; bx < gx; ++bx) {
+              lo[bx] = std::min(lo[bx], rlo[bx]);
+              hi[bx] = std::max(hi[bx], rhi[bx]);
             }
           }
         }
-        const std::size_t i = (bz * r.grid[1] + by) * r.grid[0] + bx;
-        r.min[i] = static_cast<float>(mn) * norm;
-        r.max[i] = static_cast<float>(mx) * norm;
+      }
+      for (std::size_t i = 0; i < gy * gx; ++i) {
+        r.min[bz * gy * gx + i] = static_cast<float>(mn[i]) * norm;
+        r.max[bz * gy * gx + i] = static_cast<float>(mx[i]) * norm;
       }
     });
   });

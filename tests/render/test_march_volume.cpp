@@ -5,10 +5,12 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <vector>
 
 #include "core/Error.h"
+#include "render/BlockRanges.h"
 #include "render/cpu/MarchVolume.h"
 
 namespace fluxel {
@@ -24,8 +26,7 @@ Volume randomVolume(VoxelType type, Extent e, unsigned seed) {
 }
 
 template <typename T>
-void checkCopy(VoxelType type) {
-  const Extent e{13, 9, 7};
+void checkCopy(VoxelType type, Extent e) {
   const Volume a = randomVolume<T>(type, e, 1), b = randomVolume<T>(type, e, 2);
   const MarchVolume copy({&a, &b});
   ASSERT_EQ(copy.type(), type);
@@ -75,8 +76,45 @@ void checkCopy(VoxelType type) {
 }
 
 TEST(MarchVolume, InterleavesWithABorderAndKnowsPairMaxima) {
-  checkCopy<std::uint8_t>(VoxelType::UInt8);
-  checkCopy<std::uint16_t>(VoxelType::UInt16);
+  checkCopy<std::uint8_t>(VoxelType::UInt8, {13, 9, 7});
+  checkCopy<std::uint16_t>(VoxelType::UInt16, {13, 9, 7});
+  // Deep enough that the threads take several runs of pairs along z.
+  checkCopy<std::uint16_t>(VoxelType::UInt16, {6, 5, 41});
+}
+
+// Empty-space skipping's block ranges: per block of 8³, the smallest and
+// largest value over its voxels and a one-voxel border, normalized as
+// textures read them; against a direct scan, on sizes that are not
+// multiples of 8 (partial blocks at every far edge).
+template <typename T>
+void checkBlockRanges(VoxelType type, Extent e, float norm) {
+  const Volume v = randomVolume<T>(type, e, 7);
+  const BlockRanges r = blockRanges(v);
+  constexpr std::size_t B = BlockRanges::kBlock;
+  ASSERT_EQ(r.grid[0], (e.x + B - 1) / B);
+  ASSERT_EQ(r.grid[2], (e.z + B - 1) / B);
+  for (std::size_t bz = 0; bz < r.grid[2]; ++bz)
+    for (std::size_t by = 0; by < r.grid[1]; ++by)
+      for (std::size_t bx = 0; bx < r.grid[0]; ++bx) {
+        T lo = std::numeric_limits<T>::max(), hi = std::numeric_limits<T>::lowest();
+        const auto from = [](std::size_t b) { return b * B > 0 ? b * B - 1 : 0; };
+        const auto to = [](std::size_t b, std::size_t n) { return std::min(b * B + B + 1, n); };
+        for (std::size_t z = from(bz); z < to(bz, e.z); ++z)
+          for (std::size_t y = from(by); y < to(by, e.y); ++y)
+            for (std::size_t x = from(bx); x < to(bx, e.x); ++x) {
+              lo = std::min(lo, v.voxels<T>()[v.index(x, y, z)]);
+              hi = std::max(hi, v.voxels<T>()[v.index(x, y, z)]);
+            }
+        const std::size_t i = (bz * r.grid[1] + by) * r.grid[0] + bx;
+        ASSERT_EQ(r.min[i], static_cast<float>(lo) * norm) << bx << "," << by << "," << bz;
+        ASSERT_EQ(r.max[i], static_cast<float>(hi) * norm) << bx << "," << by << "," << bz;
+      }
+}
+
+TEST(MarchVolume, BlockRangesCoverEachBlockAndItsBorder) {
+  checkBlockRanges<std::uint8_t>(VoxelType::UInt8, {21, 17, 19}, 1.0f / 255.0f);
+  checkBlockRanges<std::uint16_t>(VoxelType::UInt16, {8, 9, 16}, 1.0f / 65535.0f);
+  checkBlockRanges<float>(VoxelType::Float32, {5, 30, 3}, 1.0f);
 }
 
 TEST(MarchVolume, MixedTypesBecomeNormalizedFloats) {

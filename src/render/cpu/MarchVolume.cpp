@@ -89,39 +89,50 @@ void MarchVolume::computePairMax() {
     using T = decltype(tag);
     const T* in = data<T>();
     T* out = reinterpret_cast<T*>(pairMax_.get());
-    const std::size_t nx = pairGrid_[0], ny = pairGrid_[1], rowValues = nx * kLanes;
-    // Separably: over x within each row, then over y, then over z; voxels
-    // 2i .. 2i + 2 along each axis, within the padded copy.
-    auto max3 = [](T* dst, const T* a, const T* b, const T* c, std::size_t n) {
-      for (std::size_t v = 0; v < n; ++v)
-        dst[v] = std::max(a[v], std::max(b ? b[v] : a[v], c ? c[v] : a[v]));
-    };
-    parallelFor(0, pairGrid_[2], 0, [&](std::size_t k) {
-      std::vector<T> rows(padded_[1] * rowValues), slice(ny * rowValues), acc(ny * rowValues);
-      for (std::size_t dz = 0; dz < 3 && 2 * k + dz < padded_[2]; ++dz) {
-        const T* plane = in + (2 * k + dz) * strideZ();
-        for (std::size_t y = 0; y < padded_[1]; ++y) {
-          const T* line = plane + y * strideY();
-          T* row = rows.data() + y * rowValues;
-          for (std::size_t i = 0; i < nx; ++i) {
-            const std::size_t x = 2 * i;
-            const T* b = x + 1 < padded_[0] ? line + (x + 1) * kLanes : nullptr;
-            const T* c = x + 2 < padded_[0] ? line + (x + 2) * kLanes : nullptr;
-            max3(row + i * kLanes, line + x * kLanes, b, c, kLanes);
-          }
+    const std::size_t nx = pairGrid_[0], ny = pairGrid_[1], nz = pairGrid_[2];
+    const std::size_t px = padded_[0], py = padded_[1], pz = padded_[2];
+    const std::size_t rowValues = nx * kLanes, sliceValues = ny * rowValues;
+    // Separably: one plane over x within each row, then over y, into
+    // `slice` (pair (i, j) of the plane: voxels 2i .. 2i + 2 by 2j .. 2j + 2,
+    // an index past the edge repeating the last, which changes no maximum).
+    auto planeMax = [&](std::size_t z, T* rows, T* slice) {
+      const T* plane = in + std::min(z, pz - 1) * strideZ();
+      for (std::size_t y = 0; y < py; ++y) {
+        const T* line = plane + y * strideY();
+        T* row = rows + y * rowValues;
+        for (std::size_t i = 0; i < nx; ++i) {
+          const T* a = line + 2 * i * kLanes;
+          const T* b = line + std::min(2 * i + 1, px - 1) * kLanes;
+          const T* c = line + std::min(2 * i + 2, px - 1) * kLanes;
+          for (std::size_t l = 0; l < kLanes; ++l)
+            row[i * kLanes + l] = std::max(a[l], std::max(b[l], c[l]));
         }
-        for (std::size_t j = 0; j < ny; ++j) {
-          const std::size_t y = 2 * j;
-          const T* b = y + 1 < padded_[1] ? rows.data() + (y + 1) * rowValues : nullptr;
-          const T* c = y + 2 < padded_[1] ? rows.data() + (y + 2) * rowValues : nullptr;
-          max3(slice.data() + j * rowValues, rows.data() + y * rowValues, b, c, rowValues);
-        }
-        if (dz == 0)
-          acc = slice;
-        else
-          max3(acc.data(), acc.data(), slice.data(), nullptr, acc.size());
       }
-      std::copy(acc.begin(), acc.end(), out + k * ny * rowValues);
+      for (std::size_t j = 0; j < ny; ++j) {
+        const T* a = rows + 2 * j * rowValues;
+        const T* b = rows + std::min(2 * j + 1, py - 1) * rowValues;
+        const T* c = rows + std::min(2 * j + 2, py - 1) * rowValues;
+        T* dst = slice + j * rowValues;
+        for (std::size_t v = 0; v < rowValues; ++v)
+          dst[v] = std::max(a[v], std::max(b[v], c[v]));
+      }
+    };
+    // Then over z: pair k takes planes 2k .. 2k + 2, and its last plane is
+    // the next pair's first, so each thread takes a run of pairs and makes
+    // every plane of its run once.
+    const std::size_t runs = 2 * static_cast<std::size_t>(resolveThreads(0, nz));
+    parallelForBlocks(0, nz, (nz + runs - 1) / runs, 0, [&](std::size_t lo, std::size_t hi) {
+      std::vector<T> rows(py * rowValues), first(sliceValues), middle(sliceValues),
+          last(sliceValues);
+      planeMax(2 * lo, rows.data(), first.data());
+      for (std::size_t k = lo; k < hi; ++k) {
+        planeMax(2 * k + 1, rows.data(), middle.data());
+        planeMax(2 * k + 2, rows.data(), last.data());
+        T* dst = out + k * sliceValues;
+        for (std::size_t v = 0; v < sliceValues; ++v)
+          dst[v] = std::max(first[v], std::max(middle[v], last[v]));
+        std::swap(first, last);
+      }
     });
   });
 }
