@@ -34,7 +34,7 @@ struct Reserve {
     Clock::time_point freed;
   };
   std::deque<Kept> kept;
-  std::size_t keptBytes = 0, limit = std::size_t{1} << 30, reused = 0;
+  std::size_t keptBytes = 0, limit = kLargeReserve, reused = 0;
   bool reaping = false;
 
   // Takes the buffers to free out of `kept` (older than kLargeKeep, or

@@ -28,8 +28,11 @@ inline constexpr std::chrono::milliseconds kLargeKeep{2000};
 // Not zeroed. Throws std::bad_alloc when the memory is not there.
 LargeBuffer allocateLarge(std::size_t bytes);
 
-// The most freed large buffers are kept for (default 1 GiB; 0: none kept,
-// and those kept are freed now).
+// The most freed large buffers are kept for (0: none kept, and those kept
+// are freed now). What is kept is resident beyond what a memory budget
+// counts: setDefaultMemoryLimit (io/MemoryBudget) makes it an eighth of the
+// limit, at most kLargeReserve.
+inline constexpr std::size_t kLargeReserve = std::size_t{1} << 30;
 void setLargeBufferReserve(std::size_t bytes);
 
 struct LargeBufferStats {

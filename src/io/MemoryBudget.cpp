@@ -15,6 +15,7 @@
 #include <sys/resource.h>
 
 #include "core/Error.h"
+#include "core/LargeBuffer.h"
 #include "core/ProcessInfo.h"
 
 namespace fluxel {
@@ -125,6 +126,8 @@ std::size_t defaultMemoryLimit() {
 
 void setDefaultMemoryLimit(std::size_t bytes) {
   memoryLimitSet = bytes;
+  // Freed buffers kept for reuse are resident beyond what the budget counts.
+  setLargeBufferReserve(bytes ? std::min(kLargeReserve, bytes / 8) : kLargeReserve);
 }
 
 void forgetCheckedClaim() {

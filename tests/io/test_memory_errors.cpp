@@ -4,11 +4,14 @@
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <fstream>
 #include <string>
 
 #include "core/Error.h"
+#include "core/LargeBuffer.h"
 #include "core/ProcessInfo.h"
 #include "io/MemoryBudget.h"
 #include "io/ReaderRegistry.h"
@@ -104,6 +107,29 @@ TEST_F(MemoryErrors, TheUndoctoredDeflateFileStillOpens) {
   EXPECT_EQ(d.extent().x, 64u);
   EXPECT_EQ(d.extent().y, 64u);
   EXPECT_EQ(d.extent().z, 16u);
+}
+
+// Freed large buffers kept for reuse are resident beyond what the budget
+// counts: a memory limit keeps them to an eighth of it.
+TEST_F(MemoryErrors, TheMemoryLimitBoundsTheFreedBuffersKeptForReuse) {
+  constexpr std::size_t MiB = std::size_t{1} << 20;
+  auto freeOne = [&] {
+    LargeBuffer b = allocateLarge(16 * MiB);
+    std::fill_n(b.get(), 16 * MiB, std::byte{1});
+  };
+  setDefaultMemoryLimit(256 * MiB);  // an eighth: 32 MiB
+  freeOne();
+  freeOne();  // the same buffer again
+  EXPECT_EQ(largeBufferStats().keptBytes, 16 * MiB);
+  setDefaultMemoryLimit(64 * MiB);  // an eighth: 8 MiB, less than one
+  EXPECT_EQ(largeBufferStats().keptBytes, 0u);
+  freeOne();
+  EXPECT_EQ(largeBufferStats().keptBytes, 0u);
+  setDefaultMemoryLimit(0);  // the memory available: kLargeReserve
+  freeOne();
+  EXPECT_EQ(largeBufferStats().keptBytes, 16 * MiB);
+  setLargeBufferReserve(0);
+  setLargeBufferReserve(kLargeReserve);
 }
 
 TEST_F(MemoryErrors, AClaimAboveTheMemoryLimitNamesTheSizeAndTheBudget) {
